@@ -1,0 +1,91 @@
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "arbormesh/skeleton/tree.h"
+#include "commands.h"
+#include "input_options.h"
+
+namespace arbormesh::app {
+namespace {
+
+struct CheckOptions {
+  InputOptions input;
+  bool json = false;
+};
+
+nlohmann::json vec_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+nlohmann::json stats_json(const skeleton::Tree& t) {
+  const skeleton::TreeStats s = skeleton::compute_stats(t);
+  return {{"name", t.name},
+          {"unit", t.unit},
+          {"nodes", s.nodes},
+          {"joints", s.joints},
+          {"branches", s.branches},
+          {"tips", s.tips},
+          {"max_children", s.max_children},
+          {"height", s.height},
+          {"bbox", {vec_json(s.bbox_min), vec_json(s.bbox_max)}},
+          {"radius", {s.radius_min, s.radius_max}},
+          {"length", s.length},
+          {"warnings", t.warnings}};
+}
+
+void print_text(std::ostream& out, const std::string& path, const std::vector<skeleton::Tree>& trees) {
+  out << path << ": " << trees.size() << (trees.size() == 1 ? " tree\n" : " trees\n");
+  for (std::size_t k = 0; k < trees.size(); ++k) {
+    const auto& t = trees[k];
+    const auto s = skeleton::compute_stats(t);
+    const std::string u = t.unit.empty() ? " (file units, undeclared)" : " " + t.unit;
+    out << "tree " << k << (t.name.empty() || t.name == "tree " + std::to_string(k) ? "" : " (" + t.name + ")")
+        << ":\n";
+    out << std::setprecision(6);
+    out << "  nodes         " << s.nodes << "\n"
+        << "  joints        " << s.joints << "\n"
+        << "  branches      " << s.branches << "\n"
+        << "  tips          " << s.tips << "\n"
+        << "  max children  " << s.max_children << "\n"
+        << "  height        " << s.height << u << "\n"
+        << "  bounding box  [" << s.bbox_min.x() << ", " << s.bbox_min.y() << ", " << s.bbox_min.z() << "] - ["
+        << s.bbox_max.x() << ", " << s.bbox_max.y() << ", " << s.bbox_max.z() << "]\n"
+        << "  radius        " << s.radius_min << " - " << s.radius_max << u << "\n"
+        << "  total length  " << s.length << u << "\n";
+    for (const auto& w : t.warnings) out << "  warning: " << w << "\n";
+  }
+}
+
+}  // namespace
+
+CommandRunner add_check_command(CLI::App& app) {
+  auto opts = std::make_shared<CheckOptions>();
+  CLI::App* cmd = app.add_subcommand("check", "Read and validate a tree file and print its statistics");
+  add_input_options(*cmd, opts->input);
+  cmd->add_flag("--json", opts->json,
+                "Print one JSON object {\"trees\": [{\"nodes\", \"joints\", \"branches\", \"tips\", "
+                "\"max_children\", \"height\", \"bbox\", \"radius\", \"length\", \"warnings\"}]}");
+  cmd->footer(
+      "Lengths are in the file's units unless a unit option is given.\n"
+      "Examples:\n"
+      "  arbormesh check walnut.mtg\n"
+      "  arbormesh check agraf.mtg --json\n"
+      "  arbormesh check tree.mtg --length-unit cm --radius-unit mm --to-unit m");
+  return [cmd, opts]() {
+    if (!cmd->parsed()) return -1;
+    const auto trees = load_trees(opts->input);
+    if (opts->json) {
+      nlohmann::json j;
+      j["file"] = opts->input.path;
+      j["trees"] = nlohmann::json::array();
+      for (const auto& t : trees) j["trees"].push_back(stats_json(t));
+      std::cout << j.dump(2) << "\n";
+    } else {
+      print_text(std::cout, opts->input.path, trees);
+    }
+    return 0;
+  };
+}
+
+}  // namespace arbormesh::app

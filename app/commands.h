@@ -1,0 +1,17 @@
+#pragma once
+// The arbormesh subcommands. Each registers its options on the parent app and returns the
+// function that runs it (returning the exit status).
+
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace arbormesh::app {
+
+using CommandRunner = std::function<int()>;
+
+/// `arbormesh check INPUT [--json]`: parse, validate, print statistics.
+CommandRunner add_check_command(CLI::App& app);
+/// `arbormesh convert INPUT -o OUT.{swc,csv,mtg}`: write the skeleton in another format.
+CommandRunner add_convert_command(CLI::App& app);
+
+}  // namespace arbormesh::app

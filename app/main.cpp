@@ -1,0 +1,63 @@
+// arbormesh: tree skeletons to finite-element meshes. This file only parses the command line,
+// runs the chosen subcommand and maps errors to exit statuses (0 ok, 1 bad usage or input,
+// 2 meshing failed).
+
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "arbormesh/core/error.h"
+#include "arbormesh/core/log.h"
+#include "arbormesh/core/progress.h"
+#include "commands.h"
+
+int main(int argc, char** argv) {
+  using namespace arbormesh;
+  CLI::App app{"arbormesh: turn a tree (MTG, SWC, QSM cylinders, treetools) into a tagged finite-element mesh"};
+  app.require_subcommand(1);
+  app.option_defaults()->always_capture_default();
+  app.set_version_flag("--version", "arbormesh 0.1.0");
+  bool quiet = false;
+  int verbose = 0;
+  app.add_flag("-q,--quiet", quiet, "Print errors only; no progress bars");
+  app.add_flag("-v,--verbose", verbose, "More messages (-vv for debug)");
+  app.footer(
+      "Examples:\n"
+      "  arbormesh check walnut.mtg\n"
+      "  arbormesh convert walnut.mtg -o walnut.swc\n"
+      "Run 'arbormesh COMMAND --help' for the options of a command.");
+  std::vector<app::CommandRunner> commands = {app::add_check_command(app), app::add_convert_command(app)};
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version exit 0; every usage error is status 1, as DESIGN.md fixes.
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 1;
+  }
+  core::set_log_level(quiet ? core::LogLevel::error
+                            : verbose >= 2 ? core::LogLevel::debug
+                            : verbose == 1 ? core::LogLevel::info
+                                           : core::LogLevel::warning);
+  core::set_progress_enabled(!quiet);
+  try {
+    for (auto& run : commands) {
+      const int status = run();
+      if (status >= 0) return status;
+    }
+    return 1;
+  } catch (const core::InputError& e) {
+    std::cerr << "arbormesh: error: " << e.what() << "\n";
+    return 1;
+  } catch (const core::MeshingError& e) {
+    std::cerr << "arbormesh: error: meshing failed: " << e.what() << "\n";
+    return 2;
+  } catch (const core::Error& e) {
+    std::cerr << "arbormesh: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "arbormesh: error: out of memory\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "arbormesh: error: " << e.what() << "\n";
+    return 2;
+  }
+}

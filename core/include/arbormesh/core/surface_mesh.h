@@ -1,0 +1,22 @@
+#pragma once
+/// @file surface_mesh.h
+/// The exchange type for triangle surfaces between modules.
+
+#include <Eigen/Core>
+#include <array>
+#include <vector>
+
+namespace arbormesh::core {
+
+/// A triangle surface with one integer tag per face (the piece id by convention).
+/// Faces are counter-clockwise seen from outside (normals point out of the solid).
+struct SurfaceMesh {
+  std::vector<Eigen::Vector3d> positions;
+  std::vector<std::array<int, 3>> triangles;
+  std::vector<int> face_tags;  ///< empty, or one per triangle
+
+  std::size_t num_vertices() const { return positions.size(); }
+  std::size_t num_faces() const { return triangles.size(); }
+};
+
+}  // namespace arbormesh::core

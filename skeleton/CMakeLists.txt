@@ -1,0 +1,16 @@
+add_library(arbormesh_skeleton
+  src/mtg_reader.cpp
+  src/mtg_writer.cpp
+  src/qsm_reader.cpp
+  src/read_tree.cpp
+  src/swc_io.cpp
+  src/text_file.cpp
+  src/tree.cpp
+  src/tree_builder.cpp
+  src/treetools_io.cpp
+  src/validate.cpp
+  src/write_trees.cpp)
+add_library(arbormesh::skeleton ALIAS arbormesh_skeleton)
+target_include_directories(arbormesh_skeleton PUBLIC include PRIVATE src)
+target_link_libraries(arbormesh_skeleton PUBLIC arbormesh::core)
+arbormesh_target_settings(arbormesh_skeleton)

@@ -1,0 +1,54 @@
+#pragma once
+/// @file formats.h
+/// Readers and writers of each skeleton format. Most users call read_trees() (read_tree.h);
+/// these are the per-format entry points it dispatches to. Every reader takes the text of the
+/// file (as read by read_text_file) and the path used in messages.
+
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "arbormesh/skeleton/read_tree.h"
+#include "arbormesh/skeleton/tree.h"
+
+namespace arbormesh::skeleton {
+
+/// OpenAlea MTG text (FORM-A). One Tree per plant (top-level entity) that carries geometry.
+/// Geometry comes from the finest scale with XX/YY/ZZ (each entity's end point); radius from
+/// ReadOptions::radius_feature / diameter_feature or the usual feature names. Units from a
+/// `.drf` dressing file beside `path` when present.
+/// @throws InputError for syntax errors and for files without coordinates (saying what the
+///         file has and what is missing)
+std::vector<Tree> read_mtg(const std::string& text, const std::string& path, const ReadOptions& options);
+
+/// SWC: `id type x y z radius parent` per line, `#` comments. One Tree per root.
+std::vector<Tree> read_swc(const std::string& text, const std::string& path, const ReadOptions& options);
+
+/// raycloudtools/treetools tree file: one tree per line, `x,y,z,radius,parent_id[,...]` groups.
+/// A trunks-only file (`x,y,z,radius` per line, no parent_id) holds no branch structure and is
+/// rejected with an InputError saying so.
+std::vector<Tree> read_treetools(const std::string& text, const std::string& path, const ReadOptions& options);
+
+/// TreeQSM cylinder text output (tab/space separated, no header, 1-based parent, 0 = none).
+std::vector<Tree> read_treeqsm_txt(const std::string& text, const std::string& path, const ReadOptions& options);
+
+/// QSM cylinder CSV with a header: SimpleForest / rTwig (ID, parentID, startX.., endX.., radius)
+/// or TreeQSM exports (radius, length, start_x.., axis_x.., parent).
+std::vector<Tree> read_qsm_csv(const std::string& text, const std::string& path, const ReadOptions& options);
+
+/// Writers. Each writes the tree in its unit and records it in a `# unit: <name>` comment.
+void write_swc(std::ostream& out, const Tree& tree);
+void write_treetools(std::ostream& out, const std::vector<Tree>& trees);
+void write_mtg(std::ostream& out, const Tree& tree);
+
+/// `path` for tree k of n: unchanged when n == 1, else `_<k>` (0-based, as --tree K) before the
+/// extension: `out.swc` -> `out_0.swc`, `out_1.swc`.
+std::string per_tree_path(const std::string& path, std::size_t k, std::size_t n);
+
+/// Writes `trees` to `path` in the format of its extension (.swc, .csv/.txt treetools, .mtg).
+/// An .swc or .mtg with several trees writes one file per tree (per_tree_path). Files are
+/// written to temporaries and renamed only when all succeeded.
+/// @returns the paths written
+std::vector<std::string> write_trees(const std::string& path, const std::vector<Tree>& trees);
+
+}  // namespace arbormesh::skeleton

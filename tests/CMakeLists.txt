@@ -1,0 +1,47 @@
+if(NOT ARBORMESH_BUILD_TESTS)
+  return()
+endif()
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test executable per module.
+function(arbormesh_add_test_executable name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common
+                                             ${PROJECT_SOURCE_DIR}/skeleton/src)
+  target_compile_definitions(${name} PRIVATE
+    ARBORMESH_SHARED_DATA_DIR="${ARBORMESH_SHARED_DATA_DIR}"
+    ARBORMESH_TEST_SCRATCH_DIR="${CMAKE_CURRENT_BINARY_DIR}/scratch"
+    ARBORMESH_BINARY="$<TARGET_FILE:arbormesh>")
+  arbormesh_target_settings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+arbormesh_add_test_executable(arbormesh_core_tests
+  SOURCES core/error_test.cpp core/port_disk_test.cpp core/units_test.cpp
+  LIBS arbormesh::core)
+
+arbormesh_add_test_executable(arbormesh_skeleton_tests
+  SOURCES
+    skeleton/text_file_test.cpp
+    skeleton/tree_builder_test.cpp
+    skeleton/mtg_reader_test.cpp
+    skeleton/mtg_writer_test.cpp
+    skeleton/swc_test.cpp
+    skeleton/treetools_test.cpp
+    skeleton/qsm_test.cpp
+    skeleton/real_files_test.cpp
+    skeleton/lsystem_test.cpp
+  LIBS arbormesh::skeleton arbormesh_lsystem)
+
+# Thousands of corrupted versions of the real files must each give a clean error or a valid tree.
+arbormesh_add_test_executable(arbormesh_mutation_tests
+  SOURCES skeleton/mutation_test.cpp
+  LIBS arbormesh::skeleton)
+
+arbormesh_add_test_executable(arbormesh_app_tests
+  SOURCES app/cli_test.cpp
+  LIBS arbormesh::skeleton arbormesh_lsystem nlohmann_json::nlohmann_json)
+add_dependencies(arbormesh_app_tests arbormesh arbormesh-lsystem)

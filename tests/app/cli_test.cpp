@@ -1,0 +1,159 @@
+// End-to-end tests of the arbormesh command line: exit statuses, messages, JSON output.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "arbormesh/skeleton/read_tree.h"
+#include "test_helpers.h"
+
+namespace {
+
+struct RunResult {
+  int status = -1;
+  std::string out;  // stdout and stderr together
+};
+
+RunResult run(const std::string& args) {
+  const std::string cmd = std::string(ARBORMESH_BINARY) + " " + args + " 2>&1";
+  RunResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  std::size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+std::string write_file(const std::string& test, const std::string& name, const std::string& text) {
+  const auto p = (arbormesh::test::scratch_dir(test) / name).string();
+  std::ofstream(p, std::ios::binary) << text;
+  return p;
+}
+
+const char* kYTree =
+    "# unit: m\n"
+    "1 1 0 0 0 0.2 -1\n"
+    "2 1 0 0 1 0.2 1\n"
+    "3 1 0 0.5 2 0.1 2\n"
+    "4 1 0 -0.5 2 0.1 2\n";
+
+}  // namespace
+
+TEST(Cli, HelpShowsCommandsAndExamples) {
+  const auto r = run("--help");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_NE(r.out.find("check"), std::string::npos);
+  EXPECT_NE(r.out.find("convert"), std::string::npos);
+  const auto c = run("check --help");
+  EXPECT_EQ(c.status, 0);
+  EXPECT_NE(c.out.find("--json"), std::string::npos);
+  EXPECT_NE(c.out.find("--radius-unit"), std::string::npos);
+  EXPECT_NE(c.out.find("Examples"), std::string::npos);
+}
+
+TEST(Cli, UsageErrorsExitOne) {
+  EXPECT_EQ(run("").status, 1);
+  EXPECT_EQ(run("frobnicate x").status, 1);
+  EXPECT_EQ(run("check").status, 1);
+}
+
+TEST(Cli, CheckPrintsJsonStatistics) {
+  const auto p = write_file("CliCheck", "y.swc", kYTree);
+  const auto r = run("check " + p + " --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["trees"].size(), 1u);
+  const auto& t = j["trees"][0];
+  EXPECT_EQ(t["nodes"], 4);
+  EXPECT_EQ(t["joints"], 1);
+  EXPECT_EQ(t["branches"], 3);
+  EXPECT_EQ(t["tips"], 2);
+  EXPECT_EQ(t["max_children"], 2);
+  EXPECT_DOUBLE_EQ(t["height"].get<double>(), 2.0);
+  EXPECT_DOUBLE_EQ(t["radius"][0].get<double>(), 0.1);
+  EXPECT_DOUBLE_EQ(t["radius"][1].get<double>(), 0.2);
+  EXPECT_NEAR(t["length"].get<double>(), 1.0 + 2.0 * std::sqrt(1.25), 1e-12);
+  EXPECT_EQ(t["bbox"][0][1], -0.5);
+  EXPECT_EQ(t["unit"], "m");
+}
+
+TEST(Cli, UnitOptionsConvertLengths) {
+  const auto p = write_file("CliUnits", "y.swc",
+                            "1 1 0 0 0 20 -1\n2 1 0 0 100 20 1\n");  // coordinates cm, radii mm
+  const auto r = run("check " + p + " --json --length-unit cm --radius-unit mm --to-unit m");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto t = nlohmann::json::parse(r.out)["trees"][0];
+  EXPECT_DOUBLE_EQ(t["height"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(t["radius"][0].get<double>(), 0.02);
+  EXPECT_EQ(t["unit"], "m");
+  EXPECT_EQ(run("check " + p + " --length-unit furlong").status, 1);
+}
+
+TEST(Cli, BadInputNamesFileAndLineAndExitsOne) {
+  const auto p = write_file("CliBad", "bad.swc", "1 1 0 0 0 0.2 -1\n2 1 0 0 1 -0.5 1\n");
+  const auto r = run("check " + p);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("arbormesh: error: " + p + ":2:"), std::string::npos) << r.out;
+  const auto m = run("check /nonexistent/tree.mtg");
+  EXPECT_EQ(m.status, 1);
+  EXPECT_NE(m.out.find("arbormesh: error: /nonexistent/tree.mtg: no such file"), std::string::npos) << m.out;
+}
+
+TEST(Cli, ConvertRoundTripsThroughEveryWriter) {
+  const auto p = write_file("CliConvert", "y.swc", kYTree);
+  const auto dir = arbormesh::test::scratch_dir("CliConvert");
+  for (const std::string ext : {".swc", ".csv", ".mtg"}) {
+    const auto out = (dir / ("out" + ext)).string();
+    const auto r = run("convert " + p + " -o " + out);
+    ASSERT_EQ(r.status, 0) << ext << ": " << r.out;
+    const auto back = arbormesh::skeleton::read_trees(out);
+    ASSERT_EQ(back.size(), 1u) << ext;
+    EXPECT_EQ(back[0].nodes.size(), 4u) << ext;
+    const auto c = run("check " + out + " --json");
+    ASSERT_EQ(c.status, 0) << c.out;
+    EXPECT_EQ(nlohmann::json::parse(c.out)["trees"][0]["joints"], 1) << ext;
+  }
+  EXPECT_EQ(run("convert " + p + " -o " + (dir / "out.xyz").string()).status, 1);
+}
+
+TEST(Cli, SeveralTreesAndTreeSelection) {
+  const auto p = write_file("CliTrees", "two.swc",
+                            "1 1 0 0 0 0.2 -1\n2 1 0 0 1 0.2 1\n3 1 5 0 0 0.3 -1\n4 1 5 0 2 0.3 3\n");
+  const auto all = run("check " + p + " --json");
+  ASSERT_EQ(all.status, 0) << all.out;
+  EXPECT_EQ(nlohmann::json::parse(all.out)["trees"].size(), 2u);
+  const auto one = run("check " + p + " --json --tree 1");
+  ASSERT_EQ(one.status, 0) << one.out;
+  EXPECT_DOUBLE_EQ(nlohmann::json::parse(one.out)["trees"][0]["height"].get<double>(), 2.0);
+  EXPECT_EQ(run("check " + p + " --tree 2").status, 1);
+  const auto dir = arbormesh::test::scratch_dir("CliTrees");
+  const auto conv = run("convert " + p + " -o " + (dir / "t.swc").string());
+  ASSERT_EQ(conv.status, 0) << conv.out;
+  EXPECT_TRUE(std::filesystem::exists(dir / "t_0.swc"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "t_1.swc"));
+}
+
+TEST(Cli, CheckRealWalnut) {
+  AM_REQUIRE_DATA(walnut, "mtg/walnut.mtg");
+  const auto r = run("check " + walnut + " --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto t = nlohmann::json::parse(r.out)["trees"];
+  ASSERT_EQ(t.size(), 1u);
+  EXPECT_GT(t[0]["joints"].get<int>(), 1000);
+  EXPECT_LE(t[0]["nodes"].get<int>(), 6427);
+}
+
+TEST(Cli, RejectsMtgWithoutCoordinates) {
+  AM_REQUIRE_DATA(coffee, "mtg/coffee.mtg");
+  const auto r = run("check " + coffee);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("arbormesh: error: " + coffee), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("XX"), std::string::npos) << r.out;
+}
