@@ -1,6 +1,7 @@
 add_library(arbormesh_core
   src/error.cpp
   src/log.cpp
+  src/piece.cpp
   src/port.cpp
   src/port_disk.cpp
   src/progress.cpp

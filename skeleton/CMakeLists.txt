@@ -1,4 +1,5 @@
 add_library(arbormesh_skeleton
+  src/ball_placement.cpp
   src/mtg_reader.cpp
   src/mtg_writer.cpp
   src/qsm_reader.cpp
@@ -7,6 +8,7 @@ add_library(arbormesh_skeleton
   src/text_file.cpp
   src/tree.cpp
   src/tree_builder.cpp
+  src/tree_model.cpp
   src/treetools_io.cpp
   src/validate.cpp
   src/write_trees.cpp)

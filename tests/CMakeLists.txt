@@ -27,6 +27,7 @@ arbormesh_add_test_executable(arbormesh_skeleton_tests
   SOURCES
     skeleton/text_file_test.cpp
     skeleton/tree_builder_test.cpp
+    skeleton/tree_model_test.cpp
     skeleton/mtg_reader_test.cpp
     skeleton/mtg_writer_test.cpp
     skeleton/swc_test.cpp
@@ -40,6 +41,10 @@ arbormesh_add_test_executable(arbormesh_skeleton_tests
 arbormesh_add_test_executable(arbormesh_mutation_tests
   SOURCES skeleton/mutation_test.cpp
   LIBS arbormesh::skeleton)
+
+arbormesh_add_test_executable(arbormesh_branches_tests
+  SOURCES branches/branch_surface_test.cpp
+  LIBS arbormesh::branches arbormesh_lsystem)
 
 arbormesh_add_test_executable(arbormesh_app_tests
   SOURCES app/cli_test.cpp

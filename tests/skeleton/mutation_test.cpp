@@ -740,9 +740,10 @@ std::vector<Tree> read_direct(InputFormat format, const std::string& text, const
 }
 
 /// Checks the contract on what a reader did; returns "" when it holds, else what is wrong.
-/// `outcome` gets "trees: N" or "InputError: message" when the contract holds.
+/// `outcome` gets "trees: N" or "InputError: message" when the contract holds. `lines`, when
+/// not 0, is the number of lines of the input: an error must not point past its end.
 template <class Read>
-std::string check_outcome(Read&& read, const std::string& path, std::string& outcome) {
+std::string check_outcome(Read&& read, const std::string& path, std::string& outcome, long lines = 0) {
   try {
     const std::vector<Tree> trees = read();
     for (std::size_t k = 0; k < trees.size(); ++k) {
@@ -765,6 +766,9 @@ std::string check_outcome(Read&& read, const std::string& path, std::string& out
     if (what.empty()) return "InputError with an empty message";
     if (what.compare(0, path.size(), path) != 0)
       return "InputError message does not start with the path '" + path + "': " + printable(what, 300);
+    if (lines > 0 && e.line > lines)
+      return "InputError names line " + std::to_string(e.line) + " of a text of " + std::to_string(lines) +
+             " lines: " + printable(what, 300);
     outcome = "InputError: " + printable(what, 200);
     return {};
   } catch (const core::LogicError& e) {
@@ -806,7 +810,10 @@ void run_mutations(const std::string& relative, const std::string& original, con
 
   const std::string prefix = prefix_of(original, format);
   const bool big = prefix.size() < original.size();
-  const std::filesystem::path stem = std::filesystem::path(relative).stem();
+  // Scratch names carry the folder too ("treetools_tree", "generated_tree"): ctest runs the
+  // files' tests in parallel, in one scratch folder.
+  std::string stem = (std::filesystem::path(relative).parent_path() / std::filesystem::path(relative).stem()).string();
+  std::replace(stem.begin(), stem.end(), '/', '_');
   const std::string ext = std::filesystem::path(relative).extension().string();
   const std::filesystem::path scratch = test::scratch_dir("mutation");
   const std::uint64_t base_seed = fnv1a(relative);
@@ -834,14 +841,17 @@ void run_mutations(const std::string& relative, const std::string& original, con
 
     std::string path = direct_path;
     if (via_file) {
-      path = (scratch / (stem.string() + "_" + std::to_string(i + 1) + ext)).string();
+      path = (scratch / (stem + "_" + std::to_string(i + 1) + ext)).string();
       std::ofstream(path, std::ios::binary) << text;
     }
     alarm(watchdog);
     const auto t0 = std::chrono::steady_clock::now();
     std::string outcome;
-    std::string problem = via_file ? check_outcome([&] { return read_trees(path); }, path, outcome)
-                                   : check_outcome([&] { return read_direct(format, text, path); }, path, outcome);
+    // Lines as split_lines counts them (LF-separated), plus one for an unterminated last line.
+    const long lines = static_cast<long>(std::count(text.begin(), text.end(), '\n')) + 1;
+    std::string problem = via_file ? check_outcome([&] { return read_trees(path); }, path, outcome, lines)
+                                   : check_outcome([&] { return read_direct(format, text, path); }, path, outcome,
+                                                   lines);
     const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     alarm(0);
     if (problem.empty() && dt > slow_limit)
@@ -861,7 +871,7 @@ void run_mutations(const std::string& relative, const std::string& original, con
     if (!problem.empty()) {
       ++summary.failures;
       // Keep the text for reproduction with `arbormesh check`.
-      const std::filesystem::path keep = scratch / ("failed_" + stem.string() + "_" + seed_hex + ext);
+      const std::filesystem::path keep = scratch / ("failed_" + stem + "_" + seed_hex + ext);
       std::ofstream(keep, std::ios::binary) << text;
       if (failures_shown++ < 10)
         ADD_FAILURE() << problem << "\n  mutation: " << what << "\n  mutated text kept in: " << keep.string()

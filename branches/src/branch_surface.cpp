@@ -1,0 +1,279 @@
+#include "arbormesh/branches/branch_surface.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "arbormesh/core/error.h"
+#include "arbormesh/core/port_disk.h"
+
+namespace arbormesh::branches {
+namespace {
+
+constexpr double kTwoPi = 6.283185307179586;
+
+using Vec = Eigen::Vector3d;
+
+/// Rotates `u` by the rotation taking unit `from` onto unit `to` (parallel transport step).
+Vec transport(const Vec& u, const Vec& from, const Vec& to) {
+  const Vec axis = from.cross(to);
+  const double s = axis.norm(), c = from.dot(to);
+  if (s < 1e-15) return c > 0 ? u : -u;
+  return Eigen::AngleAxisd(std::atan2(s, c), axis / s) * u;
+}
+
+Vec orthonormal_to(const Vec& u, const Vec& t) {
+  Vec w = u - u.dot(t) * t;
+  const double n = w.norm();
+  return n > 1e-12 ? Vec(w / n) : core::any_perpendicular(t);
+}
+
+/// Arc-length parametrised centre line with per-vertex tangents (bisectors at inner vertices,
+/// so that rings at a bend lean half-way and neighbouring rings do not cross).
+struct CentreLine {
+  std::vector<Vec> p;
+  std::vector<double> r, s;
+  std::vector<Vec> tangent;
+
+  double length() const { return s.back(); }
+  std::size_t segment(double x) const {
+    const auto it = std::upper_bound(s.begin(), s.end(), x);
+    std::size_t k = it == s.begin() ? 0 : static_cast<std::size_t>(it - s.begin()) - 1;
+    return std::min(k, s.size() - 2);
+  }
+  double local(std::size_t k, double x) const {
+    const double d = s[k + 1] - s[k];
+    return d > 0 ? std::clamp((x - s[k]) / d, 0.0, 1.0) : 0.0;
+  }
+  Vec point(double x) const {
+    const auto k = segment(x);
+    return p[k] + local(k, x) * (p[k + 1] - p[k]);
+  }
+  double radius(double x) const {
+    const auto k = segment(x);
+    return r[k] + local(k, x) * (r[k + 1] - r[k]);
+  }
+  Vec tangent_at(double x) const {
+    const auto k = segment(x);
+    const double t = local(k, x);
+    const Vec v = (1 - t) * tangent[k] + t * tangent[k + 1];
+    return v.norm() > 1e-12 ? Vec(v.normalized()) : tangent[k];
+  }
+};
+
+CentreLine make_centre_line(const skeleton::ModelBranch& b, const Vec& start_axis) {
+  CentreLine c;
+  for (std::size_t i = 0; i < b.path.size(); ++i) {
+    // Drop repeated points: they carry no direction.
+    if (!c.p.empty() && (b.path[i] - c.p.back()).norm() <= 1e-12 * (1.0 + b.path[i].norm())) {
+      c.r.back() = b.path_radius[i];
+      continue;
+    }
+    c.p.push_back(b.path[i]);
+    c.r.push_back(b.path_radius[i]);
+  }
+  if (c.p.size() == 1) {  // a zero-length branch: give it a tiny extent along the port axis
+    c.p.push_back(c.p[0] + 1e-9 * c.r[0] * start_axis);
+    c.r.push_back(c.r[0]);
+  }
+  c.s.assign(c.p.size(), 0.0);
+  for (std::size_t i = 1; i < c.p.size(); ++i) c.s[i] = c.s[i - 1] + (c.p[i] - c.p[i - 1]).norm();
+  const std::size_t n = c.p.size();
+  c.tangent.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec in = i > 0 ? Vec((c.p[i] - c.p[i - 1]).normalized()) : Vec::Zero();
+    const Vec out = i + 1 < n ? Vec((c.p[i + 1] - c.p[i]).normalized()) : Vec::Zero();
+    Vec t = in + out;
+    c.tangent[i] = t.norm() > 1e-9 ? Vec(t.normalized()) : (out.norm() > 0 ? out : in);
+  }
+  return c;
+}
+
+std::string describe(const skeleton::ModelBranch& b) {
+  std::string s = "branch " + std::to_string(b.id) + " (skeleton nodes";
+  for (std::size_t i = 0; i < b.nodes.size() && i < 6; ++i) s += " " + std::to_string(b.nodes[i]);
+  if (b.nodes.size() > 6) s += " ...";
+  return s + ")";
+}
+
+/// Angular parameter (turns) of point q about centre c in the frame (u, v).
+double turns(const Vec& q, const Vec& c, const Vec& u, const Vec& v) {
+  const Vec d = q - c;
+  return std::atan2(d.dot(v), d.dot(u)) / kTwoPi;
+}
+
+}  // namespace
+
+BranchSurface build_branch_surface(const skeleton::TreeModel& model, int branch_id, const BranchOptions& options) {
+  AM_ASSERT(branch_id >= 0 && static_cast<std::size_t>(branch_id) < model.branches.size(), "branch id out of range");
+  const skeleton::ModelBranch& b = model.branches[static_cast<std::size_t>(branch_id)];
+  AM_ASSERT(b.start_port >= 0, "branch without a start port");
+  AM_ASSERT(b.path.size() == b.path_radius.size() && !b.path.empty(), "branch path and radii differ");
+  const core::Port& ps = model.ports[static_cast<std::size_t>(b.start_port)];
+  const core::Port* pe = b.end_port >= 0 ? &model.ports[static_cast<std::size_t>(b.end_port)] : nullptr;
+  const int n = static_cast<int>(ps.ring.size());
+  if (pe && static_cast<int>(pe->ring.size()) != n)
+    throw core::MeshingError(describe(b) + ": its port rings have different point counts");
+
+  BranchSurface out;
+  auto& mesh = out.mesh;
+  const CentreLine line = make_centre_line(b, ps.axis);
+  const double length = line.length();
+
+  // Start ring: the port's own points.
+  std::vector<int> prev(static_cast<std::size_t>(n));
+  std::vector<double> prev_t(static_cast<std::size_t>(n));
+  for (int k = 0; k < n; ++k) {
+    prev[static_cast<std::size_t>(k)] = static_cast<int>(mesh.positions.size());
+    mesh.positions.push_back(ps.ring[static_cast<std::size_t>(k)]);
+    prev_t[static_cast<std::size_t>(k)] = turns(ps.ring[static_cast<std::size_t>(k)], ps.centre, ps.u, ps.v);
+  }
+  out.start_ring = prev;
+  const double t_start = prev_t[0];  // angle of ring[0] in the port frame (its phase), in turns
+  // Frame transported from the start port along the centre line's tangents.
+  Vec u = ps.u, tan = ps.axis;
+
+  // Where the sweep of full rings ends: the end port, or the start of the tip cap.
+  const double tip_r = line.r.back();
+  const double cap_h = pe ? 0.0 : std::min(options.tip_cap_height * tip_r, 0.5 * length);
+  const double sweep_end = length - cap_h;
+
+  // Ring stations: step ~ ring_spacing * 2 pi r(s) / N, integrated along s.
+  std::vector<double> stations;
+  {
+    double x = 0.0;
+    std::vector<double> raw;
+    while (true) {
+      const double step = options.ring_spacing * kTwoPi * line.radius(x) / n;
+      x += std::max(step, 1e-12 * (1.0 + length));
+      if (x >= sweep_end - 0.5 * step) break;
+      raw.push_back(x);
+    }
+    // Spread the stations evenly so the last gap is not a sliver.
+    const std::size_t m = raw.size() + 1;
+    for (std::size_t i = 1; i < m; ++i) stations.push_back(sweep_end * static_cast<double>(i) / m);
+  }
+  double twist_end = 0.0;  // extra rotation at the end so the rings meet the end port's points
+  Vec u_end = u;
+  std::vector<int> end_ids;
+  std::vector<double> end_t;
+  {
+    // Transport the frame to the far end once to learn the twist the end ring needs.
+    Vec uu = u, tt = tan;
+    for (std::size_t i = 1; i < line.p.size(); ++i) {
+      const Vec t_next = line.tangent[i];
+      uu = orthonormal_to(transport(uu, tt, t_next), t_next);
+      tt = t_next;
+    }
+    u_end = uu;
+    if (pe) {
+      // The end port's axis points back into this branch; seen along the tube its ring runs
+      // clockwise, so it is taken in reverse order to run counter-clockwise about the tube.
+      const Vec t_end = -pe->axis;
+      const Vec ue = orthonormal_to(u_end, t_end), ve = t_end.cross(ue);
+      end_ids.resize(static_cast<std::size_t>(n));
+      end_t.resize(static_cast<std::size_t>(n));
+      for (int k = 0; k < n; ++k) {
+        const int j = (n - k) % n;
+        end_ids[static_cast<std::size_t>(k)] = -1 - j;  // placeholder; vertices added at the end
+        end_t[static_cast<std::size_t>(k)] = turns(pe->ring[static_cast<std::size_t>(j)], pe->centre, ue, ve);
+      }
+      // Twist: the residual between the transported start angle and the end ring's angle,
+      // wrapped into (-1/2N, 1/2N] turns so the tube turns as little as possible.
+      const double d = end_t[0] - prev_t[0];
+      const double step = 1.0 / n;
+      twist_end = d - step * std::round(d / step);
+    }
+  }
+
+  // Sweep: rings at the stations, each half a step out of phase with the previous one.
+  std::size_t seg = 0;
+  for (std::size_t i = 0; i < stations.size(); ++i) {
+    const double x = stations[i];
+    // Advance the frame through every centre-line vertex passed since the last station.
+    while (seg + 1 < line.p.size() - 1 && line.s[seg + 1] <= x) {
+      ++seg;
+      const Vec t_next = line.tangent[seg];
+      u = orthonormal_to(transport(u, tan, t_next), t_next);
+      tan = t_next;
+    }
+    const Vec t_here = line.tangent_at(x);
+    const Vec uh = orthonormal_to(transport(u, tan, t_here), t_here);
+    const Vec vh = t_here.cross(uh);
+    const Vec c = line.point(x);
+    const double r = line.radius(x);
+    const double twist = twist_end * x / std::max(length, 1e-300);
+    const double shift = (i % 2 == 0) ? 0.5 / n : 0.0;
+    std::vector<int> ring(static_cast<std::size_t>(n));
+    std::vector<double> ring_t(static_cast<std::size_t>(n));
+    for (int k = 0; k < n; ++k) {
+      const double t = t_start + static_cast<double>(k) / n + twist + shift;
+      ring[static_cast<std::size_t>(k)] = static_cast<int>(mesh.positions.size());
+      ring_t[static_cast<std::size_t>(k)] = t;
+      mesh.positions.push_back(c + r * (std::cos(kTwoPi * t) * uh + std::sin(kTwoPi * t) * vh));
+    }
+    core::stitch_loops(prev, prev_t, ring, ring_t, mesh.triangles);
+    prev = std::move(ring);
+    prev_t = std::move(ring_t);
+  }
+
+  if (pe) {
+    for (int k = 0; k < n; ++k) {
+      const int j = -1 - end_ids[static_cast<std::size_t>(k)];
+      end_ids[static_cast<std::size_t>(k)] = static_cast<int>(mesh.positions.size());
+      mesh.positions.push_back(pe->ring[static_cast<std::size_t>(j)]);
+    }
+    // end_t is measured in the transported frame, the same frame the sweep's parameters use.
+    core::stitch_loops(prev, prev_t, end_ids, end_t, mesh.triangles);
+    out.end_ring.resize(static_cast<std::size_t>(n));
+    for (int k = 0; k < n; ++k) out.end_ring[static_cast<std::size_t>((n - k) % n)] = end_ids[static_cast<std::size_t>(k)];
+  } else {
+    // Rounded tip: an ellipsoidal cap over the last ring, with fewer points per ring towards
+    // the pole so that its triangles keep the tube's edge length.
+    const Vec t_end = line.tangent.back();
+    const Vec ue = orthonormal_to(u_end, t_end), ve = t_end.cross(ue);
+    const Vec base = line.point(sweep_end);
+    const double a = line.radius(sweep_end);
+    const double h = kTwoPi * a / n;
+    const int levels = std::max(1, static_cast<int>(std::lround(0.5 * std::acos(-1.0) * std::hypot(a, cap_h) / h * 0.8)));
+    double shift = 0.0;
+    for (int lvl = 1; lvl < levels; ++lvl) {
+      const double psi = 0.5 * std::acos(-1.0) * lvl / levels;
+      const double ri = a * std::cos(psi);
+      const int ni = std::max(3, static_cast<int>(std::lround(n * std::cos(psi))));
+      shift += 0.5 / ni;
+      std::vector<int> ring(static_cast<std::size_t>(ni));
+      std::vector<double> ring_t(static_cast<std::size_t>(ni));
+      const Vec c = base + cap_h * std::sin(psi) * t_end;
+      for (int k = 0; k < ni; ++k) {
+        const double t = prev_t[0] + shift + static_cast<double>(k) / ni;
+        ring[static_cast<std::size_t>(k)] = static_cast<int>(mesh.positions.size());
+        ring_t[static_cast<std::size_t>(k)] = t;
+        mesh.positions.push_back(c + ri * (std::cos(kTwoPi * t) * ue + std::sin(kTwoPi * t) * ve));
+      }
+      core::stitch_loops(prev, prev_t, ring, ring_t, mesh.triangles);
+      prev = std::move(ring);
+      prev_t = std::move(ring_t);
+    }
+    const int pole = static_cast<int>(mesh.positions.size());
+    mesh.positions.push_back(base + cap_h * t_end);
+    for (std::size_t k = 0; k < prev.size(); ++k) mesh.triangles.push_back({prev[k], prev[(k + 1) % prev.size()], pole});
+  }
+
+  if (b.start_port == model.ground_port) {
+    // Flat base: the ground port's disk, turned to face down (out of the trunk).
+    const core::PortDisk disk = core::make_port_disk(ps);
+    const int offset = static_cast<int>(mesh.positions.size());
+    for (const Vec& q : disk.interior) mesh.positions.push_back(q);
+    auto vid = [&](int i) { return i < n ? out.start_ring[static_cast<std::size_t>(i)] : offset + (i - n); };
+    for (const auto& t : disk.triangles) {
+      out.base_faces.push_back(static_cast<int>(mesh.triangles.size()));
+      mesh.triangles.push_back({vid(t[0]), vid(t[2]), vid(t[1])});
+    }
+  }
+  mesh.face_tags.assign(mesh.triangles.size(), b.id);
+  return out;
+}
+
+}  // namespace arbormesh::branches

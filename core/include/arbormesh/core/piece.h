@@ -1,0 +1,41 @@
+#pragma once
+/// @file piece.h
+/// A piece of the tree surface (a joint, a branch or the trunk) as the volume stage receives
+/// it: an open surface whose boundary loops are port rings, with the ids that tie every
+/// element back to the skeleton.
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "arbormesh/core/surface_mesh.h"
+
+namespace arbormesh::core {
+
+enum class PieceKind { trunk = 0, branch = 1, joint = 2 };
+
+/// "trunk", "branch" or "joint".
+const char* piece_kind_name(PieceKind kind);
+
+struct Piece {
+  PieceKind kind = PieceKind::branch;
+  int id = -1;        ///< branch or joint id in the TreeModel
+  std::string name;   ///< physical name: trunk_0, branch_<id>, joint_<id>
+  SurfaceMesh surface;  ///< open at its port rings, outward normals
+  std::vector<int> ports;  ///< port ids whose rings bound the surface
+  /// For each entry of `ports`, the surface vertex of ring point k (k = 0..N-1).
+  std::vector<std::vector<int>> port_rings;
+  std::vector<int> base_faces;     ///< faces of the trunk's base cap
+  std::vector<int> skeleton_nodes; ///< skeleton node indices this piece covers
+  int branch_order = 0;
+  double radius = 0.0;  ///< representative radius (branch radius, or the joint's largest port)
+  Eigen::Vector3d fibre = Eigen::Vector3d::UnitZ();  ///< representative fibre direction
+};
+
+/// Finds, for each port ring, the surface vertices that are its points, by exact equality of
+/// coordinates (the port contract makes them bit for bit the same; no tolerance).
+/// @returns false (and leaves `rings` partial) when a ring point is missing or appears twice
+bool find_ring_vertices(const SurfaceMesh& surface, const std::vector<std::vector<Eigen::Vector3d>>& rings,
+                        std::vector<std::vector<int>>& ring_vertices);
+
+}  // namespace arbormesh::core

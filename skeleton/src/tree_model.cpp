@@ -1,0 +1,454 @@
+/// @file tree_model.cpp
+/// Tree -> TreeModel: cut the skeleton at its branching nodes, place the joints' balls (paper
+/// §4.1.1-4.1.2, in ball_placement.cpp), merge joints whose balls run into each other
+/// (§4.1.3), and turn every remaining joint<->branch contact into a Port (DESIGN.md).
+///
+/// Decisions (each one documented where it is implemented):
+/// - Joints are the nodes with two or more children (three or more neighbours, §4.1). A root
+///   with two or more children is a joint too; the trunk is then a *virtual stub*: a straight
+///   ray from the root pointing away from its children (minus the area-weighted mean of their
+///   directions; -z when that vanishes), with the root's radius, carrying the joint's D1 port
+///   and the ground port below the root.
+/// - Branches are the node chains between joints, the root and the tips. A child branch's
+///   radius at its joint is that of its first node (the joint node's own radius belongs to the
+///   parent branch); radii are interpolated linearly in arc length in between.
+/// - Intersection test (§4.1.1, Fig. 4), two parts, both in ball_placement.h: (1) ball j must
+///   not meet the half-infinite solid cylinder of ball i (base disk of radius r_i through P_i
+///   perpendicular to D_i, extending along D_i): the half-sphere region and the tube leaving
+///   the port stay clear of every other ball; (2) with options.skin_shrink = s > 0, ball j must
+///   not pull the s-skin off ball i's port circle (the circle lies in ball i's mixed cell), so
+///   that cutting the skin at the port plane gives the port ring exactly (DESIGN.md). The
+///   paper's test alone leaves many ports inside the fillets an s = 0.25 skin grows between
+///   balls. Every other ball of the joint is tested, dormant ones included (they are part of
+///   the skin), except ball i's own trail (the tube it continues). All obstructed balls advance
+///   together (k_i += step r_i, along the polyline), so the result does not depend on order.
+/// - Termination: each advance moves a ball at least step x (smallest radius) towards the end
+///   of a finite branch, where it merges or is absorbed, or down the trunk's straight extension,
+///   which leaves every bounded ball behind; options.max_ball_advances caps the work anyway.
+/// - Merging: two joints merge when the tube between their ports would be shorter than
+///   options.min_tube_length x the larger port radius (which covers §4.1.3's k_i > |P_TJ-P_BN|
+///   and also ports that would cross from both ends). A tip branch whose port would leave less
+///   than that before the tip is absorbed into its joint (its balls stay dormant, no port).
+/// - The ground port sits at the root unless the trunk is too short for a tube below the first
+///   joint's D1 port; then it moves down the trunk's straight extension below the root.
+/// - Frames: a branch's start port takes u = core::any_perpendicular(axis); its end port takes
+///   the start u parallel-transported (rotation-minimising) along the branch path, so a tube
+///   sweeping the path with a rotation-minimising frame meets its end ring without twist.
+
+#include "arbormesh/skeleton/tree_model.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <string>
+
+#include "arbormesh/core/error.h"
+#include "arbormesh/skeleton/validate.h"
+#include "ball_placement.h"
+
+namespace arbormesh::skeleton {
+
+namespace {
+
+using core::InputError;
+using detail::BranchCurve;
+using detail::BranchEnd;
+using detail::PlacementBranch;
+
+/// What the model needs to know about a branch beyond its curve.
+struct TopoBranch {
+  std::vector<int> nodes;  ///< ModelBranch::nodes: its skeleton nodes, joint nodes excluded
+  int start_joint = -1;    ///< placement joint at s = 0 (-1: the ground)
+  int end_joint = -1;      ///< placement joint at s = L (-1: a tip)
+  int order = 0;
+  bool is_virtual = false;
+};
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::size_t at(int i) { return static_cast<std::size_t>(i); }
+
+void validate_options(const TreeModelOptions& o) {
+  if (o.segments_per_circumference < 6 || o.segments_per_circumference > 100000)
+    throw InputError("segments_per_circumference must be in [6, 100000], got " +
+                     std::to_string(o.segments_per_circumference));
+  if (!(o.ball_step > 0.0) || !std::isfinite(o.ball_step) || o.ball_step > 100.0)
+    throw InputError("ball_step must be in (0, 100], got " + std::to_string(o.ball_step));
+  if (!(o.min_tube_length >= 0.0) || o.min_tube_length > 100.0)
+    throw InputError("min_tube_length must be in [0, 100], got " + std::to_string(o.min_tube_length));
+  if (o.min_segments < 6 || o.min_segments > o.segments_per_circumference)
+    throw InputError("min_segments must be in [6, segments_per_circumference = " +
+                     std::to_string(o.segments_per_circumference) + "], got " + std::to_string(o.min_segments));
+  if (o.max_ball_advances < 0) throw InputError("max_ball_advances must be >= 0");
+  if (!(o.skin_shrink >= 0.0 && o.skin_shrink <= 1.0))
+    throw InputError("skin_shrink must be in [0, 1], got " + std::to_string(o.skin_shrink));
+}
+
+std::string node_name(const Tree& tree, int i) {
+  const SourceLocation& s = tree.nodes[at(i)].source;
+  std::string n = "node " + std::to_string(i);
+  if (!s.label.empty())
+    n += " (" + s.label + ")";
+  else if (s.line > 0)
+    n += " (line " + std::to_string(s.line) + ")";
+  return n;
+}
+
+/// Rotates u by the smallest rotation taking unit `from` to unit `to` (one step of discrete
+/// parallel transport along a polyline).
+Eigen::Vector3d transport(const Eigen::Vector3d& u, const Eigen::Vector3d& from, const Eigen::Vector3d& to) {
+  const double c = from.dot(to);
+  if (c < -1.0 + 1e-12) return u;  // a U-turn: rotate by pi about u's own direction, keeping u
+  const Eigen::Vector3d k = from.cross(to);
+  return u + k.cross(u) + k.cross(k.cross(u)) / (1.0 + c);
+}
+
+Eigen::Vector3d orthonormal_to(const Eigen::Vector3d& u, const Eigen::Vector3d& axis) {
+  const Eigen::Vector3d w = u - u.dot(axis) * axis;
+  const double n = w.norm();
+  return n > 1e-6 ? Eigen::Vector3d(w / n) : core::any_perpendicular(axis);
+}
+
+}  // namespace
+
+TreeModel build_tree_model(const Tree& tree, const TreeModelOptions& options) {
+  validate_options(options);
+  const std::string who = tree.name.empty() ? std::string("tree") : "tree '" + tree.name + "'";
+  if (tree.root < 0 || tree.nodes.size() < 2)
+    throw InputError(tree.source_file, 0, who + " has fewer than two nodes: nothing to mesh");
+  check_tree_invariants(tree);
+  {
+    Eigen::Vector3d lo = tree.nodes[0].position, hi = lo;
+    for (const Node& n : tree.nodes) {
+      lo = lo.cwiseMin(n.position);
+      hi = hi.cwiseMax(n.position);
+    }
+    if (!((hi - lo).norm() > 0.0))
+      throw InputError(tree.source_file, 0, who + " has all its nodes at one position: nothing to mesh");
+  }
+
+  const int root = tree.root;
+  auto node = [&](int i) -> const Node& { return tree.nodes[at(i)]; };
+  auto is_joint = [&](int i) { return node(i).children.size() >= 2; };
+
+  // Preorder (iterative: chains of 100k nodes must not overflow the stack).
+  std::vector<int> preorder;
+  preorder.reserve(tree.nodes.size());
+  {
+    std::vector<int> stack{root};
+    while (!stack.empty()) {
+      const int i = stack.back();
+      stack.pop_back();
+      preorder.push_back(i);
+      const auto& ch = node(i).children;
+      for (auto it = ch.rbegin(); it != ch.rend(); ++it) stack.push_back(*it);
+    }
+  }
+  std::vector<int> joint_of_node(tree.nodes.size(), -1);
+  std::vector<int> joint_node;  // placement joint -> skeleton node, in preorder
+  for (int i : preorder)
+    if (is_joint(i)) {
+      joint_of_node[at(i)] = static_cast<int>(joint_node.size());
+      joint_node.push_back(i);
+    }
+
+  // Branches. Index 0 is the trunk (or the virtual stub), the others follow in preorder of
+  // their first node, children in input order.
+  std::vector<TopoBranch> topo;
+  std::vector<PlacementBranch> curves;
+  std::vector<int> parent_branch(joint_node.size(), -1);
+  std::vector<std::vector<int>> child_branches(joint_node.size());
+  auto make_branch = [&](int start, int first_child, bool from_ground) {
+    TopoBranch t;
+    std::vector<Eigen::Vector3d> pts{node(start).position};
+    // A child branch's radius at its joint is its own first node's: a thin twig leaving a thick
+    // limb must not start with the limb's radius.
+    std::vector<double> rad{from_ground ? node(start).radius : node(first_child).radius};
+    if (from_ground) t.nodes.push_back(start);
+    t.start_joint = from_ground ? -1 : joint_of_node[at(start)];
+    int cur = first_child;
+    for (;;) {
+      pts.push_back(node(cur).position);
+      rad.push_back(node(cur).radius);
+      if (is_joint(cur)) {
+        t.end_joint = joint_of_node[at(cur)];
+        break;
+      }
+      t.nodes.push_back(cur);
+      if (node(cur).children.empty()) break;
+      cur = node(cur).children.front();
+    }
+    PlacementBranch pb;
+    pb.joint = {t.start_joint, t.end_joint};
+    if (from_ground) {
+      // The trunk continues straight below the root, in case its port needs the room.
+      const BranchCurve plain(pts, rad);
+      Eigen::Vector3d down = -Eigen::Vector3d::UnitZ();
+      if (plain.length() > plain.zero_length()) down = -plain.tangent_at(0.0, 0);
+      pb.curve = BranchCurve(std::move(pts), std::move(rad), down);
+    } else {
+      pb.curve = BranchCurve(std::move(pts), std::move(rad));
+    }
+    const int id = static_cast<int>(topo.size());
+    if (t.end_joint >= 0) parent_branch[at(t.end_joint)] = id;
+    if (t.start_joint >= 0) child_branches[at(t.start_joint)].push_back(id);
+    topo.push_back(std::move(t));
+    curves.push_back(std::move(pb));
+  };
+
+  const bool root_is_joint = is_joint(root);
+  if (root_is_joint) {
+    // Placeholder for the virtual stub; filled once the root's children are known.
+    topo.emplace_back();
+    curves.emplace_back();
+  } else {
+    make_branch(root, node(root).children.front(), true);
+  }
+  for (int i : preorder)
+    if (is_joint(i))
+      for (int c : node(i).children) make_branch(i, c, false);
+
+  TreeModel model;
+  if (root_is_joint) {
+    // The root has several children (QSM and treetools files do this): make it a joint whose
+    // D1 is a virtual trunk stub pointing away from its children, so the tree still has a
+    // trunk and a ground port to clamp.
+    const int rj = joint_of_node[at(root)];
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    double weight = 0.0;
+    for (int b : child_branches[at(rj)]) {
+      const BranchCurve& c = curves[at(b)].curve;
+      const double r = c.radius_at(0.0);
+      if (c.length() > c.zero_length()) mean += r * r * c.tangent_at(0.0, 0);
+      weight += r * r;
+    }
+    const Eigen::Vector3d down = mean.norm() > 1e-6 * weight ? Eigen::Vector3d(-mean.normalized())
+                                                             : Eigen::Vector3d(-Eigen::Vector3d::UnitZ());
+    TopoBranch& t = topo[0];
+    t.is_virtual = true;
+    t.start_joint = -1;
+    t.end_joint = rj;
+    curves[0].joint = {-1, rj};
+    curves[0].curve = BranchCurve({node(root).position}, {node(root).radius}, down);
+    parent_branch[at(rj)] = 0;
+    model.warnings.push_back("root " + node_name(tree, root) + " has " +
+                             std::to_string(node(root).children.size()) +
+                             " children: it is a joint, and the trunk is a virtual stub below it");
+  }
+
+  // Orders: the thickest child (by its radius at the joint; the first one on ties) continues
+  // its parent's order, the others get one more. Parents come before children in `topo`.
+  for (std::size_t j = 0; j < joint_node.size(); ++j) {
+    const int o = topo[at(parent_branch[j])].order;
+    int thickest = -1;
+    double best = -1.0;
+    for (int b : child_branches[j]) {
+      const double r = curves[at(b)].curve.radius_at(0.0);
+      if (r > best) {
+        best = r;
+        thickest = b;
+      }
+    }
+    for (int b : child_branches[j]) topo[at(b)].order = b == thickest ? o : o + 1;
+  }
+
+  std::vector<std::vector<BranchEnd>> joint_ends(joint_node.size());
+  for (std::size_t j = 0; j < joint_node.size(); ++j) {
+    joint_ends[j].push_back(BranchEnd{parent_branch[j], 1});
+    for (int b : child_branches[j]) joint_ends[j].push_back(BranchEnd{b, 0});
+  }
+
+  detail::PlacementOptions popts;
+  popts.step = options.ball_step;
+  popts.min_tube = options.min_tube_length;
+  popts.max_advances = options.max_ball_advances;
+  popts.shrink = options.skin_shrink;
+  model.skin_shrink = options.skin_shrink;
+  const detail::PlacementResult placed = detail::place_balls(curves, joint_ends, popts);
+
+  // ---- Output: branches, joints, ports. ----
+  std::vector<int> branch_id(topo.size(), -1);
+  for (std::size_t b = 0; b < topo.size(); ++b)
+    if (!placed.internal[b] && !placed.absorbed[b]) {
+      branch_id[b] = static_cast<int>(model.branches.size());
+      model.branches.emplace_back();
+    }
+  AM_ASSERT(branch_id[0] == 0, "the trunk must survive placement");
+
+  // Arc length of each port on its branch: [b][side].
+  std::vector<std::array<double, 2>> port_arc(topo.size(), {0.0, 0.0});
+  std::vector<std::array<int, 2>> port_of(topo.size(), {-1, -1});
+  auto add_port = [&](int b, int side, double s, int joint) {
+    const BranchCurve& c = curves[at(b)].curve;
+    core::Port p;
+    p.id = static_cast<int>(model.ports.size());
+    p.centre = c.point_at(s);
+    p.radius = c.radius_at(s);
+    const Eigen::Vector3d t = c.tangent_at(s, side);
+    p.axis = side == 0 ? t : Eigen::Vector3d(-t);  // from the joint (or ground) into the branch
+    p.joint = joint;
+    p.branch = branch_id[at(b)];
+    port_arc[at(b)][at(side)] = s;
+    port_of[at(b)][at(side)] = p.id;
+    model.ports.push_back(p);
+    return p.id;
+  };
+
+  // Ground port: at the root, unless the first joint's D1 port leaves no room for a tube above
+  // it; then further down the trunk's straight extension (always for a virtual stub).
+  {
+    const BranchCurve& c = curves[0].curve;
+    double s = 0.0;
+    if (topo[0].end_joint >= 0) {
+      const double s_port = detail::ball_arc(c, 1, placed.k[0][1]);
+      s = c.snap(std::min(0.0, s_port - detail::min_tube(options.min_tube_length, c.radius_at(s_port))));
+      if (s < 0.0 && !topo[0].is_virtual)
+        model.warnings.push_back("the trunk is too short for its port: the ground port sits " +
+                                 std::to_string(-s) + (tree.unit.empty() ? "" : " " + tree.unit) +
+                                 " below the root " + node_name(tree, root));
+    }
+    model.ground_port = add_port(0, 0, s, -1);
+  }
+
+  std::vector<int> start_joint_of(topo.size(), -1), end_joint_of(topo.size(), -1);
+  model.joints.resize(placed.groups.size());
+  // Nodes of swallowed branches (between merged joints) and of absorbed tips join the joint.
+  for (std::size_t b = 0; b < topo.size(); ++b) {
+    int g = -1;
+    if (placed.internal[b]) g = placed.group_of_joint[at(topo[b].end_joint)];
+    if (placed.absorbed[b]) g = placed.group_of_joint[at(topo[b].start_joint)];
+    if (g < 0) continue;
+    auto& absorbed = model.joints[at(g)].absorbed_nodes;
+    absorbed.insert(absorbed.end(), topo[b].nodes.begin(), topo[b].nodes.end());
+  }
+  std::vector<int> preorder_index(tree.nodes.size(), 0);
+  for (std::size_t i = 0; i < preorder.size(); ++i) preorder_index[at(preorder[i])] = static_cast<int>(i);
+  for (std::size_t g = 0; g < placed.groups.size(); ++g) {
+    const detail::PlacedGroup& pg = placed.groups[g];
+    ModelJoint& mj = model.joints[g];
+    mj.id = static_cast<int>(g);
+    std::vector<int> members = pg.joints;
+    std::sort(members.begin(), members.end());  // placement joints are numbered in preorder
+    for (int j : members) mj.nodes.push_back(joint_node[at(j)]);
+    // Ports: the group's D1 (the parent branch of its root-most joint) first, then the
+    // children of each merged joint in preorder, input order, that still carry a port.
+    std::vector<BranchEnd> ends{BranchEnd{parent_branch[at(members.front())], 1}};
+    for (int j : members)
+      for (int b : child_branches[at(j)])
+        if (branch_id[at(b)] >= 0) ends.push_back(BranchEnd{b, 0});
+    AM_ASSERT(ends.size() == pg.active.size(), "merged joint: ports and active balls disagree");
+    for (const BranchEnd& e : ends) {
+      AM_ASSERT(std::any_of(pg.active.begin(), pg.active.end(),
+                            [&](const BranchEnd& a) { return a.branch == e.branch && a.side == e.side; }),
+                "merged joint: a port has no active ball");
+      const BranchCurve& c = curves[at(e.branch)].curve;
+      const int id =
+          add_port(e.branch, e.side, detail::ball_arc(c, e.side, placed.k[at(e.branch)][at(e.side)]), mj.id);
+      mj.ports.push_back(id);
+      const core::Port& p = model.ports[at(id)];
+      mj.balls.push_back(Ball{p.centre, p.radius, true, p.branch});
+      (e.side == 0 ? start_joint_of : end_joint_of)[at(e.branch)] = mj.id;
+    }
+    for (const detail::PlacedBall& d : pg.dormant)
+      mj.balls.push_back(Ball{d.centre, d.radius, false, branch_id[at(d.branch)]});
+    std::sort(mj.absorbed_nodes.begin(), mj.absorbed_nodes.end(),
+              [&](int a, int b) { return preorder_index[at(a)] < preorder_index[at(b)]; });
+    if (pg.capped) {
+      model.warnings.push_back("joint at " + node_name(tree, mj.nodes.front()) + " (" +
+                               std::to_string(mj.nodes.size()) +
+                               " branching node(s)): ball placement stopped after " +
+                               std::to_string(pg.advances) + " advances; some of its ports may overlap");
+      ++model.stats.capped_joints;
+    }
+  }
+
+  // Branches: path between the ports, and the frames of their two ports.
+  // Graded ring counts: one edge length for the tree, from its thickest port.
+  double r_max = 0.0;
+  for (const core::Port& p : model.ports) r_max = std::max(r_max, p.radius);
+  const double edge = 2.0 * kPi * r_max / options.segments_per_circumference;
+  auto segments_for = [&](double r) {
+    const double n = edge > 0.0 ? std::ceil(2.0 * kPi * r / edge - 1e-9) : options.segments_per_circumference;
+    return static_cast<int>(std::clamp(n, static_cast<double>(options.min_segments),
+                                       static_cast<double>(options.segments_per_circumference)));
+  };
+  for (std::size_t b = 0; b < topo.size(); ++b) {
+    if (branch_id[b] < 0) continue;
+    const TopoBranch& t = topo[b];
+    const BranchCurve& c = curves[b].curve;
+    ModelBranch& mb = model.branches[at(branch_id[b])];
+    mb.id = branch_id[b];
+    mb.nodes = t.nodes;
+    mb.start_port = port_of[b][0];
+    mb.end_port = port_of[b][1];
+    mb.parent_joint = start_joint_of[b];
+    mb.child_joint = end_joint_of[b];
+    mb.order = t.order;
+    mb.is_trunk = b == 0;
+    mb.is_virtual = t.is_virtual;
+    AM_ASSERT(mb.start_port >= 0 && (mb.end_port >= 0) == (t.end_joint >= 0), "branch without its ports");
+
+    const double s0 = port_arc[b][0];
+    const double s1 = mb.end_port >= 0 ? port_arc[b][1] : c.length();
+    // Skeleton nodes strictly between the two ends (port arcs are snapped onto nodes, so a
+    // node within rounding of an end is that end), without zero-length steps.
+    mb.path.push_back(c.point_at(s0));
+    mb.path_radius.push_back(c.radius_at(s0));
+    for (std::size_t i = 0; i < c.points().size(); ++i) {
+      const double s = c.arc()[i];
+      if (s <= s0 || s >= s1) continue;
+      if ((c.points()[i] - mb.path.back()).norm() <= c.zero_length()) continue;
+      mb.path.push_back(c.points()[i]);
+      mb.path_radius.push_back(c.radii()[i]);
+    }
+    const Eigen::Vector3d last = c.point_at(s1);
+    if (mb.path.size() > 1 && (last - mb.path.back()).norm() <= c.zero_length()) {
+      mb.path.pop_back();
+      mb.path_radius.pop_back();
+    }
+    mb.path.push_back(last);
+    mb.path_radius.push_back(c.radius_at(s1));
+
+    // Frames: u at the start from any_perpendicular, parallel-transported to the end.
+    core::Port& ps = model.ports[at(mb.start_port)];
+    const double r_branch = std::max(ps.radius, mb.end_port >= 0 ? model.ports[at(mb.end_port)].radius : 0.0);
+    const int n_ring = segments_for(r_branch);
+    mb.segments = n_ring;
+    ps.u = core::any_perpendicular(ps.axis);
+    ps.v = ps.axis.cross(ps.u);
+    core::make_ring(ps, n_ring);
+    if (mb.end_port < 0) continue;
+    Eigen::Vector3d u = ps.u, dir = ps.axis;
+    for (std::size_t i = 0; i + 1 < mb.path.size(); ++i) {
+      const Eigen::Vector3d d = mb.path[i + 1] - mb.path[i];
+      if (d.norm() <= c.zero_length()) continue;
+      const Eigen::Vector3d next = d.normalized();
+      u = orthonormal_to(transport(u, dir, next), next);
+      dir = next;
+    }
+    core::Port& pe = model.ports[at(mb.end_port)];
+    const Eigen::Vector3d forward = -pe.axis;  // the path arrives along -axis
+    u = orthonormal_to(transport(u, dir, forward), pe.axis);
+    pe.u = u;
+    pe.v = pe.axis.cross(u);
+    core::make_ring(pe, n_ring);
+  }
+  // Ports no branch framed (none expected; kept total for robustness).
+  for (core::Port& p : model.ports)
+    if (p.ring.empty()) {
+      p.u = core::any_perpendicular(p.axis);
+      p.v = p.axis.cross(p.u);
+      core::make_ring(p, segments_for(p.radius));
+    }
+
+  model.stats.joint_nodes = joint_node.size();
+  for (std::size_t b = 0; b < topo.size(); ++b) {
+    model.stats.merged_branches += placed.internal[b] ? 1 : 0;
+    model.stats.absorbed_tips += placed.absorbed[b] ? 1 : 0;
+  }
+  model.stats.ball_advances = static_cast<std::size_t>(placed.total_advances);
+  return model;
+}
+
+}  // namespace arbormesh::skeleton
