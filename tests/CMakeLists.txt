@@ -46,6 +46,15 @@ arbormesh_add_test_executable(arbormesh_branches_tests
   SOURCES branches/branch_surface_test.cpp
   LIBS arbormesh::branches arbormesh_lsystem)
 
+arbormesh_add_test_executable(arbormesh_volume_tests
+  SOURCES volume/volume_test.cpp
+  LIBS arbormesh::volume arbormesh::branches)
+
+# The joint tests (CGAL) are listed beside their sources.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/joints/joints_tests.cmake)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/joints/joints_tests.cmake)
+endif()
+
 arbormesh_add_test_executable(arbormesh_app_tests
   SOURCES app/cli_test.cpp
   LIBS arbormesh::skeleton arbormesh_lsystem nlohmann_json::nlohmann_json)

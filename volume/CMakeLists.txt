@@ -1,6 +1,21 @@
-# arbormesh::volume has no sources yet (see README.md); it is an interface target so that the
-# module graph of DESIGN.md exists from the start.
-add_library(arbormesh_volume INTERFACE)
+# TetGen has no CMake package on Debian: one imported target for it here.
+find_library(TETGEN_LIBRARY NAMES tet REQUIRED)
+find_path(TETGEN_INCLUDE_DIR tetgen.h REQUIRED)
+if(NOT TARGET TetGen::TetGen)
+  add_library(TetGen::TetGen UNKNOWN IMPORTED)
+  set_target_properties(TetGen::TetGen PROPERTIES IMPORTED_LOCATION "${TETGEN_LIBRARY}"
+                        INTERFACE_INCLUDE_DIRECTORIES "${TETGEN_INCLUDE_DIR}"
+                        INTERFACE_COMPILE_DEFINITIONS TETLIBRARY)
+endif()
+
+find_package(TBB REQUIRED)
+
+add_library(arbormesh_volume
+  src/assemble.cpp
+  src/tetgen_backend.cpp
+  src/writers.cpp
+  src/tetrahedralize.cpp)
 add_library(arbormesh::volume ALIAS arbormesh_volume)
-target_include_directories(arbormesh_volume INTERFACE include)
-target_link_libraries(arbormesh_volume INTERFACE arbormesh::core)
+target_include_directories(arbormesh_volume PUBLIC include PRIVATE src)
+target_link_libraries(arbormesh_volume PUBLIC arbormesh::core PRIVATE TetGen::TetGen TBB::tbb)
+arbormesh_target_settings(arbormesh_volume)

@@ -1,0 +1,121 @@
+#!/usr/bin/python3
+"""Independent read-back of arbormesh outputs with meshio and the gmsh Python API.
+
+usage: read_back.py ARBORMESH INPUT WORKDIR [extra arbormesh options...]
+
+Meshes INPUT to .msh, .vtu and .ply, then checks with readers that are not arbormesh's:
+the .msh and .vtu hold the same tetrahedra; every tetrahedron is tagged (part_id, a physical
+volume); physical names trunk_0 / bark / base exist; the mesh is conforming (each interior
+face in two tets, the boundary faces are exactly the bark + base triangles); the meshed volume
+equals the enclosed volume of the written surface to 1e-9.
+Prints 'N passed, N failed'.
+"""
+import collections
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+
+failures = []
+passed = 0
+
+
+def check(cond, what):
+    global passed
+    if cond:
+        passed += 1
+    else:
+        failures.append(what)
+        print("FAIL:", what)
+
+
+def tet_volumes(points, tets):
+    a = points[tets[:, 1]] - points[tets[:, 0]]
+    b = points[tets[:, 2]] - points[tets[:, 0]]
+    c = points[tets[:, 3]] - points[tets[:, 0]]
+    return np.einsum("ij,ij->i", a, np.cross(b, c)) / 6.0
+
+
+def main():
+    exe, inp, work = sys.argv[1:4]
+    extra = sys.argv[4:]
+    os.makedirs(work, exist_ok=True)
+    stem = os.path.join(work, "mesh")
+    cmd = [exe, "mesh", inp, "-o", stem + ".msh", "-o", stem + ".vtu", "-o", stem + ".ply",
+           "--report", stem + ".json", "-q"] + extra
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    check(r.returncode == 0, "arbormesh exit status %d: %s" % (r.returncode, r.stderr.strip()))
+    if r.returncode != 0:
+        return
+    report = json.load(open(stem + ".json"))
+
+    import meshio
+    msh = meshio.read(stem + ".msh")
+    vtu = meshio.read(stem + ".vtu")
+    ply = meshio.read(stem + ".ply")
+    tets = np.concatenate([c.data for c in msh.cells if c.type == "tetra"])
+    tris = np.concatenate([c.data for c in msh.cells if c.type == "triangle"])
+    vtets = np.concatenate([c.data for c in vtu.cells if c.type == "tetra"])
+    pts = msh.points
+    nt = report["trees"][0]["volume"]["tetrahedra"]
+    check(len(tets) == nt, "msh tetrahedra %d == report %d" % (len(tets), nt))
+    check(len(vtets) == nt, "vtu tetrahedra %d == report %d" % (len(vtets), nt))
+    check(len(pts) == report["trees"][0]["volume"]["nodes"], "node count matches the report")
+    check(np.array_equal(np.sort(np.sort(tets, axis=1), axis=0), np.sort(np.sort(vtets, axis=1), axis=0)),
+          "msh and vtu hold the same tetrahedra")
+    check(np.allclose(pts, vtu.points, rtol=0, atol=0), "msh and vtu hold the same nodes")
+    # Tag coverage: every tet has a part_id and a physical tag.
+    part = np.concatenate([d for d, c in zip(vtu.cell_data["part_id"], vtu.cells) if c.type == "tetra"])
+    check(len(part) == nt and part.min() >= 0, "every tetrahedron has a part_id")
+    phys = msh.cell_data_dict["gmsh:physical"]
+    check(len(phys["tetra"]) == nt and phys["tetra"].min() >= 1, "every tetrahedron is in a physical volume")
+    names = {name: tuple(v) for name, v in msh.field_data.items()}
+    check("bark" in names and "base" in names, "physical surfaces bark and base exist")
+    check(any(n.startswith("trunk_") for n in names), "physical volume trunk_0 exists")
+    for key in ("part_kind", "branch_order", "radius", "fibre"):
+        check(key in vtu.cell_data, "vtu has cell array " + key)
+    fib = np.concatenate([d for d, c in zip(vtu.cell_data["fibre"], vtu.cells) if c.type == "tetra"])
+    check(np.allclose(np.linalg.norm(fib, axis=1), 1.0, atol=1e-12), "fibre directions are unit vectors")
+    # Conformity.
+    vol = tet_volumes(pts, tets)
+    check(vol.min() > 0, "no inverted or flat tetrahedron (min volume %g)" % vol.min())
+    faces = collections.Counter()
+    for t in tets:
+        for f in ((t[0], t[1], t[2]), (t[0], t[1], t[3]), (t[0], t[2], t[3]), (t[1], t[2], t[3])):
+            faces[tuple(sorted(f))] += 1
+    check(max(faces.values()) <= 2, "no face in more than two tetrahedra")
+    free = {f for f, c in faces.items() if c == 1}
+    bnd = {tuple(sorted(f)) for f in tris}
+    check(free == bnd, "boundary faces of the tets are exactly the bark and base triangles")
+    used = np.zeros(len(pts), bool)
+    used[tets.ravel()] = True
+    check(used.all(), "no unused node")
+    # Volume against the written surface (independent file).
+    sp = ply.points
+    st = np.concatenate([c.data for c in ply.cells if c.type == "triangle"])
+    enclosed = np.einsum("ij,ij->i", sp[st[:, 0]], np.cross(sp[st[:, 1]], sp[st[:, 2]])).sum() / 6.0
+    check(abs(vol.sum() / enclosed - 1.0) < 1e-9, "meshed volume %.12g == surface volume %.12g" % (vol.sum(), enclosed))
+    # gmsh's own reader.
+    import gmsh
+    gmsh.initialize()
+    gmsh.option.setNumber("General.Terminal", 0)
+    gmsh.open(stem + ".msh")
+    groups = gmsh.model.getPhysicalGroups()
+    gnames = {gmsh.model.getPhysicalName(d, t) for d, t in groups}
+    check({"bark", "base"} <= gnames, "gmsh sees physical groups bark and base")
+    etypes, etags, _ = gmsh.model.mesh.getElements(3)
+    count = sum(len(t) for t in etags)
+    check(count == nt, "gmsh reads %d tetrahedra (expected %d)" % (count, nt))
+    gmsh.finalize()
+
+
+if __name__ == "__main__":
+    try:
+        main()
+    except Exception as e:  # an unreadable file is a failure, reported as such
+        failures.append("exception: %r" % (e,))
+        print("FAIL: exception", repr(e))
+    print("%d passed, %d failed" % (passed, len(failures)))
+    sys.exit(1 if failures else 0)

@@ -1,0 +1,187 @@
+// Volume stage: TetGen keeps every boundary triangle, pieces stitch into one conforming mesh,
+// the meshed volume equals the enclosed volume of the surface, results do not depend on the
+// number of threads.
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <map>
+
+#include "arbormesh/branches/branch_surface.h"
+#include "arbormesh/core/error.h"
+#include "arbormesh/skeleton/tree_builder.h"
+#include "arbormesh/skeleton/tree_model.h"
+#include "arbormesh/volume/assemble.h"
+#include "arbormesh/volume/tetrahedralize.h"
+
+using namespace arbormesh;
+
+namespace {
+
+skeleton::Tree straight_trunk(double length, double radius) {
+  skeleton::TreeBuilder b("trunk", "m", {});
+  for (int i = 0; i < 3; ++i) {
+    skeleton::NodeRecord r;
+    r.id = i;
+    r.has_parent = i > 0;
+    r.parent_id = i - 1;
+    r.position = {0.1 * i, 0, length * i / 2.0};
+    r.radius = radius;
+    b.add(r);
+  }
+  return b.build().at(0);
+}
+
+core::Piece trunk_piece(const skeleton::TreeModel& model) {
+  auto s = branches::build_branch_surface(model, 0);
+  core::Piece p;
+  p.kind = core::PieceKind::trunk;
+  p.id = 0;
+  p.name = "trunk_0";
+  p.surface = std::move(s.mesh);
+  p.base_faces = std::move(s.base_faces);
+  return p;
+}
+
+/// A straight trunk cut in two pieces at a port half-way up: piece 0 from the ground to the
+/// cut, piece 1 from the cut to a rounded tip. Both sides use the same ring points; the cut's
+/// port (id 1) faces down into piece 0 and its mirror (id 2, same points in reverse order)
+/// faces up into piece 1, so the pieces share port 1's disk.
+struct SplitTrunk {
+  skeleton::TreeModel model;
+  std::vector<core::Piece> pieces;
+};
+
+SplitTrunk split_trunk(double length, double radius, int n) {
+  SplitTrunk st;
+  auto& m = st.model;
+  auto make_port = [&](int id, Eigen::Vector3d c, Eigen::Vector3d axis) {
+    core::Port p;
+    p.id = id;
+    p.centre = c;
+    p.axis = axis;
+    p.u = Eigen::Vector3d::UnitX();
+    p.v = axis.cross(p.u);
+    p.radius = radius;
+    core::make_ring(p, n);
+    m.ports.push_back(p);
+  };
+  make_port(0, {0, 0, 0}, Eigen::Vector3d::UnitZ());
+  make_port(1, {0, 0, length / 2}, -Eigen::Vector3d::UnitZ());
+  make_port(2, {0, 0, length / 2}, Eigen::Vector3d::UnitZ());
+  for (int k = 0; k < n; ++k) m.ports[2].ring[static_cast<std::size_t>(k)] = m.ports[1].ring[static_cast<std::size_t>((n - k) % n)];
+  m.ground_port = 0;
+  skeleton::ModelBranch lower, upper;
+  lower.id = 0;
+  lower.path = {{0, 0, 0}, {0, 0, length / 2}};
+  lower.path_radius = {radius, radius};
+  lower.start_port = 0;
+  lower.end_port = 1;
+  lower.is_trunk = true;
+  upper.id = 1;
+  upper.path = {{0, 0, length / 2}, {0, 0, length}};
+  upper.path_radius = {radius, radius};
+  upper.start_port = 2;
+  m.branches = {lower, upper};
+  auto a = branches::build_branch_surface(m, 0);
+  auto b = branches::build_branch_surface(m, 1);
+  core::Piece pa, pb;
+  pa.kind = core::PieceKind::trunk;
+  pa.id = 0;
+  pa.name = "trunk_0";
+  pa.surface = std::move(a.mesh);
+  pa.base_faces = std::move(a.base_faces);
+  pa.ports = {1};
+  pa.port_rings = {a.end_ring};
+  pb.kind = core::PieceKind::branch;
+  pb.id = 1;
+  pb.name = "branch_1";
+  pb.surface = std::move(b.mesh);
+  pb.ports = {1};
+  std::vector<int> ring(static_cast<std::size_t>(n));
+  for (int j = 0; j < n; ++j) ring[static_cast<std::size_t>(j)] = b.start_ring[static_cast<std::size_t>((n - j) % n)];
+  pb.port_rings = {ring};
+  st.pieces = {pa, pb};
+  return st;
+}
+
+double enclosed_volume(const core::SurfaceMesh& s) {
+  double v = 0;
+  for (const auto& t : s.triangles)
+    v += s.positions[t[0]].dot(s.positions[t[1]].cross(s.positions[t[2]])) / 6.0;
+  return v;
+}
+
+}  // namespace
+
+TEST(Tetrahedralize, KeepsTheBoundaryAndTheVolume) {
+  const auto model = skeleton::build_tree_model(straight_trunk(5.0, 0.15));
+  ASSERT_EQ(model.branches.size(), 1u);
+  const core::Piece trunk = trunk_piece(model);
+  const core::TetMesh m = volume::mesh_volume({trunk}, model.ports, {});
+  const auto c = volume::check_conformity(m);
+  EXPECT_TRUE(c.ok()) << c.nonconforming_faces << " bad faces, " << c.inverted << " inverted";
+  EXPECT_EQ(m.boundary.size(), trunk.surface.triangles.size());
+  EXPECT_NEAR(c.volume / enclosed_volume(trunk.surface), 1.0, 1e-9);
+  // The surface vertices come first, unchanged.
+  for (std::size_t i = 0; i < trunk.surface.positions.size(); ++i) ASSERT_TRUE(m.positions[i] == trunk.surface.positions[i]);
+  std::size_t base = 0;
+  for (int t : m.boundary_tags) base += t == volume::SurfaceTag::base;
+  EXPECT_EQ(base, trunk.base_faces.size());
+  EXPECT_GT(m.tets.size(), 100u);
+}
+
+TEST(Tetrahedralize, OpenSurfaceIsAMeshingErrorNamingThePiece) {
+  const auto model = skeleton::build_tree_model(straight_trunk(2.0, 0.1));
+  core::Piece trunk = trunk_piece(model);
+  trunk.surface.triangles.pop_back();  // a hole
+  try {
+    volume::mesh_volume({trunk}, model.ports, {});
+    FAIL() << "an open surface must not mesh";
+  } catch (const core::MeshingError& e) {
+    EXPECT_NE(std::string(e.what()).find("trunk_0"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Tetrahedralize, SameResultForAnyThreadCount) {
+  const auto model = skeleton::build_tree_model(straight_trunk(3.0, 0.2));
+  const core::Piece trunk = trunk_piece(model);
+  volume::VolumeOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  const auto a = volume::mesh_volume({trunk, trunk}, model.ports, one);
+  const auto b = volume::mesh_volume({trunk, trunk}, model.ports, two);
+  EXPECT_EQ(a.positions, b.positions);
+  EXPECT_EQ(a.tets, b.tets);
+}
+
+TEST(Stitching, TwoPiecesSharingAPortBecomeOneConformingSolid) {
+  const int n = 16;
+  const SplitTrunk st = split_trunk(2.0, 0.1, n);
+  const core::TetMesh m = volume::mesh_volume(st.pieces, st.model.ports, {});
+  const auto c = volume::check_conformity(m);
+  EXPECT_TRUE(c.ok()) << c.nonconforming_faces << " bad faces, " << c.inverted << " inverted, " << c.unused_nodes
+                      << " unused nodes";
+  // The boundary is the two piece surfaces; the shared disk is interior.
+  EXPECT_EQ(m.boundary.size(), st.pieces[0].surface.triangles.size() + st.pieces[1].surface.triangles.size());
+  // One node per ring point: the two pieces' vertices minus the n shared ones, plus interior.
+  std::map<std::array<double, 3>, int> seen;
+  for (const auto& p : m.positions) ++seen[{p.x(), p.y(), p.z()}];
+  for (const auto& [p, count] : seen) ASSERT_EQ(count, 1) << "duplicate node at " << p[0] << " " << p[1] << " " << p[2];
+  // Both pieces' tets are present and the volume is the union's.
+  std::size_t t0 = 0, t1 = 0;
+  for (int t : m.tet_tags) (t == 0 ? t0 : t1) += 1;
+  EXPECT_GT(t0, 0u);
+  EXPECT_GT(t1, 0u);
+  const double v = enclosed_volume(st.pieces[0].surface) + enclosed_volume(st.pieces[1].surface);
+  // Each open piece's "enclosed volume" misses its disk's cone from the origin; the disk lies
+  // in a plane through the axis' point (0, 0, 1) and the two cones cancel.
+  EXPECT_NEAR(c.volume / v, 1.0, 1e-9);
+}
+
+TEST(Stitching, APortRingUsedByOnePieceOnlyIsAMeshingError) {
+  SplitTrunk st = split_trunk(2.0, 0.1, 12);
+  st.pieces.pop_back();
+  EXPECT_THROW(volume::assemble_surface(st.pieces, st.model.ports), core::MeshingError);
+}

@@ -1,0 +1,222 @@
+#include "arbormesh/volume/assemble.h"
+
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <map>
+#include <optional>
+
+#include "arbormesh/core/error.h"
+#include "arbormesh/core/port_disk.h"
+
+namespace arbormesh::volume {
+namespace {
+
+std::string describe(const core::Piece& p) {
+  std::string s = p.name + " (skeleton nodes";
+  for (std::size_t i = 0; i < p.skeleton_nodes.size() && i < 8; ++i) s += " " + std::to_string(p.skeleton_nodes[i]);
+  if (p.skeleton_nodes.size() > 8) s += " ...";
+  if (p.skeleton_nodes.empty()) s += " none";
+  return s + ")";
+}
+
+/// Global vertex ids of shared port points (ring points, then disk interior points).
+struct PortVertices {
+  std::vector<int> ring;
+  std::vector<int> disk;  ///< interior disk points (volume only)
+};
+
+/// True when the open surface runs along ring k -> k+1 (so the closing disk must run k+1 -> k).
+bool surface_follows_ring(const core::SurfaceMesh& s, const std::vector<int>& ring) {
+  if (ring.size() < 2) return false;
+  const int a = ring[0], b = ring[1];
+  for (const auto& t : s.triangles)
+    for (int k = 0; k < 3; ++k)
+      if (t[static_cast<std::size_t>(k)] == a && t[static_cast<std::size_t>((k + 1) % 3)] == b) return true;
+  return false;
+}
+
+}  // namespace
+
+AssembledSurface assemble_surface(const std::vector<core::Piece>& pieces, const std::vector<core::Port>& ports) {
+  AssembledSurface out;
+  std::vector<PortVertices> shared(ports.size());
+  std::vector<int> uses(ports.size(), 0);
+  for (std::size_t pi = 0; pi < pieces.size(); ++pi) {
+    const core::Piece& piece = pieces[pi];
+    AM_ASSERT(piece.ports.size() == piece.port_rings.size(), "piece ports and rings differ");
+    std::vector<int> global(piece.surface.positions.size(), -1);
+    for (std::size_t k = 0; k < piece.ports.size(); ++k) {
+      const int port = piece.ports[k];
+      AM_ASSERT(port >= 0 && static_cast<std::size_t>(port) < ports.size(), "port id out of range");
+      auto& sv = shared[static_cast<std::size_t>(port)];
+      ++uses[static_cast<std::size_t>(port)];
+      const auto& ring = piece.port_rings[k];
+      if (sv.ring.empty()) {
+        for (int v : ring) {
+          sv.ring.push_back(static_cast<int>(out.mesh.positions.size()));
+          out.mesh.positions.push_back(piece.surface.positions[static_cast<std::size_t>(v)]);
+        }
+      }
+      if (sv.ring.size() != ring.size())
+        throw core::MeshingError(describe(piece) + ": port " + std::to_string(port) + " has " +
+                                 std::to_string(ring.size()) + " ring points here but " +
+                                 std::to_string(sv.ring.size()) + " on its other side");
+      for (std::size_t i = 0; i < ring.size(); ++i) global[static_cast<std::size_t>(ring[i])] = sv.ring[i];
+    }
+    for (std::size_t v = 0; v < global.size(); ++v)
+      if (global[v] < 0) {
+        global[v] = static_cast<int>(out.mesh.positions.size());
+        out.mesh.positions.push_back(piece.surface.positions[v]);
+      }
+    std::vector<char> is_base(piece.surface.triangles.size(), 0);
+    for (int f : piece.base_faces) is_base[static_cast<std::size_t>(f)] = 1;
+    for (std::size_t f = 0; f < piece.surface.triangles.size(); ++f) {
+      const auto& t = piece.surface.triangles[f];
+      out.mesh.triangles.push_back({global[static_cast<std::size_t>(t[0])], global[static_cast<std::size_t>(t[1])],
+                                    global[static_cast<std::size_t>(t[2])]});
+      out.mesh.face_tags.push_back(static_cast<int>(pi));
+      out.face_kind.push_back(is_base[f] ? SurfaceTag::base : SurfaceTag::bark);
+    }
+  }
+  for (std::size_t p = 0; p < ports.size(); ++p)
+    if (uses[p] != 0 && uses[p] != 2)
+      throw core::MeshingError("port " + std::to_string(p) + " is used by " + std::to_string(uses[p]) +
+                               " piece(s); every port joins exactly two");
+  return out;
+}
+
+ConformityReport check_conformity(const core::TetMesh& m) {
+  using Face = std::array<int, 3>;
+  ConformityReport r;
+  std::map<Face, int> count;
+  std::vector<char> used(m.positions.size(), 0);
+  for (std::size_t t = 0; t < m.tets.size(); ++t) {
+    const auto& e = m.tets[t];
+    const double v = core::tet_volume(m, t);
+    if (!(v > 0)) ++r.inverted;
+    r.volume += v;
+    for (int i : e) used[static_cast<std::size_t>(i)] = 1;
+    const Face fs[4] = {{e[0], e[1], e[2]}, {e[0], e[1], e[3]}, {e[0], e[2], e[3]}, {e[1], e[2], e[3]}};
+    for (Face f : fs) {
+      std::sort(f.begin(), f.end());
+      ++count[f];
+    }
+  }
+  std::map<Face, int> boundary;
+  for (Face f : m.boundary) {
+    std::sort(f.begin(), f.end());
+    ++boundary[f];
+  }
+  for (const auto& [f, c] : count) {
+    if (c == 2) {
+      ++r.interior_faces;
+      if (boundary.count(f)) ++r.nonconforming_faces;
+    } else if (c == 1) {
+      ++r.boundary_faces;
+      if (!boundary.count(f)) ++r.nonconforming_faces;
+    } else {
+      ++r.nonconforming_faces;
+    }
+  }
+  if (boundary.size() != m.boundary.size() || r.boundary_faces != boundary.size()) ++r.nonconforming_faces;
+  for (char u : used) r.unused_nodes += u ? 0 : 1;
+  return r;
+}
+
+core::TetMesh mesh_volume(const std::vector<core::Piece>& pieces, const std::vector<core::Port>& ports,
+                          const VolumeOptions& options) {
+  // Disks are built once per port; both pieces at a port use the same one.
+  std::vector<std::optional<core::PortDisk>> disks(ports.size());
+  for (const auto& piece : pieces)
+    for (int p : piece.ports)
+      if (!disks[static_cast<std::size_t>(p)]) disks[static_cast<std::size_t>(p)] = core::make_port_disk(ports[static_cast<std::size_t>(p)]);
+
+  // Close and tetrahedralize each piece on its own.
+  std::vector<std::vector<std::vector<int>>> disk_local(pieces.size());  // per piece, per port: local ids of disk interior points
+  std::vector<core::TetMesh> local(pieces.size());
+  std::vector<std::string> errors(pieces.size());
+  auto mesh_piece = [&](std::size_t pi) {
+    const core::Piece& piece = pieces[pi];
+    core::SurfaceMesh s = piece.surface;
+    s.face_tags.assign(s.triangles.size(), SurfaceTag::bark);
+    for (int f : piece.base_faces) s.face_tags[static_cast<std::size_t>(f)] = SurfaceTag::base;
+    disk_local[pi].resize(piece.ports.size());
+    for (std::size_t k = 0; k < piece.ports.size(); ++k) {
+      const auto& disk = *disks[static_cast<std::size_t>(piece.ports[k])];
+      const auto& ring = piece.port_rings[k];
+      const int n = static_cast<int>(ring.size());
+      const bool flip = surface_follows_ring(piece.surface, ring);
+      auto& ids = disk_local[pi][k];
+      for (const auto& q : disk.interior) {
+        ids.push_back(static_cast<int>(s.positions.size()));
+        s.positions.push_back(q);
+      }
+      auto vid = [&](int i) { return i < n ? ring[static_cast<std::size_t>(i)] : ids[static_cast<std::size_t>(i - n)]; };
+      for (const auto& t : disk.triangles) {
+        s.triangles.push_back(flip ? std::array<int, 3>{vid(t[0]), vid(t[2]), vid(t[1])}
+                                   : std::array<int, 3>{vid(t[0]), vid(t[1]), vid(t[2])});
+        s.face_tags.push_back(0);  // interface
+      }
+    }
+    try {
+      local[pi] = tetrahedralize(s, options.tet, describe(piece));
+    } catch (const core::Error& e) {
+      errors[pi] = e.what();
+    }
+  };
+  {
+    std::optional<tbb::global_control> limit;
+    if (options.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(options.threads));
+    tbb::parallel_for(std::size_t(0), pieces.size(), mesh_piece);
+  }
+  for (std::size_t pi = 0; pi < pieces.size(); ++pi)
+    if (!errors[pi].empty()) throw core::MeshingError(errors[pi]);
+
+  // Stitch: port ring and disk points are shared by their port; everything else is per piece.
+  core::TetMesh out;
+  std::vector<PortVertices> shared(ports.size());
+  for (std::size_t pi = 0; pi < pieces.size(); ++pi) {
+    const core::Piece& piece = pieces[pi];
+    const core::TetMesh& lm = local[pi];
+    std::vector<int> global(lm.positions.size(), -1);
+    for (std::size_t k = 0; k < piece.ports.size(); ++k) {
+      auto& sv = shared[static_cast<std::size_t>(piece.ports[k])];
+      const auto& ring = piece.port_rings[k];
+      const auto& ids = disk_local[pi][k];
+      if (sv.ring.empty()) {
+        for (int v : ring) {
+          sv.ring.push_back(static_cast<int>(out.positions.size()));
+          out.positions.push_back(lm.positions[static_cast<std::size_t>(v)]);
+        }
+        for (int v : ids) {
+          sv.disk.push_back(static_cast<int>(out.positions.size()));
+          out.positions.push_back(lm.positions[static_cast<std::size_t>(v)]);
+        }
+      }
+      for (std::size_t i = 0; i < ring.size(); ++i) global[static_cast<std::size_t>(ring[i])] = sv.ring[i];
+      for (std::size_t i = 0; i < ids.size(); ++i) global[static_cast<std::size_t>(ids[i])] = sv.disk[i];
+    }
+    for (std::size_t v = 0; v < global.size(); ++v)
+      if (global[v] < 0) {
+        global[v] = static_cast<int>(out.positions.size());
+        out.positions.push_back(lm.positions[v]);
+      }
+    for (const auto& e : lm.tets) {
+      out.tets.push_back({global[static_cast<std::size_t>(e[0])], global[static_cast<std::size_t>(e[1])],
+                          global[static_cast<std::size_t>(e[2])], global[static_cast<std::size_t>(e[3])]});
+      out.tet_tags.push_back(static_cast<int>(pi));
+    }
+    for (std::size_t f = 0; f < lm.boundary.size(); ++f) {
+      if (lm.boundary_tags[f] == 0) continue;  // interface disk: interior of the stitched mesh
+      const auto& t = lm.boundary[f];
+      out.boundary.push_back({global[static_cast<std::size_t>(t[0])], global[static_cast<std::size_t>(t[1])],
+                              global[static_cast<std::size_t>(t[2])]});
+      out.boundary_tags.push_back(lm.boundary_tags[f]);
+    }
+  }
+  return out;
+}
+
+}  // namespace arbormesh::volume

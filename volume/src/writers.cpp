@@ -1,0 +1,361 @@
+#include "arbormesh/volume/writers.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+
+#include "arbormesh/core/error.h"
+
+namespace arbormesh::volume {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string lower_ext(const std::string& path) {
+  std::string e = fs::path(path).extension().string();
+  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return e;
+}
+
+/// Writes through a temporary file renamed into place only when the writer succeeded.
+void write_atomically(const std::string& path, const std::function<void(std::ostream&)>& body) {
+  const fs::path target(path);
+  const fs::path tmp = target.parent_path() / ("." + target.filename().string() + ".partial");
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out) throw core::InputError(path, 0, "cannot write file");
+    try {
+      body(out);
+    } catch (...) {
+      out.close();
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw;
+    }
+    out.flush();
+    if (!out) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw core::InputError(path, 0, "write failed (disk full?)");
+    }
+  }
+  fs::rename(tmp, target);
+}
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+template <typename T>
+void put(std::ostream& out, T v) {
+  out.write(reinterpret_cast<const char*>(&v), sizeof(T));
+}
+
+std::string unit_text(const std::string& unit) { return unit.empty() ? "undeclared (the input's)" : unit; }
+
+// ---- surfaces ---------------------------------------------------------------------------------
+
+void write_obj(std::ostream& out, const AssembledSurface& s, const std::vector<PieceInfo>& pieces, const ExportOptions& o) {
+  out << "# arbormesh tree surface\n# unit: " << unit_text(o.unit) << "\n";
+  for (const auto& p : s.mesh.positions) out << "v " << num(p.x()) << ' ' << num(p.y()) << ' ' << num(p.z()) << '\n';
+  // Faces grouped by piece (and base), in piece order.
+  std::vector<std::size_t> order(s.mesh.triangles.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  auto group = [&](std::size_t f) { return std::make_pair(s.mesh.face_tags[f], s.face_kind[f]); };
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return group(a) < group(b); });
+  std::pair<int, int> current{-1, -1};
+  for (std::size_t f : order) {
+    if (group(f) != current) {
+      current = group(f);
+      const auto& info = pieces[static_cast<std::size_t>(current.first)];
+      out << "g " << (current.second == SurfaceTag::base ? "base" : info.name) << "\n";
+    }
+    const auto& t = s.mesh.triangles[f];
+    out << "f " << t[0] + 1 << ' ' << t[1] + 1 << ' ' << t[2] + 1 << '\n';
+  }
+}
+
+void write_ply(std::ostream& out, const AssembledSurface& s, const ExportOptions& o) {
+  out << "ply\nformat binary_little_endian 1.0\ncomment arbormesh tree surface\ncomment unit: " << unit_text(o.unit)
+      << "\ncomment face piece: index of the piece; kind: 1 bark, 2 base\n"
+      << "element vertex " << s.mesh.positions.size() << "\nproperty double x\nproperty double y\nproperty double z\n"
+      << "element face " << s.mesh.triangles.size()
+      << "\nproperty list uchar int vertex_indices\nproperty int piece\nproperty int kind\nend_header\n";
+  for (const auto& p : s.mesh.positions)
+    for (int k = 0; k < 3; ++k) put<double>(out, p[k]);
+  for (std::size_t f = 0; f < s.mesh.triangles.size(); ++f) {
+    put<std::uint8_t>(out, 3);
+    for (int v : s.mesh.triangles[f]) put<std::int32_t>(out, v);
+    put<std::int32_t>(out, s.mesh.face_tags[f]);
+    put<std::int32_t>(out, s.face_kind[f]);
+  }
+}
+
+void write_stl(std::ostream& out, const AssembledSurface& s, const ExportOptions& o) {
+  char header[80] = {};
+  std::snprintf(header, sizeof header, "arbormesh tree surface, unit: %s", unit_text(o.unit).c_str());
+  out.write(header, 80);
+  put<std::uint32_t>(out, static_cast<std::uint32_t>(s.mesh.triangles.size()));
+  for (const auto& t : s.mesh.triangles) {
+    const auto& a = s.mesh.positions[static_cast<std::size_t>(t[0])];
+    const auto& b = s.mesh.positions[static_cast<std::size_t>(t[1])];
+    const auto& c = s.mesh.positions[static_cast<std::size_t>(t[2])];
+    Eigen::Vector3d n = (b - a).cross(c - a);
+    if (n.norm() > 0) n.normalize();
+    for (int k = 0; k < 3; ++k) put<float>(out, static_cast<float>(n[k]));
+    for (const auto* p : {&a, &b, &c})
+      for (int k = 0; k < 3; ++k) put<float>(out, static_cast<float>((*p)[k]));
+    put<std::uint16_t>(out, 0);
+  }
+}
+
+void write_off(std::ostream& out, const AssembledSurface& s, const ExportOptions& o) {
+  out << "OFF\n# arbormesh tree surface, unit: " << unit_text(o.unit) << "\n"
+      << s.mesh.positions.size() << ' ' << s.mesh.triangles.size() << " 0\n";
+  for (const auto& p : s.mesh.positions) out << num(p.x()) << ' ' << num(p.y()) << ' ' << num(p.z()) << '\n';
+  for (const auto& t : s.mesh.triangles) out << "3 " << t[0] << ' ' << t[1] << ' ' << t[2] << '\n';
+}
+
+// ---- volumes ----------------------------------------------------------------------------------
+
+struct Bounds {
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);
+  void add(const Eigen::Vector3d& p) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+};
+
+/// Element ordering shared by the writers: tets grouped by piece (stable), then boundary faces
+/// grouped by tag.
+struct Layout {
+  std::vector<std::vector<std::size_t>> tets_of_piece;
+  std::vector<std::size_t> bark, base;
+};
+Layout layout(const core::TetMesh& m, std::size_t n_pieces) {
+  Layout l;
+  l.tets_of_piece.resize(n_pieces);
+  for (std::size_t t = 0; t < m.tets.size(); ++t) l.tets_of_piece.at(static_cast<std::size_t>(m.tet_tags[t])).push_back(t);
+  for (std::size_t f = 0; f < m.boundary.size(); ++f) (m.boundary_tags[f] == SurfaceTag::base ? l.base : l.bark).push_back(f);
+  return l;
+}
+
+std::string quoted(const std::string& s) { return "\"" + s + "\""; }
+
+void write_msh41(std::ostream& out, const core::TetMesh& m, const std::vector<PieceInfo>& pieces, const ExportOptions& o) {
+  const Layout l = layout(m, pieces.size());
+  const std::size_t np = pieces.size();
+  out << "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n";
+  out << "$Comments\narbormesh volume mesh; unit: " << unit_text(o.unit) << "\n$EndComments\n";
+  // Physical groups: surfaces bark (1), base (2); volumes one per piece (tag = index + 1).
+  out << "$PhysicalNames\n" << (2 + np) << "\n2 1 \"bark\"\n2 2 \"base\"\n";
+  for (std::size_t i = 0; i < np; ++i) out << "3 " << i + 1 << ' ' << quoted(pieces[i].name) << "\n";
+  out << "$EndPhysicalNames\n";
+  Bounds bark_b, base_b;
+  for (std::size_t f : l.bark)
+    for (int v : m.boundary[f]) bark_b.add(m.positions[static_cast<std::size_t>(v)]);
+  for (std::size_t f : l.base)
+    for (int v : m.boundary[f]) base_b.add(m.positions[static_cast<std::size_t>(v)]);
+  std::vector<Bounds> vb(np);
+  for (std::size_t i = 0; i < np; ++i)
+    for (std::size_t t : l.tets_of_piece[i])
+      for (int v : m.tets[t]) vb[i].add(m.positions[static_cast<std::size_t>(v)]);
+  auto bbox = [&](const Bounds& b) {
+    return num(b.lo.x()) + ' ' + num(b.lo.y()) + ' ' + num(b.lo.z()) + ' ' + num(b.hi.x()) + ' ' + num(b.hi.y()) + ' ' +
+           num(b.hi.z());
+  };
+  const int n_surf = (l.bark.empty() ? 0 : 1) + (l.base.empty() ? 0 : 1);
+  out << "$Entities\n0 0 " << n_surf << ' ' << np << "\n";
+  if (!l.bark.empty()) out << "1 " << bbox(bark_b) << " 1 1 0\n";
+  if (!l.base.empty()) out << "2 " << bbox(base_b) << " 1 2 0\n";
+  for (std::size_t i = 0; i < np; ++i) out << i + 1 << ' ' << bbox(vb[i]) << " 1 " << i + 1 << " 0\n";
+  out << "$EndEntities\n";
+  // All nodes in one block on the first volume entity.
+  out << "$Nodes\n1 " << m.positions.size() << " 1 " << m.positions.size() << "\n3 1 0 " << m.positions.size() << "\n";
+  for (std::size_t i = 0; i < m.positions.size(); ++i) out << i + 1 << '\n';
+  for (const auto& p : m.positions) out << num(p.x()) << ' ' << num(p.y()) << ' ' << num(p.z()) << '\n';
+  out << "$EndNodes\n";
+  std::size_t blocks = n_surf, nel = l.bark.size() + l.base.size() + m.tets.size();
+  for (std::size_t i = 0; i < np; ++i) blocks += l.tets_of_piece[i].empty() ? 0 : 1;
+  out << "$Elements\n" << blocks << ' ' << nel << " 1 " << nel << "\n";
+  std::size_t tag = 1;
+  auto faces = [&](int entity, const std::vector<std::size_t>& list) {
+    if (list.empty()) return;
+    out << "2 " << entity << " 2 " << list.size() << "\n";
+    for (std::size_t f : list) {
+      const auto& t = m.boundary[f];
+      out << tag++ << ' ' << t[0] + 1 << ' ' << t[1] + 1 << ' ' << t[2] + 1 << '\n';
+    }
+  };
+  faces(1, l.bark);
+  faces(2, l.base);
+  std::vector<std::size_t> tet_tag(m.tets.size());
+  for (std::size_t i = 0; i < np; ++i) {
+    if (l.tets_of_piece[i].empty()) continue;
+    out << "3 " << i + 1 << " 4 " << l.tets_of_piece[i].size() << "\n";
+    for (std::size_t t : l.tets_of_piece[i]) {
+      const auto& e = m.tets[t];
+      tet_tag[t] = tag;
+      out << tag++ << ' ' << e[0] + 1 << ' ' << e[1] + 1 << ' ' << e[2] + 1 << ' ' << e[3] + 1 << '\n';
+    }
+  }
+  out << "$EndElements\n";
+  // Per-element data on the tetrahedra, in element-tag order.
+  auto element_data = [&](const std::string& name, int comps, const std::function<void(std::size_t)>& values) {
+    out << "$ElementData\n1\n" << quoted(name) << "\n1\n0.0\n3\n0\n" << comps << '\n' << m.tets.size() << '\n';
+    for (std::size_t i = 0; i < np; ++i)
+      for (std::size_t t : l.tets_of_piece[i]) {
+        out << tet_tag[t];
+        values(t);
+        out << '\n';
+      }
+    out << "$EndElementData\n";
+  };
+  auto info = [&](std::size_t t) -> const PieceInfo& { return pieces[static_cast<std::size_t>(m.tet_tags[t])]; };
+  element_data("part_id", 1, [&](std::size_t t) { out << ' ' << m.tet_tags[t]; });
+  element_data("part_kind", 1, [&](std::size_t t) { out << ' ' << static_cast<int>(info(t).kind); });
+  element_data("branch_order", 1, [&](std::size_t t) { out << ' ' << info(t).branch_order; });
+  element_data("radius", 1, [&](std::size_t t) { out << ' ' << num(info(t).radius); });
+  element_data("fibre", 3, [&](std::size_t t) {
+    const auto& f = info(t).fibre;
+    out << ' ' << num(f.x()) << ' ' << num(f.y()) << ' ' << num(f.z());
+  });
+}
+
+void write_msh22(std::ostream& out, const core::TetMesh& m, const std::vector<PieceInfo>& pieces, const ExportOptions& o) {
+  const Layout l = layout(m, pieces.size());
+  const std::size_t np = pieces.size();
+  out << "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n";
+  out << "$PhysicalNames\n" << (2 + np) << "\n2 1 \"bark\"\n2 2 \"base\"\n";
+  for (std::size_t i = 0; i < np; ++i) out << "3 " << i + 1 << ' ' << quoted(pieces[i].name) << "\n";
+  out << "$EndPhysicalNames\n$Nodes\n" << m.positions.size() << "\n";
+  for (std::size_t i = 0; i < m.positions.size(); ++i) {
+    const auto& p = m.positions[i];
+    out << i + 1 << ' ' << num(p.x()) << ' ' << num(p.y()) << ' ' << num(p.z()) << '\n';
+  }
+  const std::size_t nel = l.bark.size() + l.base.size() + m.tets.size();
+  out << "$EndNodes\n$Elements\n" << nel << "\n";
+  std::size_t tag = 1;
+  for (int kind : {1, 2})
+    for (std::size_t f : kind == 1 ? l.bark : l.base) {
+      const auto& t = m.boundary[f];
+      out << tag++ << " 2 2 " << kind << ' ' << kind << ' ' << t[0] + 1 << ' ' << t[1] + 1 << ' ' << t[2] + 1 << '\n';
+    }
+  for (std::size_t i = 0; i < np; ++i)
+    for (std::size_t t : l.tets_of_piece[i]) {
+      const auto& e = m.tets[t];
+      out << tag++ << " 4 2 " << i + 1 << ' ' << i + 1 << ' ' << e[0] + 1 << ' ' << e[1] + 1 << ' ' << e[2] + 1 << ' '
+          << e[3] + 1 << '\n';
+    }
+  out << "$EndElements\n";
+  (void)o;
+}
+
+/// VTK XML unstructured grid, raw binary appended data (UInt64 headers), tetrahedra only.
+void write_vtu(std::ostream& out, const core::TetMesh& m, const std::vector<PieceInfo>& pieces, const ExportOptions& o) {
+  const Layout l = layout(m, pieces.size());
+  std::vector<std::size_t> order;
+  for (const auto& list : l.tets_of_piece) order.insert(order.end(), list.begin(), list.end());
+  const std::size_t nt = order.size(), nv = m.positions.size();
+  struct Array {
+    std::string type, name;
+    int comps;
+    std::size_t bytes;
+  };
+  std::vector<Array> cell_arrays = {{"Int32", "part_id", 1, nt * 4},      {"Int32", "part_kind", 1, nt * 4},
+                                    {"Int32", "branch_order", 1, nt * 4}, {"Float64", "radius", 1, nt * 8},
+                                    {"Float64", "fibre", 3, nt * 24}};
+  std::size_t offset = 0;
+  auto header = [&](const std::string& type, const std::string& name, int comps, std::size_t bytes) {
+    out << "        <DataArray type=\"" << type << "\"" << (name.empty() ? "" : " Name=\"" + name + "\"")
+        << " NumberOfComponents=\"" << comps << "\" format=\"appended\" offset=\"" << offset << "\"/>\n";
+    offset += 8 + bytes;
+  };
+  out << "<?xml version=\"1.0\"?>\n<!-- arbormesh volume mesh; unit: " << unit_text(o.unit) << " -->\n"
+      << "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
+      << "  <UnstructuredGrid>\n    <Piece NumberOfPoints=\"" << nv << "\" NumberOfCells=\"" << nt << "\">\n"
+      << "      <Points>\n";
+  header("Float64", "Points", 3, nv * 24);
+  out << "      </Points>\n      <Cells>\n";
+  header("Int64", "connectivity", 1, nt * 32);
+  header("Int64", "offsets", 1, nt * 8);
+  header("UInt8", "types", 1, nt);
+  out << "      </Cells>\n      <CellData Scalars=\"part_id\">\n";
+  for (const auto& a : cell_arrays) header(a.type, a.name, a.comps, a.bytes);
+  out << "      </CellData>\n    </Piece>\n  </UnstructuredGrid>\n  <AppendedData encoding=\"raw\">\n   _";
+  auto block = [&](std::size_t bytes) { put<std::uint64_t>(out, bytes); };
+  block(nv * 24);
+  for (const auto& p : m.positions)
+    for (int k = 0; k < 3; ++k) put<double>(out, p[k]);
+  block(nt * 32);
+  for (std::size_t t : order)
+    for (int v : m.tets[t]) put<std::int64_t>(out, v);
+  block(nt * 8);
+  for (std::size_t i = 0; i < nt; ++i) put<std::int64_t>(out, static_cast<std::int64_t>(4 * (i + 1)));
+  block(nt);
+  for (std::size_t i = 0; i < nt; ++i) put<std::uint8_t>(out, 10);  // VTK_TETRA
+  auto info = [&](std::size_t t) -> const PieceInfo& { return pieces[static_cast<std::size_t>(m.tet_tags[t])]; };
+  block(nt * 4);
+  for (std::size_t t : order) put<std::int32_t>(out, m.tet_tags[t]);
+  block(nt * 4);
+  for (std::size_t t : order) put<std::int32_t>(out, static_cast<int>(info(t).kind));
+  block(nt * 4);
+  for (std::size_t t : order) put<std::int32_t>(out, info(t).branch_order);
+  block(nt * 8);
+  for (std::size_t t : order) put<double>(out, info(t).radius);
+  block(nt * 24);
+  for (std::size_t t : order)
+    for (int k = 0; k < 3; ++k) put<double>(out, info(t).fibre[k]);
+  out << "\n  </AppendedData>\n</VTKFile>\n";
+}
+
+}  // namespace
+
+std::vector<PieceInfo> piece_infos(const std::vector<core::Piece>& pieces) {
+  std::vector<PieceInfo> out;
+  for (const auto& p : pieces) out.push_back({p.name, p.kind, p.id, p.branch_order, p.radius, p.fibre});
+  return out;
+}
+
+bool is_surface_format(const std::string& path) {
+  const std::string e = lower_ext(path);
+  return e == ".obj" || e == ".ply" || e == ".stl" || e == ".off";
+}
+
+bool is_volume_format(const std::string& path) {
+  const std::string e = lower_ext(path);
+  return e == ".msh" || e == ".vtu";
+}
+
+void write_surface(const std::string& path, const AssembledSurface& s, const std::vector<PieceInfo>& pieces,
+                   const ExportOptions& o) {
+  const std::string e = lower_ext(path);
+  write_atomically(path, [&](std::ostream& out) {
+    if (e == ".obj") write_obj(out, s, pieces, o);
+    else if (e == ".ply") write_ply(out, s, o);
+    else if (e == ".stl") write_stl(out, s, o);
+    else if (e == ".off") write_off(out, s, o);
+    else throw core::InputError(path, 0, "not a surface format (accepted: .obj, .ply, .stl, .off)");
+  });
+}
+
+void write_volume(const std::string& path, const core::TetMesh& m, const std::vector<PieceInfo>& pieces,
+                  const ExportOptions& o) {
+  const std::string e = lower_ext(path);
+  if (e == ".msh" && o.binary)
+    throw core::InputError(path, 0, "binary .msh output is not available yet; write ASCII (omit --binary)");
+  write_atomically(path, [&](std::ostream& out) {
+    if (e == ".msh" && o.msh_version == 22) write_msh22(out, m, pieces, o);
+    else if (e == ".msh") write_msh41(out, m, pieces, o);
+    else if (e == ".vtu") write_vtu(out, m, pieces, o);
+    else throw core::InputError(path, 0, "not a volume format (accepted: .msh, .vtu)");
+  });
+}
+
+}  // namespace arbormesh::volume
