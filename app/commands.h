@@ -13,5 +13,7 @@ using CommandRunner = std::function<int()>;
 CommandRunner add_check_command(CLI::App& app);
 /// `arbormesh convert INPUT -o OUT.{swc,csv,mtg}`: write the skeleton in another format.
 CommandRunner add_convert_command(CLI::App& app);
+/// `arbormesh mesh INPUT -o OUT...`: surfaces and volume meshes.
+CommandRunner add_mesh_command(CLI::App& app);
 
 }  // namespace arbormesh::app

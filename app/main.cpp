@@ -18,14 +18,17 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "arbormesh 0.1.0");
   bool quiet = false;
   int verbose = 0;
+  app.fallthrough();  // -q and -v work before or after the subcommand
   app.add_flag("-q,--quiet", quiet, "Print errors only; no progress bars");
   app.add_flag("-v,--verbose", verbose, "More messages (-vv for debug)");
   app.footer(
       "Examples:\n"
       "  arbormesh check walnut.mtg\n"
       "  arbormesh convert walnut.mtg -o walnut.swc\n"
+      "  arbormesh mesh walnut.mtg -o walnut.msh -o walnut.vtu --report walnut.json\n"
       "Run 'arbormesh COMMAND --help' for the options of a command.");
-  std::vector<app::CommandRunner> commands = {app::add_check_command(app), app::add_convert_command(app)};
+  std::vector<app::CommandRunner> commands = {app::add_check_command(app), app::add_convert_command(app),
+                                              app::add_mesh_command(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,6 +1,19 @@
-# arbormesh::joints has no sources yet (see README.md); it is an interface target so that the
-# module graph of DESIGN.md exists from the start.
-add_library(arbormesh_joints INTERFACE)
+# arbormesh::joints: skin-surface joint pieces (see README.md). CGAL stays private: only
+# skin_surface.cpp (Skin_surface_3), remesh.cpp (Surface_mesh, AABB tree) and
+# surface_checks.cpp (self-intersections) include it, so those three compile in parallel with
+# the plain C++ sources.
+find_package(CGAL REQUIRED)
+
+add_library(arbormesh_joints
+  src/mesh_topology.cpp
+  src/mixed_complex.cpp
+  src/opening.cpp
+  src/remesh.cpp
+  src/size_field.cpp
+  src/skin_joint.cpp
+  src/skin_surface.cpp
+  src/surface_checks.cpp)
 add_library(arbormesh::joints ALIAS arbormesh_joints)
-target_include_directories(arbormesh_joints INTERFACE include)
-target_link_libraries(arbormesh_joints INTERFACE arbormesh::core)
+target_include_directories(arbormesh_joints PUBLIC include PRIVATE src)
+target_link_libraries(arbormesh_joints PUBLIC arbormesh::skeleton PRIVATE CGAL::CGAL)
+arbormesh_target_settings(arbormesh_joints)

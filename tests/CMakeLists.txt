@@ -14,7 +14,8 @@ function(arbormesh_add_test_executable name)
   target_compile_definitions(${name} PRIVATE
     ARBORMESH_SHARED_DATA_DIR="${ARBORMESH_SHARED_DATA_DIR}"
     ARBORMESH_TEST_SCRATCH_DIR="${CMAKE_CURRENT_BINARY_DIR}/scratch"
-    ARBORMESH_BINARY="$<TARGET_FILE:arbormesh>")
+    ARBORMESH_BINARY="$<TARGET_FILE:arbormesh>"
+    ARBORMESH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   arbormesh_target_settings(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
@@ -59,3 +60,17 @@ arbormesh_add_test_executable(arbormesh_app_tests
   SOURCES app/cli_test.cpp
   LIBS arbormesh::skeleton arbormesh_lsystem nlohmann_json::nlohmann_json)
 add_dependencies(arbormesh_app_tests arbormesh arbormesh-lsystem)
+
+# Independent read-back of written meshes (meshio and gmsh's own reader), when python3-meshio
+# and python3-gmsh are installed (scripts/setup.sh installs them).
+set(ARBORMESH_PYTHON /usr/bin/python3)
+execute_process(COMMAND ${ARBORMESH_PYTHON} -c "import meshio, gmsh, numpy" RESULT_VARIABLE arbormesh_no_meshio
+                OUTPUT_QUIET ERROR_QUIET)
+if(arbormesh_no_meshio EQUAL 0)
+  add_test(NAME ReadBack.StraightTrunk
+           COMMAND ${ARBORMESH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/volume/read_back.py $<TARGET_FILE:arbormesh>
+                   ${PROJECT_SOURCE_DIR}/examples/trees/straight_trunk.swc ${CMAKE_CURRENT_BINARY_DIR}/scratch/read_back_trunk)
+  set_tests_properties(ReadBack.StraightTrunk PROPERTIES PASS_REGULAR_EXPRESSION " 0 failed" TIMEOUT 600)
+else()
+  message(WARNING "python3 with meshio, gmsh and numpy not found: the read-back tests are not registered")
+endif()

@@ -4,7 +4,9 @@
 #include <sys/wait.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -156,4 +158,39 @@ TEST(Cli, RejectsMtgWithoutCoordinates) {
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.out.find("arbormesh: error: " + coffee), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("XX"), std::string::npos) << r.out;
+}
+
+TEST(Cli, MeshStraightTrunkWritesEveryFormatAndAReport) {
+  const std::string trunk = std::string(ARBORMESH_SOURCE_DIR) + "/examples/trees/straight_trunk.swc";
+  const auto dir = arbormesh::test::scratch_dir("CliMeshTrunk");
+  const std::string stem = (dir / "trunk").string();
+  const auto r = run("mesh " + trunk + " -o " + stem + ".msh -o " + stem + ".vtu -o " + stem + ".obj -o " + stem +
+                     ".stl -o " + stem + ".off -o " + stem + "_22.msh --report " + stem + ".json -q");
+  ASSERT_EQ(r.status, 0) << r.out;
+  for (const std::string ext : {".msh", ".vtu", ".obj", ".stl", ".off"})
+    EXPECT_GT(std::filesystem::file_size(stem + ext), 1000u) << ext;
+  const auto rep = nlohmann::json::parse(std::ifstream(stem + ".json"));
+  const auto& t = rep["trees"][0];
+  EXPECT_EQ(t["unit"], "m");
+  EXPECT_GT(t["volume"]["tetrahedra"].get<long>(), 1000);
+  // A 5 m x 0.15 m cylinder with a rounded tip: volume within 3% of pi r^2 (L - r/3).
+  const double v = t["volume"]["volume"].get<double>();
+  EXPECT_NEAR(v / (M_PI * 0.15 * 0.15 * (5.0 - 0.05)), 1.0, 0.03);
+  EXPECT_TRUE(t["seconds"].contains("tetrahedralize"));
+  EXPECT_GT(rep["peak_memory_mib"].get<double>(), 0.0);
+}
+
+TEST(Cli, MeshUsageAndInputErrorsExitOneAndWriteNothing) {
+  const std::string trunk = std::string(ARBORMESH_SOURCE_DIR) + "/examples/trees/straight_trunk.swc";
+  const auto dir = arbormesh::test::scratch_dir("CliMeshErrors");
+  const auto bad_ext = run("mesh " + trunk + " -o " + (dir / "t.xyz").string());
+  EXPECT_EQ(bad_ext.status, 1);
+  EXPECT_NE(bad_ext.out.find("unknown output format"), std::string::npos) << bad_ext.out;
+  const auto p = write_file("CliMeshErrors", "bad.swc", "1 1 0 0 0 0.2 -1\n2 1 0 0 1 0.2 7\n");
+  const auto bad = run("mesh " + p + " -o " + (dir / "bad.msh").string());
+  EXPECT_EQ(bad.status, 1) << bad.out;
+  EXPECT_NE(bad.out.find(p + ":2:"), std::string::npos) << bad.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "bad.msh"));
+  EXPECT_EQ(run("mesh " + trunk + " -o " + (dir / "t.msh").string() + " --segments-per-circumference 3").status, 1);
+  EXPECT_EQ(run("mesh " + trunk).status, 1);  // -o is required
 }

@@ -7,7 +7,15 @@
 
 #include <Eigen/Geometry>
 
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstdint>
+#include <csignal>
+#include <cstring>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -129,6 +137,119 @@ std::optional<core::TetMesh> run_tetgen(const core::SurfaceMesh& s, const std::s
   }
   m.boundary = s.triangles;
   m.boundary_tags = s.face_tags.empty() ? std::vector<int>(s.triangles.size(), 0) : s.face_tags;
+  return m;
+}
+
+namespace {
+
+bool write_all(int fd, const void* data, std::size_t n) {
+  const char* p = static_cast<const char*>(data);
+  while (n > 0) {
+    const ssize_t w = ::write(fd, p, n);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) return false;
+    p += w;
+    n -= static_cast<std::size_t>(w);
+  }
+  return true;
+}
+
+template <class T>
+bool write_vector(int fd, const std::vector<T>& v) {
+  const std::uint64_t n = v.size();
+  return write_all(fd, &n, sizeof n) && (n == 0 || write_all(fd, v.data(), n * sizeof(T)));
+}
+
+/// Reads a whole message: [u64 ok][u64 n, bytes: why] or [u64 ok][positions][tets][boundary][tags].
+struct Reader {
+  const std::string& buf;
+  std::size_t at = 0;
+  bool get(void* out, std::size_t n) {
+    if (at + n > buf.size()) return false;
+    std::memcpy(out, buf.data() + at, n);
+    at += n;
+    return true;
+  }
+  template <class T>
+  bool get_vector(std::vector<T>& v) {
+    std::uint64_t n = 0;
+    if (!get(&n, sizeof n) || n > (buf.size() - at) / sizeof(T)) return false;
+    v.resize(n);
+    return n == 0 || get(v.data(), n * sizeof(T));
+  }
+};
+
+}  // namespace
+
+std::optional<core::TetMesh> run_tetgen_isolated(const core::SurfaceMesh& surface, const std::string& switches,
+                                                 std::string& why) {
+  int fds[2];
+  if (::pipe(fds) != 0) {
+    why = std::string("cannot create a pipe for TetGen: ") + std::strerror(errno);
+    return std::nullopt;
+  }
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fds[0]);
+    ::close(fds[1]);
+    why = std::string("cannot start a process for TetGen: ") + std::strerror(errno);
+    return std::nullopt;
+  }
+  if (pid == 0) {  // child: mesh, send, leave without running any exit handler
+    ::close(fds[0]);
+    std::string child_why;
+    std::optional<core::TetMesh> m;
+    try {
+      m = run_tetgen(surface, switches, child_why);
+    } catch (const std::exception& e) {
+      child_why = e.what();
+    }
+    const std::uint64_t ok = m ? 1 : 0;
+    bool sent = write_all(fds[1], &ok, sizeof ok);
+    if (m) {
+      sent = sent && write_vector(fds[1], m->positions) && write_vector(fds[1], m->tets) &&
+             write_vector(fds[1], m->boundary) && write_vector(fds[1], m->boundary_tags);
+    } else {
+      sent = sent && write_vector(fds[1], std::vector<char>(child_why.begin(), child_why.end()));
+    }
+    ::close(fds[1]);
+    ::_exit(sent ? 0 : 3);
+  }
+  ::close(fds[1]);
+  std::string buf;
+  char chunk[1 << 16];
+  while (true) {
+    const ssize_t r = ::read(fds[0], chunk, sizeof chunk);
+    if (r < 0 && errno == EINTR) continue;
+    if (r <= 0) break;
+    buf.append(chunk, static_cast<std::size_t>(r));
+  }
+  ::close(fds[0]);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (WIFSIGNALED(status)) {
+    why = "TetGen crashed (signal " + std::to_string(WTERMSIG(status)) + ")";
+    return std::nullopt;
+  }
+  Reader in{buf};
+  std::uint64_t ok = 0;
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || !in.get(&ok, sizeof ok)) {
+    why = "TetGen's process ended without a result";
+    return std::nullopt;
+  }
+  if (ok == 0) {
+    std::vector<char> text;
+    in.get_vector(text);
+    why = std::string(text.begin(), text.end());
+    return std::nullopt;
+  }
+  core::TetMesh m;
+  if (!in.get_vector(m.positions) || !in.get_vector(m.tets) || !in.get_vector(m.boundary) ||
+      !in.get_vector(m.boundary_tags)) {
+    why = "TetGen's result was cut short";
+    return std::nullopt;
+  }
   return m;
 }
 

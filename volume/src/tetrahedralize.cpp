@@ -31,7 +31,7 @@ core::TetMesh tetrahedralize(const core::SurfaceMesh& surface, const TetOptions&
   std::string why;
   for (int attempt = 0; attempt < 3; ++attempt) {
     const std::string sw = tetgen_switches(options, attempt);
-    if (auto m = detail::run_tetgen(surface, sw, why)) {
+    if (auto m = detail::run_tetgen_isolated(surface, sw, why)) {
       if (attempt > 0) core::log_warning("volume", what + ": meshed with relaxed quality (TetGen -" + sw + ")");
       return std::move(*m);
     }

@@ -1,6 +1,8 @@
 #include "arbormesh/volume/writers.h"
 
 #include <algorithm>
+#include <array>
+#include <map>
 #include <cctype>
 #include <cstdio>
 #include <cstring>
@@ -81,19 +83,18 @@ void write_obj(std::ostream& out, const AssembledSurface& s, const std::vector<P
   }
 }
 
+/// ASCII PLY with 17 significant digits (round-trips doubles exactly). Binary PLY with a face
+/// list followed by scalar face properties is not read correctly by every reader (meshio 5).
 void write_ply(std::ostream& out, const AssembledSurface& s, const ExportOptions& o) {
-  out << "ply\nformat binary_little_endian 1.0\ncomment arbormesh tree surface\ncomment unit: " << unit_text(o.unit)
+  out << "ply\nformat ascii 1.0\ncomment arbormesh tree surface\ncomment unit: " << unit_text(o.unit)
       << "\ncomment face piece: index of the piece; kind: 1 bark, 2 base\n"
       << "element vertex " << s.mesh.positions.size() << "\nproperty double x\nproperty double y\nproperty double z\n"
       << "element face " << s.mesh.triangles.size()
       << "\nproperty list uchar int vertex_indices\nproperty int piece\nproperty int kind\nend_header\n";
-  for (const auto& p : s.mesh.positions)
-    for (int k = 0; k < 3; ++k) put<double>(out, p[k]);
+  for (const auto& p : s.mesh.positions) out << num(p.x()) << ' ' << num(p.y()) << ' ' << num(p.z()) << '\n';
   for (std::size_t f = 0; f < s.mesh.triangles.size(); ++f) {
-    put<std::uint8_t>(out, 3);
-    for (int v : s.mesh.triangles[f]) put<std::int32_t>(out, v);
-    put<std::int32_t>(out, s.mesh.face_tags[f]);
-    put<std::int32_t>(out, s.face_kind[f]);
+    const auto& t = s.mesh.triangles[f];
+    out << "3 " << t[0] << ' ' << t[1] << ' ' << t[2] << ' ' << s.mesh.face_tags[f] << ' ' << s.face_kind[f] << '\n';
   }
 }
 
@@ -147,6 +148,26 @@ Layout layout(const core::TetMesh& m, std::size_t n_pieces) {
 }
 
 std::string quoted(const std::string& s) { return "\"" + s + "\""; }
+
+/// For each boundary face, the piece (tet tag) of the tetrahedron it bounds.
+std::vector<int> boundary_pieces(const core::TetMesh& m) {
+  auto key = [](std::array<int, 3> f) {
+    std::sort(f.begin(), f.end());
+    return f;
+  };
+  std::map<std::array<int, 3>, std::size_t> index;
+  for (std::size_t f = 0; f < m.boundary.size(); ++f) index.emplace(key(m.boundary[f]), f);
+  std::vector<int> piece(m.boundary.size(), 0);
+  for (std::size_t t = 0; t < m.tets.size(); ++t) {
+    const auto& e = m.tets[t];
+    const std::array<std::array<int, 3>, 4> fs{{{e[0], e[1], e[2]}, {e[0], e[1], e[3]}, {e[0], e[2], e[3]}, {e[1], e[2], e[3]}}};
+    for (const auto& f : fs) {
+      const auto it = index.find(key(f));
+      if (it != index.end()) piece[it->second] = m.tet_tags[t];
+    }
+  }
+  return piece;
+}
 
 void write_msh41(std::ostream& out, const core::TetMesh& m, const std::vector<PieceInfo>& pieces, const ExportOptions& o) {
   const Layout l = layout(m, pieces.size());
@@ -206,24 +227,32 @@ void write_msh41(std::ostream& out, const core::TetMesh& m, const std::vector<Pi
     }
   }
   out << "$EndElements\n";
-  // Per-element data on the tetrahedra, in element-tag order.
+  // Per-element data on every element, in element-tag order (readers such as meshio expect a
+  // value for each element): a boundary face carries the data of the piece it bounds.
+  const std::vector<int> face_piece = boundary_pieces(m);
   auto element_data = [&](const std::string& name, int comps, const std::function<void(std::size_t)>& values) {
-    out << "$ElementData\n1\n" << quoted(name) << "\n1\n0.0\n3\n0\n" << comps << '\n' << m.tets.size() << '\n';
+    out << "$ElementData\n1\n" << quoted(name) << "\n1\n0.0\n3\n0\n" << comps << '\n' << nel << '\n';
+    std::size_t etag = 1;
+    for (const auto* list : {&l.bark, &l.base})
+      for (std::size_t f : *list) {
+        out << etag++;
+        values(static_cast<std::size_t>(face_piece[f]));
+        out << '\n';
+      }
     for (std::size_t i = 0; i < np; ++i)
       for (std::size_t t : l.tets_of_piece[i]) {
         out << tet_tag[t];
-        values(t);
+        values(i);
         out << '\n';
       }
     out << "$EndElementData\n";
   };
-  auto info = [&](std::size_t t) -> const PieceInfo& { return pieces[static_cast<std::size_t>(m.tet_tags[t])]; };
-  element_data("part_id", 1, [&](std::size_t t) { out << ' ' << m.tet_tags[t]; });
-  element_data("part_kind", 1, [&](std::size_t t) { out << ' ' << static_cast<int>(info(t).kind); });
-  element_data("branch_order", 1, [&](std::size_t t) { out << ' ' << info(t).branch_order; });
-  element_data("radius", 1, [&](std::size_t t) { out << ' ' << num(info(t).radius); });
-  element_data("fibre", 3, [&](std::size_t t) {
-    const auto& f = info(t).fibre;
+  element_data("part_id", 1, [&](std::size_t i) { out << ' ' << i; });
+  element_data("part_kind", 1, [&](std::size_t i) { out << ' ' << static_cast<int>(pieces[i].kind); });
+  element_data("branch_order", 1, [&](std::size_t i) { out << ' ' << pieces[i].branch_order; });
+  element_data("radius", 1, [&](std::size_t i) { out << ' ' << num(pieces[i].radius); });
+  element_data("fibre", 3, [&](std::size_t i) {
+    const auto& f = pieces[i].fibre;
     out << ' ' << num(f.x()) << ' ' << num(f.y()) << ' ' << num(f.z());
   });
 }

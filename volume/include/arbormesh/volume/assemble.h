@@ -44,6 +44,9 @@ ConformityReport check_conformity(const core::TetMesh& mesh);
 struct VolumeOptions {
   TetOptions tet;
   int threads = 0;  ///< 0 = all cores
+  /// When not empty, a piece that fails is written there, closed with its disks, as
+  /// `<piece name>.off`, and the error message names that file.
+  std::string diagnostics_dir;
 };
 
 /// Closes each piece with its ports' disks, tetrahedralizes the pieces independently (in

@@ -1,0 +1,213 @@
+#include <sys/resource.h>
+
+#include <chrono>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "arbormesh/core/error.h"
+#include "arbormesh/core/log.h"
+#include "arbormesh/skeleton/formats.h"
+#include "arbormesh/volume/assemble.h"
+#include "arbormesh/volume/writers.h"
+#include "commands.h"
+#include "input_options.h"
+#include "pipeline.h"
+
+namespace arbormesh::app {
+namespace {
+
+struct MeshOptions {
+  InputOptions input;
+  std::vector<std::string> outputs;
+  std::string report;
+  std::string parts = "all";
+  std::string mesher = "tetgen";
+  int msh_version = 41;
+  bool binary = false;
+  PipelineOptions pipeline;
+  volume::VolumeOptions volume;
+};
+
+double peak_memory_mib() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// Meshes one tree; returns its report entry and adds the writing of its outputs to `writes`
+/// (run only once every tree has been meshed, so a failure leaves no file behind).
+nlohmann::json mesh_tree(const skeleton::Tree& tree, std::size_t k, std::size_t n_trees, const MeshOptions& o,
+                         std::vector<std::function<void()>>& writes) {
+  nlohmann::json rep;
+  StageTimes times;
+  auto t0 = std::chrono::steady_clock::now();
+  const skeleton::TreeModel model = skeleton::build_tree_model(tree, o.pipeline.model);
+  times.add("model", seconds_since(t0));
+  const std::vector<core::Piece> pieces = build_pieces(tree, model, o.pipeline, times);
+  const auto infos = std::make_shared<const std::vector<volume::PieceInfo>>(volume::piece_infos(pieces));
+  volume::ExportOptions ex;
+  ex.unit = tree.unit;
+  ex.msh_version = o.msh_version;
+  ex.binary = o.binary;
+
+  bool want_surface = false, want_volume = false;
+  for (const auto& out : o.outputs) {
+    want_surface |= volume::is_surface_format(out);
+    want_volume |= volume::is_volume_format(out);
+  }
+  std::size_t tri = 0;
+  for (const auto& p : pieces) tri += p.surface.triangles.size();
+  rep["pieces"] = {{"joints", std::count_if(pieces.begin(), pieces.end(), [](const core::Piece& p) { return p.kind == core::PieceKind::joint; })},
+                   {"branches", std::count_if(pieces.begin(), pieces.end(), [](const core::Piece& p) { return p.kind != core::PieceKind::joint; })},
+                   {"ports", model.ports.size()},
+                   {"surface_triangles", tri}};
+  if (want_surface) {
+    t0 = std::chrono::steady_clock::now();
+    auto s = std::make_shared<volume::AssembledSurface>();
+    if (o.pipeline.parts != Parts::all) {
+      // Only some parts: write them as they are, open at their ports.
+      for (std::size_t i = 0; i < pieces.size(); ++i) {
+        const int off = static_cast<int>(s->mesh.positions.size());
+        s->mesh.positions.insert(s->mesh.positions.end(), pieces[i].surface.positions.begin(),
+                                 pieces[i].surface.positions.end());
+        std::vector<char> base(pieces[i].surface.triangles.size(), 0);
+        for (int f : pieces[i].base_faces) base[static_cast<std::size_t>(f)] = 1;
+        for (std::size_t f = 0; f < pieces[i].surface.triangles.size(); ++f) {
+          const auto& t = pieces[i].surface.triangles[f];
+          s->mesh.triangles.push_back({t[0] + off, t[1] + off, t[2] + off});
+          s->mesh.face_tags.push_back(static_cast<int>(i));
+          s->face_kind.push_back(base[f] ? volume::SurfaceTag::base : volume::SurfaceTag::bark);
+        }
+      }
+    } else {
+      *s = volume::assemble_surface(pieces, model.ports);
+    }
+    rep["surface"] = {{"vertices", s->mesh.positions.size()}, {"triangles", s->mesh.triangles.size()}};
+    times.add("surface", seconds_since(t0));
+    for (const auto& out : o.outputs)
+      if (volume::is_surface_format(out))
+        writes.push_back([s, infos, ex, path = skeleton::per_tree_path(out, k, n_trees)] {
+          volume::write_surface(path, *s, *infos, ex);
+        });
+  }
+  if (want_volume) {
+    if (o.pipeline.parts != Parts::all)
+      throw core::InputError("--parts " + o.parts + " writes surfaces only (.obj, .ply, .stl, .off)");
+    t0 = std::chrono::steady_clock::now();
+    auto mesh = std::make_shared<const core::TetMesh>(volume::mesh_volume(pieces, model.ports, o.volume));
+    times.add("tetrahedralize", seconds_since(t0));
+    t0 = std::chrono::steady_clock::now();
+    const volume::ConformityReport c = volume::check_conformity(*mesh);
+    times.add("check", seconds_since(t0));
+    if (!c.ok())
+      throw core::MeshingError("the stitched mesh is not conforming: " + std::to_string(c.nonconforming_faces) +
+                               " bad faces, " + std::to_string(c.inverted) + " inverted elements, " +
+                               std::to_string(c.unused_nodes) + " unused nodes");
+    rep["volume"] = {{"nodes", mesh->positions.size()}, {"tetrahedra", mesh->tets.size()},
+                     {"boundary_faces", mesh->boundary.size()}, {"volume", c.volume}};
+    for (const auto& out : o.outputs)
+      if (volume::is_volume_format(out))
+        writes.push_back([mesh, infos, ex, path = skeleton::per_tree_path(out, k, n_trees)] {
+          volume::write_volume(path, *mesh, *infos, ex);
+        });
+  }
+  nlohmann::json st;
+  for (const auto& [name, s] : times.seconds) st[name] = s;
+  rep["seconds"] = st;
+  rep["unit"] = tree.unit;
+  return rep;
+}
+
+}  // namespace
+
+CommandRunner add_mesh_command(CLI::App& app) {
+  auto o = std::make_shared<MeshOptions>();
+  CLI::App* cmd = app.add_subcommand("mesh", "Mesh a tree: skin-surface joints, tube branches, tetrahedra");
+  add_input_options(*cmd, o->input);
+  cmd->add_option("-o,--output", o->outputs,
+                  "Output file(s) by extension: .msh (Gmsh 4.1), .vtu; surface only: .obj, .ply, .stl, .off. "
+                  "Several trees give one file per tree named with _<K>")
+      ->required();
+  cmd->add_option("--report", o->report, "Write a JSON report: input statistics, per-stage seconds, counts, peak memory");
+  cmd->add_option("--parts", o->parts, "Pieces to build: all, joints or branches (the last two: surfaces only)")
+      ->check(CLI::IsMember({"all", "joints", "branches"}));
+  const char* sizing = "Sizing";
+  cmd->add_option("--segments-per-circumference", o->pipeline.model.segments_per_circumference,
+                  "Points on the ring of the thickest branch; sets the edge length of the whole tree "
+                  "(circumference / this; paper: 30). Thinner branches get fewer points, down to --min-segments")
+      ->check(CLI::Range(6, 400))
+      ->group(sizing);
+  cmd->add_option("--min-segments", o->pipeline.model.min_segments, "Fewest points on a port ring (thin twigs)")
+      ->check(CLI::Range(6, 400))
+      ->group(sizing);
+  cmd->add_option("--shrink", o->pipeline.joint.shrink, "Skin surface shrink factor (paper: 0.25)")
+      ->check(CLI::Range(0.05, 0.95))
+      ->group(sizing);
+  const char* vol = "Volume";
+  cmd->add_option("--mesher", o->mesher, "Tetrahedral mesher: tetgen or gmsh")
+      ->check(CLI::IsMember({"tetgen", "gmsh"}))
+      ->group(vol);
+  cmd->add_option("--max-radius-edge", o->volume.tet.max_radius_edge, "Quality bound: radius-edge ratio of tetrahedra")
+      ->check(CLI::Range(1.1, 10.0))
+      ->group(vol);
+  cmd->add_option("--min-dihedral", o->volume.tet.min_dihedral_deg, "Quality bound: minimum dihedral angle, degrees")
+      ->check(CLI::Range(0.0, 25.0))
+      ->group(vol);
+  cmd->add_option("--debug-dir", o->volume.diagnostics_dir,
+                  "Write diagnostics here: every piece that fails to mesh, closed with its port disks (.off)")
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--threads", o->pipeline.threads, "Worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--msh-version", o->msh_version, "MSH format version: 41 (4.1) or 22 (2.2)")
+      ->transform(CLI::Transformer(std::map<std::string, int>{{"4.1", 41}, {"2.2", 22}, {"41", 41}, {"22", 22}}));
+  cmd->add_flag("--binary", o->binary, "Binary .msh");
+  cmd->footer(
+      "Lengths are in the input's units (see --length-unit / --to-unit); every output says its unit.\n"
+      "Examples:\n"
+      "  arbormesh mesh walnut.mtg -o walnut.msh -o walnut.vtu --report walnut.json\n"
+      "  arbormesh mesh tree.mtg -o tree.ply                  # surface only, no tetrahedra\n"
+      "  arbormesh mesh tree.mtg -o joints.ply --parts joints # the joint pieces, open at their ports");
+  return [cmd, o]() {
+    if (!cmd->parsed()) return -1;
+    for (const auto& out : o->outputs)
+      if (!volume::is_surface_format(out) && !volume::is_volume_format(out))
+        throw core::InputError(out, 0, "unknown output format (accepted: .msh, .vtu, .obj, .ply, .stl, .off)");
+    o->pipeline.parts = o->parts == "joints" ? Parts::joints : o->parts == "branches" ? Parts::branches : Parts::all;
+    o->volume.threads = o->pipeline.threads;
+    o->volume.tet.mesher = o->mesher == "gmsh" ? volume::Mesher::gmsh : volume::Mesher::tetgen;
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto trees = load_trees(o->input);
+    const double read_s = seconds_since(t0);
+    nlohmann::json report;
+    report["input"] = o->input.path;
+    report["seconds_read"] = read_s;
+    report["trees"] = nlohmann::json::array();
+    std::vector<std::function<void()>> writes;
+    for (std::size_t k = 0; k < trees.size(); ++k) {
+      const auto s = skeleton::compute_stats(trees[k]);
+      nlohmann::json t = mesh_tree(trees[k], k, trees.size(), *o, writes);
+      t["input"] = {{"nodes", s.nodes}, {"joints", s.joints}, {"branches", s.branches}, {"tips", s.tips},
+                    {"height", s.height}, {"warnings", trees[k].warnings}};
+      report["trees"].push_back(t);
+    }
+    const auto tw = std::chrono::steady_clock::now();
+    for (const auto& write : writes) write();
+    report["seconds_export"] = seconds_since(tw);
+    report["seconds_total"] = seconds_since(t0);
+    report["peak_memory_mib"] = peak_memory_mib();
+    if (!o->report.empty()) {
+      std::ofstream out(o->report);
+      if (!out) throw core::InputError(o->report, 0, "cannot write the report");
+      out << report.dump(2) << "\n";
+    }
+    return 0;
+  };
+}
+
+}  // namespace arbormesh::app

@@ -1,0 +1,77 @@
+#pragma once
+/// @file skin_joint.h
+/// The surface of one joint piece (paper §4, §6.2): the skin surface of the joint's active and
+/// dormant balls, opened at every port so that each opening's boundary is that port's ring,
+/// bit for bit, and remeshed with a size graded from the rings.
+
+#include <vector>
+
+#include "arbormesh/core/surface_mesh.h"
+#include "arbormesh/skeleton/tree_model.h"
+
+namespace arbormesh::joints {
+
+/// Options of build_joint_surface. Lengths relative to a port are multiples of its radius.
+struct JointOptions {
+  /// Skin shrink factor s in (0, 1): smaller blends balls more widely. Paper §4.1.1: 0.25.
+  double shrink = 0.25;
+  /// CGAL subdivision steps of the reference skin mesh the remesher projects onto; each step
+  /// quarters the triangles and halves the chordal error (2 steps: ~1% of a ball radius).
+  /// [0, 4].
+  int subdivisions = 1;
+  /// Growth of the target edge length per unit distance away from a port ring (dimensionless):
+  /// 0.25 lets the edge length double over four edge lengths. (0, 1].
+  double size_gradation = 0.25;
+  /// Longest target edge, as a multiple of the joint's longest port ring edge. >= 1 keeps the
+  /// joint's bulk no coarser than its coarsest ring. [0.1, 10].
+  double max_edge_ratio = 1.0;
+  /// Curvature bound on the edge length: where the skin bends more tightly than a ring, edges
+  /// keep the rings' angular resolution times this factor. 0 disables. [0, 10]. Off by default:
+  /// the estimate on CGAL's marching-tetrahedra mesh is noisy and then clamps the whole joint
+  /// to the finest allowed size (8x the triangles, slivers at the rings).
+  double curvature_ratio = 0.0;
+  /// Remeshing rounds (split, collapse, flip, relax). [1, 50].
+  int remesh_iterations = 6;
+  /// Length of the collar behind each port plane over which the skin is bent onto the port
+  /// circle when the ball layout does not put the circle on the skin exactly. x port radius.
+  /// (0, 1].
+  double collar_length = 1.0;
+  /// Largest accepted gap between the skin's section at a port plane and the port circle,
+  /// x port radius, before the collar is applied; beyond it build_joint_surface throws (the ball
+  /// placement left the port inside another ball's blend). [0, 2].
+  double max_port_deviation = 0.5;
+};
+
+/// What happened while building one joint surface (for reports and tests).
+struct JointSurfaceInfo {
+  int balls = 0;
+  int skin_attempts = 0;          ///< CGAL runs needed (perturbation retries + 1)
+  int skin_triangles = 0;         ///< triangles of the reference skin mesh
+  /// Per port (in ModelJoint::ports order): max |rho - r| / r of the skin's section at the port
+  /// plane before the collar (0 when the ring lies on the skin).
+  std::vector<double> port_deviation;
+  int splits = 0, collapses = 0, flips = 0;
+  double seconds_skin = 0.0;      ///< CGAL skin surface and subdivision
+  double seconds_opening = 0.0;   ///< sections, collars, clipping, strips, size field
+  double seconds_remesh = 0.0;
+};
+
+/// Builds the open surface of joint `joint_id`.
+///
+/// The result is an oriented 2-manifold with one boundary loop per port of the joint; the loop
+/// of port p consists of p.ring's points, with exactly the same coordinates, in ring order
+/// (counter-clockwise about p.axis). Faces are counter-clockwise seen from outside, and
+/// `face_tags` holds `joint_id` for every face.
+///
+/// @param[in] model     the tree model (balls of the joint, its ports and their rings)
+/// @param[in] joint_id  index into model.joints
+/// @param[in] options   see JointOptions
+/// @param[out] info     optional figures about the run
+/// @throws core::InputError      an option is out of range or joint_id does not exist
+/// @throws core::MeshingError    the joint cannot be meshed (the message names the joint, its
+///                               skeleton nodes and the port)
+/// @throws core::ExternalToolError CGAL failed on every perturbation of the balls
+core::SurfaceMesh build_joint_surface(const skeleton::TreeModel& model, int joint_id, const JointOptions& options = {},
+                                      JointSurfaceInfo* info = nullptr);
+
+}  // namespace arbormesh::joints

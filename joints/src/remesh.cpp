@@ -1,0 +1,520 @@
+#include "remesh.h"
+
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/AABB_triangle_primitive.h>
+#include <CGAL/Simple_cartesian.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/boost/graph/Euler_operations.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <utility>
+
+#include "arbormesh/core/error.h"
+
+namespace arbormesh::joints::detail {
+
+namespace {
+
+using Kernel = CGAL::Simple_cartesian<double>;
+using Point = Kernel::Point_3;
+using Mesh = CGAL::Surface_mesh<Point>;
+using VertexIndex = Mesh::Vertex_index;
+using HalfedgeIndex = Mesh::Halfedge_index;
+using EdgeIndex = Mesh::Edge_index;
+using FaceIndex = Mesh::Face_index;
+using Triangle = Kernel::Triangle_3;
+using TriangleIterator = std::vector<Triangle>::const_iterator;
+using Primitive = CGAL::AABB_triangle_primitive<Kernel, TriangleIterator>;
+using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
+
+using Vec = Eigen::Vector3d;
+
+Vec to_vec(const Point& p) { return Vec(p.x(), p.y(), p.z()); }
+Point to_point(const Vec& v) { return Point(v.x(), v.y(), v.z()); }
+
+/// Smallest angle (radians) of triangle (a, b, c); 0 for a degenerate one.
+double min_angle(const Vec& a, const Vec& b, const Vec& c) {
+  const double la = (b - c).squaredNorm(), lb = (c - a).squaredNorm(), lc = (a - b).squaredNorm();
+  const double area2 = (b - a).cross(c - a).norm();
+  if (!(area2 > 0.0)) return 0.0;
+  // The smallest angle is opposite the shortest side: sin = area2 / (product of the other two).
+  double s = 0.0, o1 = 0.0, o2 = 0.0;
+  if (la <= lb && la <= lc) {
+    s = la, o1 = lb, o2 = lc;
+  } else if (lb <= lc) {
+    s = lb, o1 = la, o2 = lc;
+  } else {
+    s = lc, o1 = la, o2 = lb;
+  }
+  const double sin_a = std::min(1.0, area2 / std::sqrt(o1 * o2));
+  // The shortest side's opposite angle is <= 60 degrees, so asin is the right branch.
+  (void)s;
+  return std::asin(sin_a);
+}
+
+Vec tri_normal(const Vec& a, const Vec& b, const Vec& c) { return (b - a).cross(c - a); }
+
+class Remesher {
+ public:
+  Remesher(const core::SurfaceMesh& initial, const std::vector<char>& fixed, const SkinProjector& surface)
+      : surface_(surface) {
+    fixed_ = mesh_.add_property_map<VertexIndex, char>("v:fixed", 0).first;
+    origin_ = mesh_.add_property_map<VertexIndex, int>("v:origin", -1).first;
+    size_ = mesh_.add_property_map<VertexIndex, double>("v:size", 0.0).first;
+    normal_ = mesh_.add_property_map<VertexIndex, Vec>("v:normal", Vec::Zero()).first;
+    hint_ = mesh_.add_property_map<VertexIndex, int>("v:hint", -1).first;
+    std::vector<VertexIndex> vmap(initial.positions.size());
+    std::vector<char> used(initial.positions.size(), 0);
+    for (const auto& t : initial.triangles)
+      for (const int v : t) used[static_cast<std::size_t>(v)] = 1;
+    for (std::size_t i = 0; i < initial.positions.size(); ++i) {
+      if (!used[i]) continue;
+      vmap[i] = mesh_.add_vertex(to_point(initial.positions[i]));
+      fixed_[vmap[i]] = fixed[i];
+      if (fixed[i]) origin_[vmap[i]] = static_cast<int>(i);
+    }
+    for (const auto& t : initial.triangles) {
+      const FaceIndex f = mesh_.add_face(vmap[static_cast<std::size_t>(t[0])], vmap[static_cast<std::size_t>(t[1])],
+                                         vmap[static_cast<std::size_t>(t[2])]);
+      if (f == Mesh::null_face()) throw core::MeshingError("joint surface before remeshing is not a manifold mesh");
+    }
+    for (const VertexIndex v : mesh_.vertices())
+      if (mesh_.is_border(v) && !fixed_[v])
+        throw core::MeshingError("joint surface before remeshing has a boundary that is not a port ring");
+    // Fixed vertices keep their position; they only take the size and normal found there.
+    for (const VertexIndex v : mesh_.vertices()) place(v, surface_.project(pos(v)), !fixed_[v]);
+  }
+
+  void run(int iterations) {
+    for (int it = 0; it < iterations; ++it) {
+      split_long_edges();
+      collapse_short_edges();
+      flip_for_valence();
+      flip_for_angles();
+      relax(2);
+    }
+    for (int k = 0; k < 3; ++k) {
+      collapse_short_edges();
+      flip_for_angles();
+      relax(1);
+    }
+    flip_for_angles();
+  }
+
+  core::SurfaceMesh result(std::vector<int>* origin) const {
+    core::SurfaceMesh out;
+    std::vector<int> index(mesh_.number_of_vertices() + mesh_.number_of_removed_vertices(), -1);
+    if (origin) origin->clear();
+    for (const VertexIndex v : mesh_.vertices()) {
+      index[static_cast<std::size_t>(v.idx())] = static_cast<int>(out.positions.size());
+      out.positions.push_back(pos(v));
+      if (origin) origin->push_back(origin_[v]);
+    }
+    for (const FaceIndex f : mesh_.faces()) {
+      std::array<int, 3> t{};
+      int k = 0;
+      for (const VertexIndex v : CGAL::vertices_around_face(mesh_.halfedge(f), mesh_))
+        t[static_cast<std::size_t>(k++)] = index[static_cast<std::size_t>(v.idx())];
+      out.triangles.push_back(t);
+    }
+    return out;
+  }
+
+  RemeshStats stats;
+
+ private:
+  const SkinProjector& surface_;
+  Mesh mesh_;
+  Mesh::Property_map<VertexIndex, char> fixed_;
+  Mesh::Property_map<VertexIndex, int> origin_;
+  Mesh::Property_map<VertexIndex, double> size_;
+  Mesh::Property_map<VertexIndex, Vec> normal_;  ///< the surface's unit normal at the vertex
+  Mesh::Property_map<VertexIndex, int> hint_;    ///< reference face of the last projection
+
+  Vec pos(VertexIndex v) const { return to_vec(mesh_.point(v)); }
+
+  void place(VertexIndex v, const SkinProjector::Hit& hit, bool move) {
+    if (move) mesh_.point(v) = to_point(hit.point);
+    size_[v] = hit.size;
+    normal_[v] = hit.normal;
+    hint_[v] = hit.face;
+  }
+
+  double target(HalfedgeIndex h) const { return 0.5 * (size_[mesh_.source(h)] + size_[mesh_.target(h)]); }
+  double length(HalfedgeIndex h) const { return (pos(mesh_.target(h)) - pos(mesh_.source(h))).norm(); }
+
+  /// A triangle (in mesh orientation) is acceptable when it is not degenerate and its normal
+  /// stays within 60 degrees of the surface normals at its corners. The surface's normals,
+  /// not the old faces', are the reference: CGAL's marching-tetrahedra slivers have
+  /// meaningless normals.
+  static bool face_ok(const Vec& a, const Vec& b, const Vec& c, const Vec& na, const Vec& nb, const Vec& nc) {
+    const Vec n = tri_normal(a, b, c);
+    const double len = n.norm();
+    if (!(len > 1e-14 * std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()})))
+      return false;
+    return n.dot(na + nb + nc) >= 0.5 * len * (na + nb + nc).norm();
+  }
+
+  /// Moving vertex v to p (normal np), after removing the faces holding both v and `other`:
+  /// false when a remaining face around v would be unacceptable or get a new edge longer than
+  /// 4/3 h. `min_before` / `min_after` receive the smallest angle of those faces.
+  bool move_is_safe(VertexIndex v, VertexIndex other, const Vec& p, const Vec& np, double h, double* min_before,
+                    double* min_after) const {
+    *min_before = *min_after = 3.0;
+    const Vec pv = pos(v);
+    for (const HalfedgeIndex hh : CGAL::halfedges_around_target(mesh_.halfedge(v), mesh_)) {
+      if (mesh_.is_border(hh)) continue;
+      const VertexIndex a = mesh_.source(hh);
+      const VertexIndex b = mesh_.target(mesh_.next(hh));
+      if (a == other || b == other) continue;
+      const Vec pa = pos(a), pb = pos(b);
+      if (!face_ok(pa, p, pb, normal_[a], np, normal_[b])) return false;
+      const double l_new = (pa - p).norm();
+      if (l_new > 4.0 / 3.0 * 0.5 * (h + size_[a]) && l_new > (pa - pv).norm()) return false;
+      *min_before = std::min(*min_before, min_angle(pa, pv, pb));
+      *min_after = std::min(*min_after, min_angle(pa, p, pb));
+    }
+    return true;
+  }
+
+  void split_long_edges() {
+    for (int pass = 0; pass < 8; ++pass) {
+      std::vector<std::pair<double, EdgeIndex>> todo;
+      for (const EdgeIndex e : mesh_.edges()) {
+        if (mesh_.is_border(e)) continue;
+        const HalfedgeIndex h = mesh_.halfedge(e);
+        const double ratio = length(h) / target(h);
+        if (ratio > 4.0 / 3.0) todo.emplace_back(ratio, e);
+      }
+      if (todo.empty()) return;
+      std::sort(todo.begin(), todo.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+      for (const auto& item : todo) {
+        const HalfedgeIndex h = mesh_.halfedge(item.second);
+        const Vec mid = 0.5 * (pos(mesh_.source(h)) + pos(mesh_.target(h)));
+        const int hint = hint_[mesh_.source(h)];
+        const HalfedgeIndex hnew = CGAL::Euler::split_edge(h, mesh_);
+        const VertexIndex v = mesh_.target(hnew);
+        fixed_[v] = 0;
+        origin_[v] = -1;
+        place(v, surface_.project(mid, hint), true);
+        // Both incident faces are now quadrilaterals: cut each from the new vertex.
+        if (!mesh_.is_border(hnew)) CGAL::Euler::split_face(hnew, mesh_.next(h), mesh_);
+        const HalfedgeIndex o = mesh_.opposite(h);
+        if (!mesh_.is_border(o)) CGAL::Euler::split_face(o, mesh_.next(mesh_.opposite(hnew)), mesh_);
+        ++stats.splits;
+      }
+    }
+  }
+
+  void collapse_short_edges() {
+    std::vector<std::pair<double, EdgeIndex>> todo;
+    for (const EdgeIndex e : mesh_.edges()) {
+      if (mesh_.is_border(e)) continue;
+      const HalfedgeIndex h = mesh_.halfedge(e);
+      const double ratio = length(h) / target(h);
+      if (ratio < 4.0 / 5.0) todo.emplace_back(ratio, e);
+    }
+    std::sort(todo.begin(), todo.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    for (const auto& item : todo) {
+      const EdgeIndex e = item.second;
+      if (mesh_.is_removed(e) || mesh_.is_border(e)) continue;
+      const HalfedgeIndex h = mesh_.halfedge(e);
+      if (length(h) >= 4.0 / 5.0 * target(h)) continue;
+      VertexIndex a = mesh_.source(h), b = mesh_.target(h);  // a goes, b stays
+      if (fixed_[a] && fixed_[b]) continue;
+      if (fixed_[a]) std::swap(a, b);
+      if (!CGAL::Euler::does_satisfy_link_condition(e, mesh_)) continue;
+      SkinProjector::Hit hit{pos(b), size_[b], normal_[b], hint_[b]};
+      if (!fixed_[b]) hit = surface_.project(0.5 * (pos(a) + pos(b)), hint_[b]);
+      // No unacceptable faces, and no angle below ~6 degrees unless one was already there
+      // (collapsing is how needles go away).
+      double before_a = 0.0, after_a = 0.0, before_b = 3.0, after_b = 3.0;
+      if (!move_is_safe(a, b, hit.point, hit.normal, hit.size, &before_a, &after_a)) continue;
+      if (!fixed_[b] && !move_is_safe(b, a, hit.point, hit.normal, hit.size, &before_b, &after_b)) continue;
+      if (std::min(after_a, after_b) < std::min({0.1, before_a, before_b})) continue;
+      const char keep_fixed = fixed_[b];
+      const int keep_origin = origin_[b];
+      // collapse_edge keeps one of the two vertex handles; give it b's identity.
+      const VertexIndex kept = CGAL::Euler::collapse_edge(e, mesh_);
+      fixed_[kept] = keep_fixed;
+      origin_[kept] = keep_origin;
+      place(kept, hit, true);
+      ++stats.collapses;
+    }
+  }
+
+  int valence(VertexIndex v) const { return static_cast<int>(mesh_.degree(v)); }
+  // Boundary vertices are exactly the fixed ones: boundary edges are never split or collapsed.
+  int target_valence(VertexIndex v) const { return fixed_[v] ? 4 : 6; }
+
+  /// The two faces after flipping h (a->b in face a,b,c; b->a in face b,a,d) are (a,d,c) and
+  /// (d,b,c). False when they would be unacceptable or the edge c-d exists already.
+  bool flip_is_valid(HalfedgeIndex h, double* min_before, double* min_after) const {
+    const HalfedgeIndex o = mesh_.opposite(h);
+    const VertexIndex a = mesh_.source(h), b = mesh_.target(h);
+    const VertexIndex c = mesh_.target(mesh_.next(h)), d = mesh_.target(mesh_.next(o));
+    if (c == d || mesh_.halfedge(c, d) != Mesh::null_halfedge()) return false;
+    const Vec pa = pos(a), pb = pos(b), pc = pos(c), pd = pos(d);
+    if (!face_ok(pa, pd, pc, normal_[a], normal_[d], normal_[c]) || !face_ok(pd, pb, pc, normal_[d], normal_[b], normal_[c]))
+      return false;
+    // Keep the shape: the new diagonal must not cut much deeper than the old one (the two new
+    // faces may not bend against each other by more than 60 degrees).
+    const Vec m0 = tri_normal(pa, pd, pc), m1 = tri_normal(pd, pb, pc);
+    if (m0.dot(m1) < 0.5 * m0.norm() * m1.norm()) return false;
+    *min_before = std::min(min_angle(pa, pb, pc), min_angle(pb, pa, pd));
+    *min_after = std::min(min_angle(pa, pd, pc), min_angle(pd, pb, pc));
+    return true;
+  }
+
+  void flip_for_valence() {
+    for (const EdgeIndex e : mesh_.edges()) {
+      if (mesh_.is_border(e)) continue;
+      const HalfedgeIndex h = mesh_.halfedge(e);
+      const HalfedgeIndex o = mesh_.opposite(h);
+      const VertexIndex a = mesh_.source(h), b = mesh_.target(h);
+      const VertexIndex c = mesh_.target(mesh_.next(h)), d = mesh_.target(mesh_.next(o));
+      auto dev = [&](VertexIndex v, int delta) {
+        const int x = valence(v) + delta - target_valence(v);
+        return x * x;
+      };
+      const int before = dev(a, 0) + dev(b, 0) + dev(c, 0) + dev(d, 0);
+      const int after = dev(a, -1) + dev(b, -1) + dev(c, 1) + dev(d, 1);
+      if (after >= before) continue;
+      if (valence(a) <= 3 || valence(b) <= 3) continue;
+      double q0 = 0.0, q1 = 0.0;
+      if (!flip_is_valid(h, &q0, &q1)) continue;
+      // Valence alone may trade a good triangle pair for a bad one on a graded mesh.
+      if (q1 < 0.5 * q0 || q1 < 0.2) continue;
+      CGAL::Euler::flip_edge(h, mesh_);
+      ++stats.flips;
+    }
+  }
+
+  void flip_for_angles() {
+    for (int pass = 0; pass < 3; ++pass) {
+      int flips = 0;
+      for (const EdgeIndex e : mesh_.edges()) {
+        if (mesh_.is_border(e)) continue;
+        const HalfedgeIndex h = mesh_.halfedge(e);
+        if (valence(mesh_.source(h)) <= 3 || valence(mesh_.target(h)) <= 3) continue;
+        double q0 = 0.0, q1 = 0.0;
+        if (!flip_is_valid(h, &q0, &q1)) continue;
+        if (q1 <= q0 + 1e-3) continue;
+        CGAL::Euler::flip_edge(h, mesh_);
+        ++stats.flips;
+        ++flips;
+      }
+      if (flips == 0) return;
+    }
+  }
+
+  /// Tangential relaxation towards the density-weighted (1/h^2) centroid of the incident face
+  /// centroids, then back onto the surface. Jacobi style: all targets from the old positions.
+  void relax(int rounds) {
+    for (int round = 0; round < rounds; ++round) {
+      std::vector<std::pair<VertexIndex, Vec>> moves;
+      moves.reserve(mesh_.number_of_vertices());
+      for (const VertexIndex v : mesh_.vertices()) {
+        if (fixed_[v]) continue;
+        Vec centroid = Vec::Zero();
+        double weight = 0.0;
+        for (const FaceIndex f : CGAL::faces_around_target(mesh_.halfedge(v), mesh_)) {
+          if (f == Mesh::null_face()) continue;
+          const HalfedgeIndex fh = mesh_.halfedge(f);
+          const VertexIndex x = mesh_.source(fh), y = mesh_.target(fh), z = mesh_.target(mesh_.next(fh));
+          const Vec px = pos(x), py = pos(y), pz = pos(z);
+          const double area = 0.5 * tri_normal(px, py, pz).norm();
+          const double h = (size_[x] + size_[y] + size_[z]) / 3.0;
+          const double w = area / (h * h);
+          centroid += w * (px + py + pz) / 3.0;
+          weight += w;
+        }
+        if (!(weight > 0.0)) continue;
+        const Vec p = pos(v);
+        const Vec& n = normal_[v];
+        Vec delta = centroid / weight - p;
+        delta -= delta.dot(n) * n;
+        moves.emplace_back(v, p + delta);
+      }
+      for (const auto& [v, p] : moves) {
+        const SkinProjector::Hit hit = surface_.project(p, hint_[v]);
+        double before = 0.0, after = 0.0;
+        if (!move_is_safe(v, Mesh::null_vertex(), hit.point, hit.normal, std::numeric_limits<double>::infinity(),
+                          &before, &after))
+          continue;
+        if (after < std::min(0.1, before)) continue;
+        place(v, hit, true);
+      }
+    }
+  }
+};
+
+}  // namespace
+
+namespace {
+
+/// Closest point to p on triangle (a, b, c) [Ericson, Real-Time Collision Detection, 5.1.5].
+/// `feature` receives 0..2 for a vertex (a, b, c), 3..5 for an edge (ab, bc, ca), 6 inside.
+Vec closest_on_triangle(const Vec& p, const Vec& a, const Vec& b, const Vec& c, int* feature) {
+  const Vec ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0.0 && d2 <= 0.0) return *feature = 0, a;
+  const Vec bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0.0 && d4 <= d3) return *feature = 1, b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) return *feature = 3, a + (d1 / (d1 - d3)) * ab;
+  const Vec cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0.0 && d5 <= d6) return *feature = 2, c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) return *feature = 5, a + (d2 / (d2 - d6)) * ac;
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0)
+    return *feature = 4, b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b);
+  const double denom = 1.0 / (va + vb + vc);
+  *feature = 6;
+  return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+}  // namespace
+
+struct SkinProjector::Impl {
+  const core::SurfaceMesh& reference;
+  const MixedComplex& skin;
+  const std::vector<int>& face_cell;
+  const std::vector<int>& face_zone;
+  const std::vector<Collar>& collars;
+  const std::vector<double>& sizes;
+  std::vector<Triangle> triangles;
+  Tree tree;
+  FaceAdjacency adjacency;
+  std::vector<int> vertex_face_offset, vertex_faces;  // faces around each vertex (CSR)
+
+  Impl(const core::SurfaceMesh& r, const MixedComplex& k, const std::vector<int>& fc, const std::vector<int>& fz,
+       const std::vector<Collar>& c, const std::vector<double>& s)
+      : reference(r), skin(k), face_cell(fc), face_zone(fz), collars(c), sizes(s), adjacency(r) {
+    triangles.reserve(r.triangles.size());
+    for (const auto& t : r.triangles)
+      triangles.emplace_back(to_point(r.positions[static_cast<std::size_t>(t[0])]),
+                             to_point(r.positions[static_cast<std::size_t>(t[1])]),
+                             to_point(r.positions[static_cast<std::size_t>(t[2])]));
+    tree.insert(triangles.begin(), triangles.end());
+    tree.accelerate_distance_queries();
+    vertex_face_offset.assign(r.positions.size() + 1, 0);
+    for (const auto& t : r.triangles)
+      for (const int v : t) ++vertex_face_offset[static_cast<std::size_t>(v) + 1];
+    for (std::size_t v = 0; v < r.positions.size(); ++v) vertex_face_offset[v + 1] += vertex_face_offset[v];
+    vertex_faces.resize(static_cast<std::size_t>(vertex_face_offset.back()));
+    std::vector<int> fill(vertex_face_offset.begin(), vertex_face_offset.end() - 1);
+    for (std::size_t f = 0; f < r.triangles.size(); ++f)
+      for (const int v : r.triangles[f]) vertex_faces[static_cast<std::size_t>(fill[static_cast<std::size_t>(v)]++)] = static_cast<int>(f);
+  }
+
+  Vec corner(std::size_t f, int k) const {
+    return reference.positions[static_cast<std::size_t>(reference.triangles[f][static_cast<std::size_t>(k)])];
+  }
+
+  /// Closest point on the reference mesh: a descent from `hint` over neighbouring faces (the
+  /// remesher moves vertices by less than an edge, so this is the common case), or the AABB
+  /// tree without a usable hint.
+  void closest(const Vec& x, int hint, Vec* q, std::size_t* face) const {
+    if (hint >= 0 && static_cast<std::size_t>(hint) < reference.triangles.size()) {
+      std::size_t f = static_cast<std::size_t>(hint);
+      int feature = 6;
+      Vec best = closest_on_triangle(x, corner(f, 0), corner(f, 1), corner(f, 2), &feature);
+      double d = (x - best).squaredNorm();
+      for (int step = 0; step < 256 && feature != 6; ++step) {
+        std::size_t next = f;
+        Vec next_q = best;
+        int next_feature = feature;
+        auto consider = [&](int g) {
+          if (g < 0 || static_cast<std::size_t>(g) == f) return;
+          int fe = 6;
+          const std::size_t gg = static_cast<std::size_t>(g);
+          const Vec c = closest_on_triangle(x, corner(gg, 0), corner(gg, 1), corner(gg, 2), &fe);
+          const double dc = (x - c).squaredNorm();
+          if (dc < d * (1.0 - 1e-12) - 1e-300) d = dc, next = gg, next_q = c, next_feature = fe;
+        };
+        if (feature >= 3) {
+          consider(adjacency.neighbour(static_cast<int>(f), feature - 3));
+        } else {
+          const int v = reference.triangles[f][static_cast<std::size_t>(feature)];
+          for (int i = vertex_face_offset[static_cast<std::size_t>(v)]; i < vertex_face_offset[static_cast<std::size_t>(v) + 1]; ++i)
+            consider(vertex_faces[static_cast<std::size_t>(i)]);
+        }
+        if (next == f) break;
+        f = next, best = next_q, feature = next_feature;
+      }
+      *q = best;
+      *face = f;
+      return;
+    }
+    const auto hit = tree.closest_point_and_primitive(to_point(x));
+    *face = static_cast<std::size_t>(hit.second - triangles.begin());
+    *q = to_vec(hit.first);
+  }
+
+  /// The size field at q in face f (barycentric interpolation).
+  double size_at(const Vec& q, std::size_t f) const {
+    const auto& t = reference.triangles[f];
+    const Vec a = corner(f, 0), b = corner(f, 1), c = corner(f, 2);
+    const Vec n = (b - a).cross(c - a);
+    const double nn = n.squaredNorm();
+    double wa = 1.0 / 3.0, wb = 1.0 / 3.0, wc = 1.0 / 3.0;
+    if (nn > 0.0) {
+      wa = std::clamp((c - b).cross(q - b).dot(n) / nn, 0.0, 1.0);
+      wb = std::clamp((a - c).cross(q - c).dot(n) / nn, 0.0, 1.0);
+      wc = std::max(0.0, 1.0 - wa - wb);
+    }
+    return wa * sizes[static_cast<std::size_t>(t[0])] + wb * sizes[static_cast<std::size_t>(t[1])] +
+           wc * sizes[static_cast<std::size_t>(t[2])];
+  }
+};
+
+SkinProjector::SkinProjector(const core::SurfaceMesh& reference, const MixedComplex& skin,
+                             const std::vector<int>& face_cell, const std::vector<int>& face_zone,
+                             const std::vector<Collar>& collars, const std::vector<double>& sizes)
+    : impl_(std::make_unique<Impl>(reference, skin, face_cell, face_zone, collars, sizes)) {}
+
+SkinProjector::~SkinProjector() = default;
+
+SkinProjector::Hit SkinProjector::project(const Vec& x, int hint) const {
+  const Impl& m = *impl_;
+  Vec q;
+  std::size_t face = 0;
+  m.closest(x, hint, &q, &face);
+  const int zone = m.face_zone[face];
+  if (zone >= 0) m.closest(m.collars[static_cast<std::size_t>(zone)].invert(x), static_cast<int>(face), &q, &face);
+  const double size = m.size_at(q, face);
+  Vec normal = (m.corner(face, 1) - m.corner(face, 0)).cross(m.corner(face, 2) - m.corner(face, 0));
+  int cell = m.face_cell[face];
+  const Vec snapped = m.skin.snap(q, &cell);
+  // The reference mesh is within a few percent of a radius of the skin; a longer jump means the
+  // exact evaluation failed (location outside the complex): keep the mesh's point.
+  if ((snapped - q).norm() < 0.25 * size && cell >= 0) {
+    q = snapped;
+    const Vec g = m.skin.quadrics[static_cast<std::size_t>(m.skin.quadric[static_cast<std::size_t>(cell)])].gradient(q);
+    if (g.dot(normal) > 0.0) normal = g;
+  }
+  normal.normalize();
+  const int final_zone = m.face_zone[face];
+  if (final_zone >= 0) q = m.collars[static_cast<std::size_t>(final_zone)].apply(q);
+  return {q, size, normal, static_cast<int>(face)};
+}
+
+core::SurfaceMesh remesh_graded(const core::SurfaceMesh& initial, const std::vector<char>& fixed,
+                                const SkinProjector& surface, int iterations, std::vector<int>* origin,
+                                RemeshStats* stats) {
+  AM_ASSERT(fixed.size() == initial.positions.size(), "remesh_graded: one fixed flag per vertex");
+  Remesher r(initial, fixed, surface);
+  r.run(std::max(1, iterations));
+  if (stats) *stats = r.stats;
+  return r.result(origin);
+}
+
+}  // namespace arbormesh::joints::detail

@@ -1,0 +1,71 @@
+#pragma once
+/// @file remesh.h
+/// Private to joints/: graded isotropic remeshing with fixed boundary rings.
+///
+/// CGAL 5.5's isotropic_remeshing only takes a uniform target length, so this is the same
+/// scheme [Botsch & Kobbelt, "A remeshing approach to multiresolution modeling", SGP 2004] with
+/// a size field: split edges longer than 4/3 h, collapse edges shorter than 4/5 h, flip towards
+/// valence 6 (4 on the boundary), flip to improve the smallest angle, relax tangentially with
+/// density weights 1/h^2 and project back onto the surface (SkinProjector). h is interpolated
+/// from the reference's vertices at the projected point. Vertices marked fixed (the port rings) never
+/// move and are never removed; boundary edges are never split or collapsed, so every boundary
+/// loop keeps exactly its vertices.
+
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "arbormesh/core/surface_mesh.h"
+#include "opening.h"
+#include "mixed_complex.h"
+
+namespace arbormesh::joints::detail {
+
+/// Projection onto the collared skin: the closest point on the reference mesh (AABB tree),
+/// snapped onto the exact skin with Newton steps on the mixed cells' quadrics, then moved
+/// by the collar of the port whose zone it lies in (collar points are first pulled back
+/// through the collar, so the closest point is searched on the plain skin).
+class SkinProjector {
+ public:
+  /// All arguments must outlive the projector. `face_cell` and `face_zone` have one entry per
+  /// reference face, `sizes` one per reference vertex.
+  SkinProjector(const core::SurfaceMesh& reference, const MixedComplex& skin, const std::vector<int>& face_cell,
+                const std::vector<int>& face_zone, const std::vector<Collar>& collars,
+                const std::vector<double>& sizes);
+  ~SkinProjector();
+  SkinProjector(const SkinProjector&) = delete;
+  SkinProjector& operator=(const SkinProjector&) = delete;
+
+  struct Hit {
+    Eigen::Vector3d point = Eigen::Vector3d::Zero();
+    double size = 0.0;  ///< target edge length there
+    Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< unit, outward (of the plain skin)
+    int face = -1;  ///< reference face found: a hint for the next projection nearby
+  };
+  /// @param[in] hint  a reference face near x (from an earlier Hit), or -1 to search globally
+  Hit project(const Eigen::Vector3d& x, int hint = -1) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+struct RemeshStats {
+  int splits = 0;
+  int collapses = 0;
+  int flips = 0;
+};
+
+/// @param[in] initial          open triangle mesh, consistently oriented, manifold
+/// @param[in] fixed            one flag per `initial` vertex; boundary vertices must be fixed
+/// @param[in] surface          the surface to stay on, with the size field
+/// @param[in] iterations       rounds of split/collapse/flip/relax (>= 1)
+/// @param[out] origin          for each output vertex, its index in `initial` if it was fixed,
+///                             else -1
+/// @param[out] stats           optional counters
+/// @throws core::MeshingError when `initial` is not a manifold triangle mesh
+core::SurfaceMesh remesh_graded(const core::SurfaceMesh& initial, const std::vector<char>& fixed,
+                                const SkinProjector& surface, int iterations, std::vector<int>* origin,
+                                RemeshStats* stats = nullptr);
+
+}  // namespace arbormesh::joints::detail

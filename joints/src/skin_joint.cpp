@@ -1,0 +1,284 @@
+/// @file skin_joint.cpp
+/// Joint surface pipeline: normalise -> CGAL skin (skin_surface.cpp) -> port sections and
+/// collars -> clip caps, zip strips to the exact rings (opening.cpp) -> graded size field
+/// (size_field.cpp) -> remesh with fixed rings (remesh.cpp) -> back to model coordinates.
+///
+/// Why normalise: CGAL's skin code works with absolute tolerances (its bisection onto the
+/// surface stops at a squared segment length of 1e-8), so a twig in metres (r = 1e-3) would be
+/// meshed with 10% errors while a trunk in millimetres would waste time. The joint is moved to
+/// the centroid of its balls and scaled by a power of two that brings the smallest ball radius
+/// into [0.7, 1.4]; the power of two keeps the scaling itself exact.
+
+#include "arbormesh/joints/skin_joint.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <string>
+
+#include "arbormesh/core/error.h"
+#include "mesh_topology.h"
+#include "opening.h"
+#include "remesh.h"
+#include "size_field.h"
+#include "skin_surface.h"
+
+namespace arbormesh::joints {
+
+namespace {
+
+using detail::PortFrame;
+using Clock = std::chrono::steady_clock;
+
+std::size_t at(int i) { return static_cast<std::size_t>(i); }
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+void check_options(const JointOptions& o) {
+  auto bad = [](const std::string& what) { throw core::InputError("joint options: " + what); };
+  if (!(o.shrink > 0.0 && o.shrink < 1.0)) bad("shrink must be in (0, 1)");
+  if (o.subdivisions < 0 || o.subdivisions > 4) bad("subdivisions must be in [0, 4]");
+  if (!(o.size_gradation > 0.0 && o.size_gradation <= 1.0)) bad("size_gradation must be in (0, 1]");
+  if (!(o.max_edge_ratio >= 0.1 && o.max_edge_ratio <= 10.0)) bad("max_edge_ratio must be in [0.1, 10]");
+  if (!(o.curvature_ratio >= 0.0 && o.curvature_ratio <= 10.0)) bad("curvature_ratio must be in [0, 10]");
+  if (o.remesh_iterations < 1 || o.remesh_iterations > 50) bad("remesh_iterations must be in [1, 50]");
+  if (!(o.collar_length > 0.0 && o.collar_length <= 1.0)) bad("collar_length must be in (0, 1]");
+  if (!(o.max_port_deviation >= 0.0 && o.max_port_deviation <= 2.0)) bad("max_port_deviation must be in [0, 2]");
+}
+
+std::string joint_name(const skeleton::ModelJoint& j) {
+  std::string s = "joint " + std::to_string(j.id) + " (nodes";
+  const std::size_t shown = std::min<std::size_t>(j.nodes.size(), 8);
+  for (std::size_t i = 0; i < shown; ++i) s += " " + std::to_string(j.nodes[i]);
+  if (j.nodes.size() > shown) s += " ...";
+  return s + ")";
+}
+
+/// The joint's normalised frame: x_n = (x - origin) * scale.
+struct Frame {
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  double scale = 1.0;
+  Eigen::Vector3d to_local(const Eigen::Vector3d& x) const { return (x - origin) * scale; }
+  Eigen::Vector3d to_model(const Eigen::Vector3d& x) const { return x / scale + origin; }
+};
+
+/// Keeps the component of `m` that the ports' axes leave by and drops the rest (with the
+/// matching entries of `per_face`, when given).
+void keep_component_of_ports(core::SurfaceMesh& m, const std::vector<PortFrame>& ports, const std::string& who,
+                             std::vector<int>* per_face = nullptr) {
+  int count = 0;
+  const std::vector<int> comp = detail::face_components(m, &count);
+  if (count <= 1) return;
+  // The component whose faces surround the first port's centre: the one the axis leaves by.
+  // Components are closed surfaces, so the first one hit by every port's axis must agree.
+  std::vector<int> hits;
+  for (const PortFrame& p : ports) {
+    int best = -1;
+    double best_t = std::numeric_limits<double>::infinity();
+    for (std::size_t f = 0; f < m.triangles.size(); ++f) {
+      const auto& t = m.triangles[f];
+      const Eigen::Vector3d a = m.positions[at(t[0])];
+      const Eigen::Vector3d e1 = m.positions[at(t[1])] - a, e2 = m.positions[at(t[2])] - a;
+      const Eigen::Vector3d pv = p.axis.cross(e2);
+      const double det = e1.dot(pv);
+      if (std::abs(det) < 1e-300) continue;
+      const Eigen::Vector3d tv = p.centre - a;
+      const double u = tv.dot(pv) / det;
+      const Eigen::Vector3d qv = tv.cross(e1);
+      const double v = p.axis.dot(qv) / det;
+      const double s = e2.dot(qv) / det;
+      if (u >= 0 && v >= 0 && u + v <= 1 && s > 0 && s < best_t) best_t = s, best = comp[f];
+    }
+    hits.push_back(best);
+  }
+  const int keep = hits.front();
+  for (std::size_t i = 0; i < hits.size(); ++i)
+    if (hits[i] < 0 || hits[i] != keep)
+      throw core::MeshingError(who + ": the skin surface falls apart; port " + std::to_string(ports[i].port_id) +
+                               " is not on the same piece as port " + std::to_string(ports[0].port_id));
+  std::vector<std::array<int, 3>> kept;
+  std::vector<int> kept_data;
+  for (std::size_t f = 0; f < m.triangles.size(); ++f)
+    if (comp[f] == keep) {
+      kept.push_back(m.triangles[f]);
+      if (per_face) kept_data.push_back((*per_face)[f]);
+    }
+  m.triangles = std::move(kept);
+  if (per_face) *per_face = std::move(kept_data);
+  detail::remove_unused_vertices(m);
+}
+
+}  // namespace
+
+core::SurfaceMesh build_joint_surface(const skeleton::TreeModel& model, int joint_id, const JointOptions& options,
+                                      JointSurfaceInfo* info) {
+  check_options(options);
+  if (joint_id < 0 || at(joint_id) >= model.joints.size())
+    throw core::InputError("joint " + std::to_string(joint_id) + " does not exist (the model has " +
+                           std::to_string(model.joints.size()) + " joints)");
+  const skeleton::ModelJoint& joint = model.joints[at(joint_id)];
+  const std::string who = joint_name(joint);
+  if (joint.ports.empty()) throw core::MeshingError(who + ": a joint without ports has no surface to open");
+  if (joint.balls.size() < joint.ports.size())
+    throw core::MeshingError(who + ": fewer balls than ports (one active ball per port is required)");
+
+  JointSurfaceInfo local_info;
+  JointSurfaceInfo& inf = info ? *info : local_info;
+  inf = JointSurfaceInfo();
+  inf.balls = static_cast<int>(joint.balls.size());
+
+  // --- normalised frame
+  Frame frame;
+  double r_min = std::numeric_limits<double>::infinity();
+  for (const skeleton::Ball& b : joint.balls) {
+    if (!(b.radius > 0.0) || !std::isfinite(b.radius) || !b.centre.allFinite())
+      throw core::MeshingError(who + ": a ball has a non-positive or non-finite radius or centre");
+    frame.origin += b.centre;
+    r_min = std::min(r_min, b.radius);
+  }
+  frame.origin /= static_cast<double>(joint.balls.size());
+  frame.scale = std::ldexp(1.0, -static_cast<int>(std::lround(std::log2(r_min))));
+
+  std::vector<detail::SkinBall> balls;
+  balls.reserve(joint.balls.size());
+  for (const skeleton::Ball& b : joint.balls) balls.push_back({frame.to_local(b.centre), b.radius * frame.scale});
+
+  std::vector<PortFrame> ports;
+  for (std::size_t i = 0; i < joint.ports.size(); ++i) {
+    const int pid = joint.ports[i];
+    if (pid < 0 || at(pid) >= model.ports.size()) throw core::MeshingError(who + ": port id out of range");
+    const core::Port& port = model.ports[at(pid)];
+    if (port.ring.size() < 3) throw core::MeshingError(who + ": port " + std::to_string(pid) + " has no ring");
+    PortFrame f;
+    f.port_id = pid;
+    f.centre = frame.to_local(port.centre);
+    f.axis = port.axis.normalized();
+    f.u = port.u.normalized();
+    f.v = f.axis.cross(f.u).normalized();
+    f.radius = port.radius * frame.scale;
+    for (const Eigen::Vector3d& x : port.ring) f.ring.push_back(frame.to_local(x));
+    double sum = 0.0;
+    for (std::size_t k = 0; k < f.ring.size(); ++k) sum += (f.ring[(k + 1) % f.ring.size()] - f.ring[k]).norm();
+    f.edge = sum / static_cast<double>(f.ring.size());
+    ports.push_back(std::move(f));
+  }
+
+  // --- skin
+  auto t0 = Clock::now();
+  detail::SkinMeshes skin;
+  try {
+    skin = detail::mesh_skin_surface(balls, options.shrink, options.subdivisions);
+  } catch (const core::ExternalToolError& e) {
+    throw core::ExternalToolError(who + ": " + e.what());
+  }
+  inf.skin_attempts = skin.attempts;
+  inf.seconds_skin = seconds_since(t0);
+
+  // --- openings
+  t0 = Clock::now();
+  core::SurfaceMesh& reference = skin.fine;
+  core::SurfaceMesh& initial = skin.coarse;
+  std::vector<int>& face_cell = skin.fine_cell;
+  std::vector<detail::Collar> collars;
+  std::vector<int> zones;
+  try {
+    keep_component_of_ports(reference, ports, who, &face_cell);
+    keep_component_of_ports(initial, ports, who);
+    inf.skin_triangles = static_cast<int>(reference.triangles.size());
+    const detail::FaceAdjacency adjacency(reference);
+    for (const PortFrame& port : ports) {
+      const double collar = options.collar_length * port.radius;
+      const detail::PortSection section =
+          detail::measure_section(reference, adjacency, skin.complex, face_cell, port, collar);
+      inf.port_deviation.push_back(section.max_deviation);
+      if (section.max_deviation > options.max_port_deviation)
+        throw core::MeshingError("port " + std::to_string(port.port_id) + ": the skin's section at the port plane is " +
+                                 std::to_string(section.max_deviation) +
+                                 " port radii away from the port circle (limit " +
+                                 std::to_string(options.max_port_deviation) +
+                                 "); the balls around the port need more room (ball placement)");
+      collars.emplace_back(port, section, collar);
+    }
+    zones = detail::collar_zones(reference, adjacency, ports, collars);
+  } catch (const core::MeshingError& e) {
+    throw core::MeshingError(who + ": " + e.what());
+  }
+  detail::SizeFieldOptions size_options;
+  size_options.gradation = options.size_gradation;
+  size_options.max_edge_ratio = options.max_edge_ratio;
+  size_options.curvature_ratio = options.curvature_ratio;
+  const std::vector<double> sizes = detail::compute_size_field(reference, ports, size_options);
+  const detail::SkinProjector surface(reference, skin.complex, face_cell, zones, collars, sizes);
+
+  // The initial mesh: CGAL's coarse skin, moved onto the collared surface, each cap cut half a
+  // ring edge behind its plane (room for one row of triangles) and zipped to the exact ring.
+  std::vector<int> ring_origin;  // initial vertex -> (port index << 20 | ring index), or -1
+  try {
+    for (Eigen::Vector3d& x : initial.positions) x = surface.project(x).point;
+    ring_origin.assign(initial.positions.size(), -1);
+    for (std::size_t i = 0; i < ports.size(); ++i) {
+      const std::vector<int> loop = detail::clip_port_cap(initial, ports[i], -0.5 * ports[i].edge);
+      const std::vector<int> ring = detail::zip_to_ring(initial, ports[i], loop);
+      ring_origin.resize(initial.positions.size(), -1);
+      for (std::size_t k = 0; k < ring.size(); ++k) ring_origin[at(ring[k])] = static_cast<int>((i << 20) | k);
+    }
+    std::vector<int> map;
+    detail::remove_unused_vertices(initial, &map);
+    std::vector<int> compact(initial.positions.size(), -1);
+    for (std::size_t v = 0; v < map.size(); ++v)
+      if (map[v] >= 0) compact[at(map[v])] = v < ring_origin.size() ? ring_origin[v] : -1;
+    ring_origin = std::move(compact);
+  } catch (const core::MeshingError& e) {
+    throw core::MeshingError(who + ": " + e.what());
+  }
+  inf.seconds_opening = seconds_since(t0);
+
+  // --- remeshing
+  t0 = Clock::now();
+  std::vector<char> fixed(initial.positions.size(), 0);
+  for (std::size_t v = 0; v < fixed.size(); ++v) fixed[v] = ring_origin[v] >= 0 ? 1 : 0;
+  std::vector<int> origin;
+  detail::RemeshStats stats;
+  core::SurfaceMesh out;
+  try {
+    if (std::getenv("AM_NOREMESH")) {  // TEMP DEBUG
+      out = initial;
+      origin.resize(out.positions.size());
+      for (std::size_t v = 0; v < origin.size(); ++v) origin[v] = fixed[v] ? static_cast<int>(v) : -1;
+    } else
+    out = detail::remesh_graded(initial, fixed, surface, options.remesh_iterations, &origin, &stats);
+  } catch (const core::MeshingError& e) {
+    throw core::MeshingError(who + ": " + e.what());
+  }
+  inf.splits = stats.splits;
+  inf.collapses = stats.collapses;
+  inf.flips = stats.flips;
+  inf.seconds_remesh = seconds_since(t0);
+
+  // --- back to model coordinates; ring vertices take the ports' exact points
+  std::size_t ring_vertices = 0;
+  for (std::size_t v = 0; v < out.positions.size(); ++v) {
+    const int o = origin[v];
+    if (o >= 0 && ring_origin[at(o)] >= 0) {
+      const int code = ring_origin[at(o)];
+      const core::Port& port = model.ports[at(ports[at(code >> 20)].port_id)];
+      out.positions[v] = port.ring[at(code & 0xFFFFF)];
+      ++ring_vertices;
+    } else {
+      out.positions[v] = frame.to_model(out.positions[v]);
+    }
+  }
+  std::size_t expected = 0;
+  for (const PortFrame& p : ports) expected += p.ring.size();
+  AM_ASSERT(ring_vertices == expected, "remeshing lost a port ring vertex");
+  out.face_tags.assign(out.triangles.size(), joint_id);
+  return out;
+}
+
+}  // namespace arbormesh::joints

@@ -1,0 +1,187 @@
+#include "skin_surface.h"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polyhedron_3.h>
+#include <CGAL/Skin_surface_3.h>
+#include <CGAL/Skin_surface_polyhedral_items_3.h>
+#include <CGAL/exceptions.h>
+#include <CGAL/mesh_skin_surface_3.h>
+#include <CGAL/subdivide_skin_surface_mesh_3.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <unordered_map>
+
+#include "arbormesh/core/error.h"
+
+namespace arbormesh::joints::detail {
+
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Traits = CGAL::Skin_surface_traits_3<Kernel>;
+using Skin = CGAL::Skin_surface_3<Traits>;
+using BarePoint = Skin::Bare_point;
+using WeightedPoint = Skin::Weighted_point;
+// The polyhedral items remember the mixed-complex cell of every facet, so that subdivision
+// projects new vertices starting from the right cell instead of locating them from scratch
+// (twice as fast here).
+using Polyhedron = CGAL::Polyhedron_3<Kernel, CGAL::Skin_surface_polyhedral_items_3<Skin>>;
+
+/// SplitMix64: a tiny, portable, deterministic hash for the perturbation directions.
+std::uint64_t mix(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+/// A value in [-1, 1) from (ball, attempt, axis).
+double jitter(std::size_t ball, int attempt, int axis) {
+  const std::uint64_t h = mix((static_cast<std::uint64_t>(ball) << 8) ^ (static_cast<std::uint64_t>(attempt) << 2) ^
+                              static_cast<std::uint64_t>(axis));
+  return static_cast<double>(h >> 11) * (2.0 / 9007199254740992.0) - 1.0;
+}
+
+/// The polynomial form of a mixed cell's quadric, read through its public value and gradient:
+/// f is quadratic, so f(0), grad f(0) and grad f(e_i) - grad f(0) = m e_i determine it.
+Quadric read_quadric(Skin::Quadratic_surface& q) {
+  using P = Kernel::Point_3;
+  Quadric out;
+  out.f0 = q.value(P(0, 0, 0));
+  const auto g = q.gradient(P(0, 0, 0));
+  out.g0 = Eigen::Vector3d(g.x(), g.y(), g.z());
+  const P unit[3] = {P(1, 0, 0), P(0, 1, 0), P(0, 0, 1)};
+  for (int i = 0; i < 3; ++i) {
+    const auto gi = q.gradient(unit[i]);
+    out.m.col(i) = Eigen::Vector3d(gi.x(), gi.y(), gi.z()) - out.g0;
+  }
+  out.m = 0.5 * (out.m + out.m.transpose());
+  return out;
+}
+
+/// Flattens the triangulated mixed complex and reads one quadric per mixed cell. Returns the
+/// cell index of every TMC cell handle (for the facets' start cells).
+std::unordered_map<const void*, int> read_complex(Skin& skin, MixedComplex& out) {
+  std::vector<Quadric>& quadrics = out.quadrics;
+  auto& tmc = skin.triangulated_mixed_complex();
+  std::unordered_map<const void*, int> cell_index;
+  std::unordered_map<const void*, int> quadric_index;
+  for (auto c = tmc.finite_cells_begin(); c != tmc.finite_cells_end(); ++c)
+    cell_index.emplace(&*c, static_cast<int>(cell_index.size()));
+  out.cells.resize(cell_index.size());
+  out.neighbours.resize(cell_index.size());
+  out.quadric.resize(cell_index.size());
+  for (auto c = tmc.finite_cells_begin(); c != tmc.finite_cells_end(); ++c) {
+    const std::size_t i = static_cast<std::size_t>(cell_index.at(&*c));
+    for (int k = 0; k < 4; ++k) {
+      const auto& p = c->vertex(k)->point();
+      out.cells[i][static_cast<std::size_t>(k)] =
+          Eigen::Vector3d(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z()));
+      const auto n = c->neighbor(k);
+      out.neighbours[i][static_cast<std::size_t>(k)] = tmc.is_infinite(n) ? -1 : cell_index.at(&*n);
+    }
+    Skin::Quadratic_surface* q = c->info().second.get();
+    const auto [it, inserted] = quadric_index.emplace(q, static_cast<int>(quadrics.size()));
+    if (inserted) quadrics.push_back(read_quadric(*q));
+    out.quadric[i] = it->second;
+  }
+  return cell_index;
+}
+
+core::SurfaceMesh to_surface_mesh(const Polyhedron& p) {
+  core::SurfaceMesh m;
+  m.positions.reserve(p.size_of_vertices());
+  m.triangles.reserve(p.size_of_facets());
+  std::unordered_map<const void*, int> index;
+  index.reserve(p.size_of_vertices());
+  for (auto v = p.vertices_begin(); v != p.vertices_end(); ++v) {
+    index.emplace(&*v, static_cast<int>(m.positions.size()));
+    const auto& q = v->point();
+    m.positions.emplace_back(q.x(), q.y(), q.z());
+  }
+  for (auto f = p.facets_begin(); f != p.facets_end(); ++f) {
+    auto h = f->facet_begin();
+    std::array<int, 3> t{};
+    int n = 0;
+    do {
+      if (n < 3) t[static_cast<std::size_t>(n)] = index.at(&*h->vertex());
+      ++n;
+    } while (++h != f->facet_begin());
+    if (n != 3) throw core::ExternalToolError("CGAL skin surface returned a non-triangular facet");
+    m.triangles.push_back(t);
+  }
+  return m;
+}
+
+/// Six times the signed volume enclosed by a closed triangle mesh.
+double signed_volume6(const core::SurfaceMesh& m) {
+  double v = 0.0;
+  for (const auto& t : m.triangles)
+    v += m.positions[static_cast<std::size_t>(t[0])].dot(
+        m.positions[static_cast<std::size_t>(t[1])].cross(m.positions[static_cast<std::size_t>(t[2])]));
+  return v;
+}
+
+void flip_all(core::SurfaceMesh& m) {
+  for (auto& t : m.triangles) std::swap(t[1], t[2]);
+}
+
+}  // namespace
+
+SkinMeshes mesh_skin_surface(const std::vector<SkinBall>& balls, double shrink, int subdivisions) {
+  AM_ASSERT(!balls.empty(), "a skin surface needs at least one ball");
+  AM_ASSERT(shrink > 0.0 && shrink < 1.0, "skin shrink factor must be in (0, 1)");
+  double r_min = balls.front().radius;
+  for (const SkinBall& b : balls) r_min = std::min(r_min, b.radius);
+  AM_ASSERT(r_min > 0.0, "skin balls need positive radii");
+
+  static constexpr double kRelativeOffsets[] = {1e-7, 1e-5, 1e-3};
+  std::string last_error = "invalid mesh";
+  int attempt = 0;
+  for (const double relative : kRelativeOffsets) {
+    ++attempt;
+    const double offset = relative * r_min;
+    std::vector<WeightedPoint> points;
+    points.reserve(balls.size());
+    for (std::size_t i = 0; i < balls.size(); ++i) {
+      const SkinBall& b = balls[i];
+      points.emplace_back(BarePoint(b.centre.x() + offset * jitter(i, attempt, 0),
+                                    b.centre.y() + offset * jitter(i, attempt, 1),
+                                    b.centre.z() + offset * jitter(i, attempt, 2)),
+                          b.radius * b.radius);  // squared radius; see the header on grow_balls
+    }
+    try {
+      Skin skin(points.begin(), points.end(), shrink, /*grow_balls=*/true);
+      Polyhedron p;
+      CGAL::mesh_skin_surface_3(skin, p);
+      if (p.empty() || !p.is_closed() || !p.is_valid()) continue;
+      SkinMeshes out;
+      out.coarse = to_surface_mesh(p);
+      CGAL::subdivide_skin_surface_mesh_3(skin, p, subdivisions);
+      if (!p.is_closed() || !p.is_valid()) continue;
+      out.fine = to_surface_mesh(p);
+      const auto cell_index = read_complex(skin, out.complex);
+      out.fine_cell.reserve(p.size_of_facets());
+      for (auto f = p.facets_begin(); f != p.facets_end(); ++f) {
+        const auto it = cell_index.find(&*f->tmc_ch);
+        out.fine_cell.push_back(it == cell_index.end() ? 0 : it->second);
+      }
+      // Marching tetrahedra orients facets consistently; make them face outwards.
+      if (signed_volume6(out.coarse) < 0.0) flip_all(out.coarse);
+      if (signed_volume6(out.fine) < 0.0) flip_all(out.fine);
+      out.attempts = attempt;
+      return out;
+    } catch (const CGAL::Failure_exception& e) {
+      last_error = e.what();
+    }
+  }
+  throw core::ExternalToolError("CGAL skin surface failed on " + std::to_string(balls.size()) +
+                                " balls after " + std::to_string(attempt) + " perturbations: " + last_error);
+}
+
+}  // namespace arbormesh::joints::detail
