@@ -11,6 +11,7 @@
 #include "arbormesh/core/log.h"
 #include "arbormesh/skeleton/formats.h"
 #include "arbormesh/volume/assemble.h"
+#include "arbormesh/volume/quality.h"
 #include "arbormesh/volume/writers.h"
 #include "commands.h"
 #include "input_options.h"
@@ -112,6 +113,21 @@ nlohmann::json mesh_tree(const skeleton::Tree& tree, std::size_t k, std::size_t 
                                std::to_string(c.unused_nodes) + " unused nodes");
     rep["volume"] = {{"nodes", mesh->positions.size()}, {"tetrahedra", mesh->tets.size()},
                      {"boundary_faces", mesh->boundary.size()}, {"volume", c.volume}};
+    t0 = std::chrono::steady_clock::now();
+    const volume::QualityReport q = volume::measure_quality(*mesh);
+    nlohmann::json per_piece = nlohmann::json::object();
+    for (std::size_t i = 0; i < q.tets_per_tag.size() && i < pieces.size(); ++i) per_piece[pieces[i].name] = q.tets_per_tag[i];
+    rep["quality"] = {{"min_dihedral_deg", q.min_dihedral_deg},
+                      {"max_dihedral_deg", q.max_dihedral_deg},
+                      {"min_dihedral_percentiles_deg", {{"p1", q.dihedral_p01}, {"p5", q.dihedral_p05}, {"p50", q.dihedral_p50}}},
+                      {"max_radius_edge", q.max_radius_edge},
+                      {"radius_edge_percentiles", {{"p50", q.radius_edge_p50}, {"p95", q.radius_edge_p95}, {"p99", q.radius_edge_p99}}},
+                      {"tets_below_5deg", q.below_5deg},
+                      {"tetrahedra_per_piece", per_piece}};
+    times.add("quality", seconds_since(t0));
+    if (q.below_5deg > 0)
+      core::log_warning("mesh", std::to_string(q.below_5deg) + " tetrahedra have a dihedral angle below 5 degrees (min " +
+                                    std::to_string(q.min_dihedral_deg) + ")");
     for (const auto& out : o.outputs)
       if (volume::is_volume_format(out))
         writes.push_back([mesh, infos, ex, path = skeleton::per_tree_path(out, k, n_trees)] {

@@ -12,6 +12,7 @@ find_package(TBB REQUIRED)
 
 add_library(arbormesh_volume
   src/assemble.cpp
+  src/quality.cpp
   src/tetgen_backend.cpp
   src/writers.cpp
   src/tetrahedralize.cpp)

@@ -13,6 +13,7 @@
 #include "arbormesh/skeleton/tree_builder.h"
 #include "arbormesh/skeleton/tree_model.h"
 #include "arbormesh/volume/assemble.h"
+#include "arbormesh/volume/quality.h"
 #include "arbormesh/volume/tetrahedralize.h"
 
 using namespace arbormesh;
@@ -184,4 +185,34 @@ TEST(Stitching, APortRingUsedByOnePieceOnlyIsAMeshingError) {
   SplitTrunk st = split_trunk(2.0, 0.1, 12);
   st.pieces.pop_back();
   EXPECT_THROW(volume::assemble_surface(st.pieces, st.model.ports), core::MeshingError);
+}
+
+TEST(Quality, RegularTetrahedronAndASliver) {
+  core::TetMesh m;
+  m.positions = {{1, 1, 1}, {1, -1, -1}, {-1, 1, -1}, {-1, -1, 1}, {1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0.01}};
+  m.tets = {{0, 1, 2, 3}, {4, 5, 6, 7}};
+  if (core::tet_volume(m, 0) < 0) std::swap(m.tets[0][2], m.tets[0][3]);
+  if (core::tet_volume(m, 1) < 0) std::swap(m.tets[1][2], m.tets[1][3]);
+  m.tet_tags = {0, 3};
+  double lo = 0, hi = 0;
+  volume::dihedral_range_deg(m, 0, lo, hi);
+  EXPECT_NEAR(lo, std::acos(1.0 / 3.0) * 180.0 / M_PI, 1e-9);
+  EXPECT_NEAR(hi, lo, 1e-9);
+  EXPECT_NEAR(volume::radius_edge_ratio(m, 0), std::sqrt(6.0) / 4.0, 1e-12);
+  volume::dihedral_range_deg(m, 1, lo, hi);
+  EXPECT_LT(lo, 2.0);
+  EXPECT_GT(hi, 170.0);
+  const auto q = volume::measure_quality(m);
+  EXPECT_EQ(q.tets, 2u);
+  EXPECT_EQ(q.below_5deg, 1u);
+  ASSERT_EQ(q.tets_per_tag.size(), 4u);
+  EXPECT_EQ(q.tets_per_tag[3], 1u);
+}
+
+TEST(Quality, DefaultTrunkMeshHasNoDihedralBelowFiveDegrees) {
+  const auto model = skeleton::build_tree_model(straight_trunk(5.0, 0.15));
+  const core::TetMesh m = volume::mesh_volume({trunk_piece(model)}, model.ports, {});
+  const auto q = volume::measure_quality(m);
+  EXPECT_EQ(q.below_5deg, 0u) << "min dihedral " << q.min_dihedral_deg;
+  EXPECT_LT(q.radius_edge_p99, 2.5);
 }
