@@ -51,6 +51,11 @@ arbormesh_add_test_executable(arbormesh_volume_tests
   SOURCES volume/volume_test.cpp
   LIBS arbormesh::volume arbormesh::branches)
 
+# The solver tests (CalculiX) are listed beside their sources.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/solver/solver_tests.cmake)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/solver/solver_tests.cmake)
+endif()
+
 # The joint tests (CGAL) are listed beside their sources.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/joints/joints_tests.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/joints/joints_tests.cmake)
