@@ -4,6 +4,7 @@ add_executable(arbormesh
   convert_command.cpp
   input_options.cpp
   mesh_command.cpp
+  regularize_options.cpp
   pipeline.cpp)
 find_package(TBB REQUIRED)
 target_link_libraries(arbormesh PRIVATE arbormesh::skeleton arbormesh::joints arbormesh::branches arbormesh::volume TBB::tbb CLI11::CLI11 nlohmann_json::nlohmann_json)

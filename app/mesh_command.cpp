@@ -16,6 +16,7 @@
 #include "commands.h"
 #include "input_options.h"
 #include "pipeline.h"
+#include "regularize_options.h"
 
 namespace arbormesh::app {
 namespace {
@@ -30,6 +31,7 @@ struct MeshOptions {
   bool binary = false;
   PipelineOptions pipeline;
   volume::VolumeOptions volume;
+  RegularizeCli regularize;
 };
 
 double peak_memory_mib() {
@@ -44,11 +46,18 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 /// Meshes one tree; returns its report entry and adds the writing of its outputs to `writes`
 /// (run only once every tree has been meshed, so a failure leaves no file behind).
-nlohmann::json mesh_tree(const skeleton::Tree& tree, std::size_t k, std::size_t n_trees, const MeshOptions& o,
+nlohmann::json mesh_tree(const skeleton::Tree& input, std::size_t k, std::size_t n_trees, const MeshOptions& o,
                          std::vector<std::function<void()>>& writes) {
   nlohmann::json rep;
   StageTimes times;
   auto t0 = std::chrono::steady_clock::now();
+  skeleton::RegularizeReport reg;
+  const skeleton::Tree tree = o.regularize.off ? input : skeleton::regularize_tree(input, o.regularize.options, &reg);
+  rep["regularization"] = reg.lines;
+  rep["regularized_nodes"] = tree.nodes.size();
+  for (const auto& line : reg.lines) core::log_info("regularize", line);
+  times.add("regularize", seconds_since(t0));
+  t0 = std::chrono::steady_clock::now();
   const skeleton::TreeModel model = skeleton::build_tree_model(tree, o.pipeline.model);
   times.add("model", seconds_since(t0));
   const std::vector<core::Piece> pieces = build_pieces(tree, model, o.pipeline, times);
@@ -166,6 +175,7 @@ CommandRunner add_mesh_command(CLI::App& app) {
   cmd->add_option("--shrink", o->pipeline.joint.shrink, "Skin surface shrink factor (paper: 0.25)")
       ->check(CLI::Range(0.05, 0.95))
       ->group(sizing);
+  add_regularize_options(*cmd, o->regularize);
   const char* vol = "Volume";
   cmd->add_option("--mesher", o->mesher, "Tetrahedral mesher: tetgen or gmsh")
       ->check(CLI::IsMember({"tetgen", "gmsh"}))

@@ -3,6 +3,7 @@ add_library(arbormesh_skeleton
   src/mtg_reader.cpp
   src/mtg_writer.cpp
   src/qsm_reader.cpp
+  src/regularize.cpp
   src/read_tree.cpp
   src/swc_io.cpp
   src/text_file.cpp
