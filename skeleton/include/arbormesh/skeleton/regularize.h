@@ -30,7 +30,10 @@ struct RegularizeOptions {
   /// Leonardo da Vinci's rule at joints: where the children's summed cross-section exceeds the
   /// parent's by more than this fraction, scale the children (and what they carry) down to
   /// match it. A child is never left thicker than its parent. Negative turns the rule off.
-  double da_vinci_tolerance = 0.25;
+  /// The default (1: children more than twice the parent's area) acts only on large
+  /// discrepancies: the scaling compounds down the tree, and on walnut.mtg a tolerance of
+  /// 0.25 thins its twigs so much that the surface grows from 2.2 to 8.3 million triangles.
+  double da_vinci_tolerance = 1.0;
 };
 
 /// What regularization changed, one line per step that did something (for the report).
