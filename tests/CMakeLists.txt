@@ -76,7 +76,12 @@ if(arbormesh_no_meshio EQUAL 0)
   add_test(NAME ReadBack.StraightTrunk
            COMMAND ${ARBORMESH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/volume/read_back.py $<TARGET_FILE:arbormesh>
                    ${PROJECT_SOURCE_DIR}/examples/trees/straight_trunk.swc ${CMAKE_CURRENT_BINARY_DIR}/scratch/read_back_trunk)
-  set_tests_properties(ReadBack.StraightTrunk PROPERTIES PASS_REGULAR_EXPRESSION " 0 failed" TIMEOUT 600)
+  add_test(NAME ReadBack.StraightTrunkGmsh
+           COMMAND ${ARBORMESH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/volume/read_back.py $<TARGET_FILE:arbormesh>
+                   ${PROJECT_SOURCE_DIR}/examples/trees/straight_trunk.swc
+                   ${CMAKE_CURRENT_BINARY_DIR}/scratch/read_back_trunk_gmsh --mesher gmsh)
+  set_tests_properties(ReadBack.StraightTrunk ReadBack.StraightTrunkGmsh PROPERTIES
+                       PASS_REGULAR_EXPRESSION " 0 failed" TIMEOUT 600)
 else()
   message(WARNING "python3 with meshio, gmsh and numpy not found: the read-back tests are not registered")
 endif()

@@ -8,15 +8,25 @@ if(NOT TARGET TetGen::TetGen)
                         INTERFACE_COMPILE_DEFINITIONS TETLIBRARY)
 endif()
 
+# Gmsh has no CMake package on Debian either.
+find_library(GMSH_LIBRARY NAMES gmsh REQUIRED)
+find_path(GMSH_INCLUDE_DIR gmsh.h REQUIRED)
+if(NOT TARGET Gmsh::Gmsh)
+  add_library(Gmsh::Gmsh UNKNOWN IMPORTED)
+  set_target_properties(Gmsh::Gmsh PROPERTIES IMPORTED_LOCATION "${GMSH_LIBRARY}"
+                        INTERFACE_INCLUDE_DIRECTORIES "${GMSH_INCLUDE_DIR}")
+endif()
+
 find_package(TBB REQUIRED)
 
 add_library(arbormesh_volume
   src/assemble.cpp
   src/quality.cpp
+  src/gmsh_backend.cpp
   src/tetgen_backend.cpp
   src/writers.cpp
   src/tetrahedralize.cpp)
 add_library(arbormesh::volume ALIAS arbormesh_volume)
 target_include_directories(arbormesh_volume PUBLIC include PRIVATE src)
-target_link_libraries(arbormesh_volume PUBLIC arbormesh::core PRIVATE TetGen::TetGen TBB::tbb)
+target_link_libraries(arbormesh_volume PUBLIC arbormesh::core PRIVATE nlohmann_json::nlohmann_json TetGen::TetGen Gmsh::Gmsh TBB::tbb)
 arbormesh_target_settings(arbormesh_volume)

@@ -216,3 +216,43 @@ TEST(Quality, DefaultTrunkMeshHasNoDihedralBelowFiveDegrees) {
   EXPECT_EQ(q.below_5deg, 0u) << "min dihedral " << q.min_dihedral_deg;
   EXPECT_LT(q.radius_edge_p99, 2.5);
 }
+
+class BothMeshers : public ::testing::TestWithParam<volume::Mesher> {};
+
+TEST_P(BothMeshers, KeepTheBoundaryStitchAndAreThreadCountIndependent) {
+  volume::VolumeOptions o;
+  o.tet.mesher = GetParam();
+  const auto model = skeleton::build_tree_model(straight_trunk(3.0, 0.2));
+  const core::Piece trunk = trunk_piece(model);
+  o.threads = 1;
+  const core::TetMesh a = volume::mesh_volume({trunk}, model.ports, o);
+  o.threads = 2;
+  const core::TetMesh b = volume::mesh_volume({trunk}, model.ports, o);
+  EXPECT_EQ(a.positions, b.positions);
+  EXPECT_EQ(a.tets, b.tets);
+  const auto c = volume::check_conformity(a);
+  EXPECT_TRUE(c.ok());
+  EXPECT_EQ(a.boundary.size(), trunk.surface.triangles.size());
+  EXPECT_NEAR(c.volume / enclosed_volume(trunk.surface), 1.0, 1e-9);
+  EXPECT_EQ(volume::measure_quality(a).below_5deg, 0u);
+
+  const SplitTrunk st = split_trunk(2.0, 0.1, 12);
+  const core::TetMesh s = volume::mesh_volume(st.pieces, st.model.ports, o);
+  EXPECT_TRUE(volume::check_conformity(s).ok());
+}
+
+INSTANTIATE_TEST_SUITE_P(Volume, BothMeshers, ::testing::Values(volume::Mesher::tetgen, volume::Mesher::gmsh),
+                         [](const auto& info) { return info.param == volume::Mesher::tetgen ? "TetGen" : "Gmsh"; });
+
+TEST(Tetrahedralize, ASelfIntersectingPieceFailsWithBothBackendsAndNamesThePiece) {
+  // Two tetrahedra-shaped shells crossing each other, glued into one "closed" surface.
+  core::SurfaceMesh s;
+  s.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0.2, 0.2, -0.5}, {1.2, 0.2, 0.5}, {0.2, 1.2, 0.5}, {0.2, 0.2, 1.5}};
+  s.triangles = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}, {4, 6, 5}, {4, 5, 7}, {4, 7, 6}, {5, 6, 7}};
+  try {
+    volume::tetrahedralize(s, {}, "joint_7 (skeleton nodes 3 4)");
+    FAIL() << "a self-intersecting surface must not mesh";
+  } catch (const core::MeshingError& e) {
+    EXPECT_NE(std::string(e.what()).find("joint_7 (skeleton nodes 3 4)"), std::string::npos) << e.what();
+  }
+}

@@ -18,6 +18,7 @@
 #include <cstring>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <map>
 #include <sstream>
 
@@ -71,6 +72,72 @@ Face sorted(Face f) {
 
 }  // namespace
 
+std::optional<core::TetMesh> checked_tet_mesh(const core::SurfaceMesh& s, std::vector<Eigen::Vector3d> points,
+                                              std::vector<std::array<int, 4>> tets, const std::string& mesher,
+                                              std::string& why) {
+  const std::size_t n_in = s.positions.size();
+  if (points.size() < n_in || tets.empty()) {
+    why = mesher + " produced no tetrahedra";
+    return std::nullopt;
+  }
+  core::TetMesh m;
+  m.positions = std::move(points);
+  for (std::size_t i = 0; i < n_in; ++i)
+    if (m.positions[i] != s.positions[i]) {
+      why = mesher + " moved input point " + std::to_string(i);
+      return std::nullopt;
+    }
+  m.tets = std::move(tets);
+  for (std::size_t t = 0; t < m.tets.size(); ++t) {
+    auto& e = m.tets[t];
+    for (int v : e)
+      if (v < 0 || static_cast<std::size_t>(v) >= m.positions.size()) {
+        why = mesher + " returned a tetrahedron with an unknown node";
+        return std::nullopt;
+      }
+    // Mesher orientation conventions differ (TetGen's fourth point lies below the first three).
+    if (core::tet_volume(m, t) < 0) std::swap(e[2], e[3]);
+    if (!(core::tet_volume(m, t) > 0)) {
+      why = mesher + " returned a flat tetrahedron";
+      return std::nullopt;
+    }
+  }
+  // Boundary check: the tets' free faces must be exactly the input triangles.
+  std::map<Face, int> face_count;
+  for (const auto& e : m.tets) {
+    const Face fs[4] = {{e[0], e[1], e[2]}, {e[0], e[1], e[3]}, {e[0], e[2], e[3]}, {e[1], e[2], e[3]}};
+    for (const Face& f : fs) ++face_count[sorted(f)];
+  }
+  std::size_t free_faces = 0;
+  for (const auto& [f, c] : face_count) {
+    if (c > 2) {
+      why = mesher + " returned a face shared by more than two tetrahedra";
+      return std::nullopt;
+    }
+    if (c == 1) {
+      ++free_faces;
+      if (f[2] >= static_cast<int>(n_in)) {
+        why = mesher + " inserted a Steiner point on the boundary";
+        return std::nullopt;
+      }
+    }
+  }
+  for (const Face& t : s.triangles) {
+    const auto it = face_count.find(sorted(t));
+    if (it == face_count.end() || it->second != 1) {
+      why = "a boundary triangle is missing from " + mesher + "'s tetrahedralization";
+      return std::nullopt;
+    }
+  }
+  if (free_faces != s.triangles.size()) {
+    why = mesher + "'s tetrahedralization has boundary faces that are not input triangles";
+    return std::nullopt;
+  }
+  m.boundary = s.triangles;
+  m.boundary_tags = s.face_tags.empty() ? std::vector<int>(s.triangles.size(), 0) : s.face_tags;
+  return m;
+}
+
 std::optional<core::TetMesh> run_tetgen(const core::SurfaceMesh& s, const std::string& switches, std::string& why) {
   tetgenio in, out;
   surface_to_tetgenio(s, in);
@@ -87,57 +154,17 @@ std::optional<core::TetMesh> run_tetgen(const core::SurfaceMesh& s, const std::s
     why = "TetGen: " + tetgen_error_text(code);
     return std::nullopt;
   }
-  const std::size_t n_in = s.positions.size();
-  if (out.numberofpoints < static_cast<int>(n_in) || out.numberoftetrahedra <= 0) {
+  if (out.numberoftetrahedra <= 0) {
     why = "TetGen produced no tetrahedra";
     return std::nullopt;
   }
-  core::TetMesh m;
-  m.positions.resize(static_cast<std::size_t>(out.numberofpoints));
-  for (std::size_t i = 0; i < m.positions.size(); ++i)
-    m.positions[i] = {out.pointlist[3 * i], out.pointlist[3 * i + 1], out.pointlist[3 * i + 2]};
-  for (std::size_t i = 0; i < n_in; ++i)
-    if (m.positions[i] != s.positions[i]) {
-      why = "TetGen moved input point " + std::to_string(i);
-      return std::nullopt;
-    }
-  m.tets.resize(static_cast<std::size_t>(out.numberoftetrahedra));
-  for (std::size_t t = 0; t < m.tets.size(); ++t) {
-    auto& e = m.tets[t];
-    for (int k = 0; k < 4; ++k) e[static_cast<std::size_t>(k)] = out.tetrahedronlist[4 * t + static_cast<std::size_t>(k)];
-    // TetGen's orientation is the opposite of ours (its fourth point lies below the first three).
-    if (core::tet_volume(m, t) < 0) std::swap(e[2], e[3]);
-  }
-  // Boundary check: the tets' free faces must be exactly the input triangles.
-  std::map<Face, int> face_count;
-  for (const auto& e : m.tets) {
-    const Face fs[4] = {{e[0], e[1], e[2]}, {e[0], e[1], e[3]}, {e[0], e[2], e[3]}, {e[1], e[2], e[3]}};
-    for (const Face& f : fs) ++face_count[sorted(f)];
-  }
-  std::size_t free_faces = 0;
-  for (const auto& [f, c] : face_count) {
-    if (c == 1) {
-      ++free_faces;
-      if (f[2] >= static_cast<int>(n_in)) {
-        why = "TetGen inserted a Steiner point on the boundary";
-        return std::nullopt;
-      }
-    }
-  }
-  for (const Face& t : s.triangles) {
-    const auto it = face_count.find(sorted(t));
-    if (it == face_count.end() || it->second != 1) {
-      why = "a boundary triangle is missing from the tetrahedralization";
-      return std::nullopt;
-    }
-  }
-  if (free_faces != s.triangles.size()) {
-    why = "the tetrahedralization has boundary faces that are not input triangles";
-    return std::nullopt;
-  }
-  m.boundary = s.triangles;
-  m.boundary_tags = s.face_tags.empty() ? std::vector<int>(s.triangles.size(), 0) : s.face_tags;
-  return m;
+  std::vector<Eigen::Vector3d> points(static_cast<std::size_t>(out.numberofpoints));
+  for (std::size_t i = 0; i < points.size(); ++i)
+    points[i] = {out.pointlist[3 * i], out.pointlist[3 * i + 1], out.pointlist[3 * i + 2]};
+  std::vector<std::array<int, 4>> tets(static_cast<std::size_t>(out.numberoftetrahedra));
+  for (std::size_t t = 0; t < tets.size(); ++t)
+    for (int k = 0; k < 4; ++k) tets[t][static_cast<std::size_t>(k)] = out.tetrahedronlist[4 * t + static_cast<std::size_t>(k)];
+  return checked_tet_mesh(s, std::move(points), std::move(tets), "TetGen", why);
 }
 
 namespace {
@@ -181,18 +208,18 @@ struct Reader {
 
 }  // namespace
 
-std::optional<core::TetMesh> run_tetgen_isolated(const core::SurfaceMesh& surface, const std::string& switches,
-                                                 std::string& why) {
+std::optional<core::TetMesh> run_isolated(const std::function<std::optional<core::TetMesh>(std::string&)>& mesher,
+                                          const std::string& name, std::string& why) {
   int fds[2];
   if (::pipe(fds) != 0) {
-    why = std::string("cannot create a pipe for TetGen: ") + std::strerror(errno);
+    why = std::string("cannot create a pipe for " + name + ": ") + std::strerror(errno);
     return std::nullopt;
   }
   const pid_t pid = ::fork();
   if (pid < 0) {
     ::close(fds[0]);
     ::close(fds[1]);
-    why = std::string("cannot start a process for TetGen: ") + std::strerror(errno);
+    why = std::string("cannot start a process for " + name + ": ") + std::strerror(errno);
     return std::nullopt;
   }
   if (pid == 0) {  // child: mesh, send, leave without running any exit handler
@@ -200,7 +227,7 @@ std::optional<core::TetMesh> run_tetgen_isolated(const core::SurfaceMesh& surfac
     std::string child_why;
     std::optional<core::TetMesh> m;
     try {
-      m = run_tetgen(surface, switches, child_why);
+      m = mesher(child_why);
     } catch (const std::exception& e) {
       child_why = e.what();
     }
@@ -229,13 +256,13 @@ std::optional<core::TetMesh> run_tetgen_isolated(const core::SurfaceMesh& surfac
   while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
   if (WIFSIGNALED(status)) {
-    why = "TetGen crashed (signal " + std::to_string(WTERMSIG(status)) + ")";
+    why = name + " crashed (signal " + std::to_string(WTERMSIG(status)) + ")";
     return std::nullopt;
   }
   Reader in{buf};
   std::uint64_t ok = 0;
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || !in.get(&ok, sizeof ok)) {
-    why = "TetGen's process ended without a result";
+    why = name + "'s process ended without a result";
     return std::nullopt;
   }
   if (ok == 0) {
@@ -247,10 +274,19 @@ std::optional<core::TetMesh> run_tetgen_isolated(const core::SurfaceMesh& surfac
   core::TetMesh m;
   if (!in.get_vector(m.positions) || !in.get_vector(m.tets) || !in.get_vector(m.boundary) ||
       !in.get_vector(m.boundary_tags)) {
-    why = "TetGen's result was cut short";
+    why = name + "'s result was cut short";
     return std::nullopt;
   }
   return m;
+}
+
+}  // namespace arbormesh::volume::detail
+
+namespace arbormesh::volume::detail {
+
+std::optional<core::TetMesh> run_tetgen_isolated(const core::SurfaceMesh& surface, const std::string& switches,
+                                                 std::string& why) {
+  return run_isolated([&](std::string& w) { return run_tetgen(surface, switches, w); }, "TetGen", why);
 }
 
 }  // namespace arbormesh::volume::detail

@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <optional>
+#include <vector>
 
 #include "arbormesh/core/error.h"
 #include "arbormesh/core/log.h"
@@ -26,18 +28,41 @@ std::string tetgen_switches(const TetOptions& o, int attempt) {
 }  // namespace
 
 core::TetMesh tetrahedralize(const core::SurfaceMesh& surface, const TetOptions& options, const std::string& what) {
-  if (options.mesher == Mesher::gmsh)
-    throw core::MeshingError(what + ": the gmsh backend is not available in this build yet; use --mesher tetgen");
-  std::string why;
-  for (int attempt = 0; attempt < 3; ++attempt) {
-    const std::string sw = tetgen_switches(options, attempt);
-    if (auto m = detail::run_tetgen_isolated(surface, sw, why)) {
-      if (attempt > 0) core::log_warning("volume", what + ": meshed with relaxed quality (TetGen -" + sw + ")");
+  // The attempts, in order: the chosen backend with the asked quality, then relaxed; then the
+  // other backend. Every run happens in a child process (see run_isolated).
+  struct Attempt {
+    Mesher mesher;
+    int level;
+  };
+  const Mesher other = options.mesher == Mesher::tetgen ? Mesher::gmsh : Mesher::tetgen;
+  std::vector<Attempt> attempts;
+  if (options.mesher == Mesher::tetgen)
+    attempts = {{Mesher::tetgen, 0}, {Mesher::tetgen, 1}, {Mesher::tetgen, 2}, {other, 0}, {other, 1}};
+  else
+    attempts = {{Mesher::gmsh, 0}, {Mesher::gmsh, 1}, {other, 0}, {other, 1}, {other, 2}};
+  std::string why, first_why;
+  for (std::size_t i = 0; i < attempts.size(); ++i) {
+    const Attempt& a = attempts[i];
+    std::optional<core::TetMesh> m;
+    std::string label;
+    if (a.mesher == Mesher::tetgen) {
+      const std::string sw = tetgen_switches(options, a.level);
+      label = "TetGen -" + sw;
+      m = detail::run_tetgen_isolated(surface, sw, why);
+    } else {
+      const int algorithm = a.level == 0 ? 1 : 10;  // Delaunay, then HXT
+      label = std::string("Gmsh ") + (algorithm == 1 ? "Delaunay" : "HXT");
+      m = detail::run_isolated([&](std::string& w) { return detail::run_gmsh(surface, algorithm, options.size_factor, w); },
+                               "Gmsh", why);
+    }
+    if (m) {
+      if (i > 0) core::log_warning("volume", what + ": meshed by " + label + " after: " + first_why);
       return std::move(*m);
     }
-    core::log_debug("volume", what + ": TetGen -" + sw + " failed: " + why);
+    if (first_why.empty()) first_why = why;
+    core::log_debug("volume", what + ": " + label + " failed: " + why);
   }
-  throw core::MeshingError(what + ": " + why);
+  throw core::MeshingError(what + ": " + first_why + (first_why == why ? "" : "; last attempt: " + why));
 }
 
 }  // namespace arbormesh::volume
