@@ -5,6 +5,7 @@ add_executable(arbormesh
   input_options.cpp
   mesh_command.cpp
   regularize_options.cpp
+  sidecar.cpp
   pipeline.cpp)
 find_package(TBB REQUIRED)
 target_link_libraries(arbormesh PRIVATE arbormesh::skeleton arbormesh::joints arbormesh::branches arbormesh::volume TBB::tbb CLI11::CLI11 nlohmann_json::nlohmann_json)

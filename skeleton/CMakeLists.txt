@@ -9,6 +9,8 @@ add_library(arbormesh_skeleton
   src/text_file.cpp
   src/tree.cpp
   src/tree_builder.cpp
+  src/tree_edit.cpp
+  src/collisions.cpp
   src/tree_model.cpp
   src/treetools_io.cpp
   src/validate.cpp

@@ -30,6 +30,7 @@ arbormesh_add_test_executable(arbormesh_skeleton_tests
     skeleton/tree_builder_test.cpp
     skeleton/tree_model_test.cpp
     skeleton/regularize_test.cpp
+    skeleton/collisions_test.cpp
     skeleton/mtg_reader_test.cpp
     skeleton/mtg_writer_test.cpp
     skeleton/swc_test.cpp

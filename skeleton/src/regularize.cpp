@@ -12,6 +12,7 @@
 #include <cstdio>
 
 #include "arbormesh/core/error.h"
+#include "tree_edit.h"
 
 namespace arbormesh::skeleton {
 namespace {
@@ -260,28 +261,7 @@ Tree regularize_tree(const Tree& tree, const RegularizeOptions& o, RegularizeRep
   }
 
   // Compact: surviving nodes in input order.
-  std::vector<int> index(n, -1);
-  Tree out;
-  out.unit = tree.unit;
-  out.attribute_names = tree.attribute_names;
-  out.source_file = tree.source_file;
-  out.name = tree.name;
-  out.warnings = tree.warnings;
-  for (std::size_t i = 0; i < n; ++i)
-    if (g.alive[i]) {
-      index[i] = static_cast<int>(out.nodes.size());
-      Node node = tree.nodes[i];
-      node.radius = g.r[i];
-      out.nodes.push_back(std::move(node));
-    }
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!g.alive[i]) continue;
-    Node& node = out.nodes[at(index[i])];
-    node.parent = g.parent[i] >= 0 ? index[at(g.parent[i])] : -1;
-    node.children.clear();
-    for (int c : g.kids[i]) node.children.push_back(index[at(c)]);
-  }
-  out.root = index[at(tree.root)];
+  Tree out = detail::compact_tree(tree, g.alive, g.parent, g.kids, &g.r);
   if (report) *report = std::move(rep);
   return out;
 }

@@ -1,0 +1,26 @@
+#pragma once
+// The sidecar JSON written beside every volume mesh (DESIGN.md, names carried to the solver):
+// each piece with its physical tag, kind, order, radius, fibre direction, ports and the skeleton
+// nodes it covers, each node traced back to the input (line, label) with its attributes.
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "arbormesh/core/piece.h"
+#include "arbormesh/skeleton/tree.h"
+#include "arbormesh/skeleton/tree_model.h"
+
+namespace arbormesh::app {
+
+nlohmann::json sidecar_json(const skeleton::Tree& tree, const skeleton::TreeModel& model,
+                            const std::vector<core::Piece>& pieces);
+
+/// `mesh.msh` -> `mesh.parts.json` (same folder, extension replaced).
+std::string sidecar_path(const std::string& mesh_path);
+
+/// Writes `json` to `path` through a temporary file renamed when complete.
+/// @throws core::InputError when the file cannot be written
+void write_json_atomically(const std::string& path, const nlohmann::json& json);
+
+}  // namespace arbormesh::app
