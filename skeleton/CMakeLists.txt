@@ -12,6 +12,7 @@ add_library(arbormesh_skeleton
   src/tree_edit.cpp
   src/collisions.cpp
   src/tree_model.cpp
+  src/union_volume.cpp
   src/treetools_io.cpp
   src/validate.cpp
   src/write_trees.cpp)

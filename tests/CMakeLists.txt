@@ -31,6 +31,7 @@ arbormesh_add_test_executable(arbormesh_skeleton_tests
     skeleton/tree_model_test.cpp
     skeleton/regularize_test.cpp
     skeleton/collisions_test.cpp
+    skeleton/union_volume_test.cpp
     skeleton/mtg_reader_test.cpp
     skeleton/mtg_writer_test.cpp
     skeleton/swc_test.cpp
