@@ -11,6 +11,7 @@
 #include "arbormesh/skeleton/tree_builder.h"
 #include "arbormesh/skeleton/validate.h"
 #include "lsystem_tree.h"
+#include "sketch_tree.h"
 #include "test_helpers.h"
 
 using namespace arbormesh;
@@ -18,21 +19,7 @@ using Vec = Eigen::Vector3d;
 
 namespace {
 
-struct Sketch {
-  skeleton::TreeBuilder b{"sketch", "m", {}};
-  long long next = 0;
-  long long add(long long parent, Vec p, double r) {
-    skeleton::NodeRecord rec;
-    rec.id = next;
-    rec.has_parent = parent >= 0;
-    rec.parent_id = parent;
-    rec.position = p;
-    rec.radius = r;
-    b.add(rec);
-    return next++;
-  }
-  skeleton::Tree build() { return b.build().at(0); }
-};
+using Sketch = test::SketchTree;
 
 /// A trunk with joints at z = 1 and z = 4, far enough apart not to merge; the lower one's
 /// branch rises across the upper one's, which falls: they cross near (1.75, 0, 2.7).

@@ -15,6 +15,7 @@
 #include "arbormesh/skeleton/tree_model.h"
 #include "arbormesh/skeleton/validate.h"
 #include "lsystem_tree.h"
+#include "sketch_tree.h"
 #include "test_helpers.h"
 
 using namespace arbormesh;
@@ -24,21 +25,7 @@ using Vec = Eigen::Vector3d;
 
 namespace {
 
-struct Sketch {
-  skeleton::TreeBuilder b{"sketch", "m", {}};
-  long long next = 0;
-  long long add(long long parent, Vec p, double r) {
-    skeleton::NodeRecord rec;
-    rec.id = next;
-    rec.has_parent = parent >= 0;
-    rec.parent_id = parent;
-    rec.position = p;
-    rec.radius = r;
-    b.add(rec);
-    return next++;
-  }
-  skeleton::Tree build() { return b.build().at(0); }
-};
+using Sketch = test::SketchTree;
 
 RegularizeOptions all_off() {
   RegularizeOptions o;

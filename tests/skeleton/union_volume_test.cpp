@@ -7,32 +7,16 @@
 
 #include <cmath>
 
-#include "arbormesh/skeleton/tree_builder.h"
 #include "lsystem_tree.h"
+#include "sketch_tree.h"
 
 using namespace arbormesh;
 
-namespace {
-
-skeleton::Tree chain(const std::vector<Eigen::Vector3d>& points, double r) {
-  skeleton::TreeBuilder b("chain", "m", {});
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    skeleton::NodeRecord rec;
-    rec.id = static_cast<long long>(i);
-    rec.has_parent = i > 0;
-    rec.parent_id = static_cast<long long>(i) - 1;
-    rec.position = points[i];
-    rec.radius = r;
-    b.add(rec);
-  }
-  return b.build().at(0);
-}
-
-}  // namespace
+using test::chain_tree;
 
 TEST(UnionVolume, StraightTrunkIsOneCapsule) {
   const double r = 0.15, len = 5.0;
-  const auto model = skeleton::build_tree_model(chain({{0, 0, 0}, {0, 0, 2.5}, {0, 0, 5}}, r));
+  const auto model = skeleton::build_tree_model(chain_tree({{0, 0, 0}, {0, 0, 2.5}, {0, 0, 5}}, r));
   const auto v = skeleton::skeleton_union_volume(model, 4000);
   const double exact = M_PI * r * r * len + 4.0 / 3.0 * M_PI * r * r * r;
   EXPECT_NEAR(v.volume, exact, 4.0 * v.std_error + 1e-3 * exact);
