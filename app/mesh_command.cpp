@@ -1,5 +1,7 @@
 #include <sys/resource.h>
 
+#include <Eigen/Geometry>
+
 #include <chrono>
 #include <fstream>
 #include <functional>
@@ -9,14 +11,18 @@
 
 #include "arbormesh/core/error.h"
 #include "arbormesh/core/log.h"
+#include "arbormesh/skeleton/collisions.h"
 #include "arbormesh/skeleton/formats.h"
+#include "arbormesh/skeleton/union_volume.h"
 #include "arbormesh/volume/assemble.h"
+#include "arbormesh/volume/materials.h"
 #include "arbormesh/volume/quality.h"
 #include "arbormesh/volume/writers.h"
 #include "commands.h"
 #include "input_options.h"
 #include "pipeline.h"
 #include "regularize_options.h"
+#include "sidecar.h"
 
 namespace arbormesh::app {
 namespace {
@@ -32,7 +38,56 @@ struct MeshOptions {
   PipelineOptions pipeline;
   volume::VolumeOptions volume;
   RegularizeCli regularize;
+  std::string on_collision = "prune";
+  int order = 1;          ///< element order of volume outputs: 1 or 2
+  std::string materials;  ///< material rule file; empty: the default green wood everywhere
+  std::shared_ptr<const volume::MaterialRules> rules;  ///< read once, before any tree is meshed
 };
+
+/// Centre lines of the pieces (for second-order boundary nodes and material frames): the swept
+/// path of a branch, a line along the fibre through the joint's first skeleton node.
+void add_centre_lines(const skeleton::Tree& tree, const skeleton::TreeModel& model, const std::vector<core::Piece>& pieces,
+                      std::vector<volume::PieceInfo>& infos) {
+  for (std::size_t i = 0; i < pieces.size(); ++i) {
+    const core::Piece& p = pieces[i];
+    volume::PieceInfo& info = infos[i];
+    if (p.kind == core::PieceKind::joint) {
+      const auto& j = model.joints.at(static_cast<std::size_t>(p.id));
+      if (j.nodes.empty()) continue;
+      const Eigen::Vector3d c = tree.nodes.at(static_cast<std::size_t>(j.nodes[0])).position;
+      const double reach = 10.0 * std::max(p.radius, 1e-12);
+      info.centre_line = {c - reach * p.fibre, c + reach * p.fibre};
+    } else {
+      const auto& b = model.branches.at(static_cast<std::size_t>(p.id));
+      info.centre_line = b.path;
+      info.centre_radius = b.path_radius;
+    }
+  }
+}
+
+/// Kind, order, radius and input attributes of each piece, for the material rules.
+std::vector<volume::PieceFacts> piece_facts(const skeleton::Tree& tree, const std::vector<core::Piece>& pieces) {
+  std::vector<volume::PieceFacts> out;
+  for (const auto& p : pieces) {
+    volume::PieceFacts f;
+    f.kind = p.kind;
+    f.branch_order = p.branch_order;
+    f.radius = p.radius;
+    for (const auto& name : tree.attribute_names) {
+      std::string value;
+      for (int n : p.skeleton_nodes) {
+        const std::string& v = tree.attribute(n, name);
+        if (!v.empty()) {
+          value = v;
+          break;
+        }
+      }
+      f.attributes.emplace_back(name, value);
+    }
+    out.push_back(std::move(f));
+  }
+  return out;
+}
 
 double peak_memory_mib() {
   rusage u{};
@@ -52,16 +107,24 @@ nlohmann::json mesh_tree(const skeleton::Tree& input, std::size_t k, std::size_t
   StageTimes times;
   auto t0 = std::chrono::steady_clock::now();
   skeleton::RegularizeReport reg;
-  const skeleton::Tree tree = o.regularize.off ? input : skeleton::regularize_tree(input, o.regularize.options, &reg);
+  skeleton::Tree tree = o.regularize.off ? input : skeleton::regularize_tree(input, o.regularize.options, &reg);
   rep["regularization"] = reg.lines;
   rep["regularized_nodes"] = tree.nodes.size();
   for (const auto& line : reg.lines) core::log_info("regularize", line);
   times.add("regularize", seconds_since(t0));
   t0 = std::chrono::steady_clock::now();
-  const skeleton::TreeModel model = skeleton::build_tree_model(tree, o.pipeline.model);
+  skeleton::TreeModel model = skeleton::build_tree_model(tree, o.pipeline.model);
+  skeleton::CollisionReport collisions;
+  skeleton::resolve_collisions(tree, model, o.pipeline.model,
+                               o.on_collision == "fail" ? skeleton::CollisionPolicy::fail : skeleton::CollisionPolicy::prune,
+                               &collisions);
+  for (const auto& line : collisions.lines) core::log_info("collisions", line);
+  rep["collisions"] = collisions.lines;
   times.add("model", seconds_since(t0));
   const std::vector<core::Piece> pieces = build_pieces(tree, model, o.pipeline, times);
-  const auto infos = std::make_shared<const std::vector<volume::PieceInfo>>(volume::piece_infos(pieces));
+  std::vector<volume::PieceInfo> piece_info = volume::piece_infos(pieces);
+  add_centre_lines(tree, model, pieces, piece_info);
+  const auto infos = std::make_shared<const std::vector<volume::PieceInfo>>(std::move(piece_info));
   volume::ExportOptions ex;
   ex.unit = tree.unit;
   ex.msh_version = o.msh_version;
@@ -100,6 +163,18 @@ nlohmann::json mesh_tree(const skeleton::Tree& input, std::size_t k, std::size_t
       *s = volume::assemble_surface(pieces, model.ports);
     }
     rep["surface"] = {{"vertices", s->mesh.positions.size()}, {"triangles", s->mesh.triangles.size()}};
+    if (o.pipeline.parts == Parts::all) {
+      // The closed surface's volume against the skeleton's (union of capsules and balls).
+      double enclosed = 0.0;
+      for (const auto& t : s->mesh.triangles)
+        enclosed += s->mesh.positions[static_cast<std::size_t>(t[0])].dot(
+                        s->mesh.positions[static_cast<std::size_t>(t[1])].cross(s->mesh.positions[static_cast<std::size_t>(t[2])])) /
+                    6.0;
+      const skeleton::UnionVolume uv = skeleton::skeleton_union_volume(model);
+      rep["surface"]["enclosed_volume"] = enclosed;
+      rep["surface"]["skeleton_union_volume"] = uv.volume;
+      rep["surface"]["volume_ratio"] = uv.volume > 0 ? enclosed / uv.volume : 0.0;
+    }
     times.add("surface", seconds_since(t0));
     for (const auto& out : o.outputs)
       if (volume::is_surface_format(out))
@@ -111,7 +186,9 @@ nlohmann::json mesh_tree(const skeleton::Tree& input, std::size_t k, std::size_t
     if (o.pipeline.parts != Parts::all)
       throw core::InputError("--parts " + o.parts + " writes surfaces only (.obj, .ply, .stl, .off)");
     t0 = std::chrono::steady_clock::now();
-    auto mesh = std::make_shared<const core::TetMesh>(volume::mesh_volume(pieces, model.ports, o.volume));
+    auto output = std::make_shared<volume::VolumeOutput>();
+    output->mesh = volume::mesh_volume(pieces, model.ports, o.volume);
+    const core::TetMesh* mesh = &output->mesh;
     times.add("tetrahedralize", seconds_since(t0));
     t0 = std::chrono::steady_clock::now();
     const volume::ConformityReport c = volume::check_conformity(*mesh);
@@ -137,11 +214,57 @@ nlohmann::json mesh_tree(const skeleton::Tree& input, std::size_t k, std::size_t
     if (q.below_5deg > 0)
       core::log_warning("mesh", std::to_string(q.below_5deg) + " tetrahedra have a dihedral angle below 5 degrees (min " +
                                     std::to_string(q.min_dihedral_deg) + ")");
+    if (o.order == 2) {
+      t0 = std::chrono::steady_clock::now();
+      volume::SecondOrderReport so;
+      output->quadratic = volume::make_second_order(output->mesh, *infos, &so);
+      times.add("second_order", seconds_since(t0));
+      rep["second_order"] = {{"nodes", mesh->positions.size() + output->quadratic.positions.size()},
+                             {"mid_edge_nodes", so.edges},
+                             {"boundary_on_tube", so.on_tube},
+                             {"boundary_interpolated", so.interpolated},
+                             {"boundary_straight", so.straight_boundary},
+                             {"boundary_relaxed", so.relaxed},
+                             {"min_jacobian_ratio", so.min_jacobian_ratio}};
+      if (so.relaxed > 0)
+        core::log_info("mesh", std::to_string(so.relaxed) +
+                                   " boundary mid-edge nodes were moved towards their edge to keep elements valid");
+    }
+    if (o.rules) {
+      std::vector<std::string> names;
+      for (const auto& p : pieces) names.push_back(p.name);
+      output->materials = volume::assign_materials(*o.rules, piece_facts(tree, pieces), names);
+    } else {
+      output->materials = volume::default_materials(pieces.size());
+      if (tree.unit != "m")
+        core::log_warning("mesh", "the default material is in SI units (Pa, kg/m^3) but the mesh is in " +
+                                      (tree.unit.empty() ? std::string("an undeclared unit") : tree.unit) +
+                                      ": use --to-unit m, or give --materials in consistent units");
+    }
+    nlohmann::json mats = nlohmann::json::array();
+    for (std::size_t m = 0; m < output->materials.materials.size(); ++m) {
+      const auto& mt = output->materials.materials[m];
+      const auto n = std::count(output->materials.piece_material.begin(), output->materials.piece_material.end(),
+                                static_cast<int>(m));
+      mats.push_back({{"id", m}, {"name", mt.name}, {"pieces", n}, {"E_L", mt.E_L}, {"density", mt.density}});
+    }
+    rep["materials"] = mats;
+    rep["order"] = o.order;
+    std::shared_ptr<const volume::VolumeOutput> done = output;
     for (const auto& out : o.outputs)
       if (volume::is_volume_format(out))
-        writes.push_back([mesh, infos, ex, path = skeleton::per_tree_path(out, k, n_trees)] {
-          volume::write_volume(path, *mesh, *infos, ex);
+        writes.push_back([done, infos, ex, path = skeleton::per_tree_path(out, k, n_trees)] {
+          volume::write_volume(path, *done, *infos, ex);
         });
+    // One sidecar per tree beside its first volume output.
+    for (const auto& out : o.outputs)
+      if (volume::is_volume_format(out)) {
+        auto side = std::make_shared<const nlohmann::json>(sidecar_json(tree, model, pieces));
+        writes.push_back([side, path = sidecar_path(skeleton::per_tree_path(out, k, n_trees))] {
+          write_json_atomically(path, *side);
+        });
+        break;
+      }
   }
   nlohmann::json st;
   for (const auto& [name, s] : times.seconds) st[name] = s;
@@ -157,7 +280,8 @@ CommandRunner add_mesh_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("mesh", "Mesh a tree: skin-surface joints, tube branches, tetrahedra");
   add_input_options(*cmd, o->input);
   cmd->add_option("-o,--output", o->outputs,
-                  "Output file(s) by extension: .msh (Gmsh 4.1), .vtu; surface only: .obj, .ply, .stl, .off. "
+                  "Output file(s) by extension: .msh (Gmsh 4.1), .vtu, .inp (Abaqus/CalculiX); surface only: .obj, "
+                  ".ply, .stl, .off. "
                   "Several trees give one file per tree named with _<K>")
       ->required();
   cmd->add_option("--report", o->report, "Write a JSON report: input statistics, per-stage seconds, counts, peak memory");
@@ -176,6 +300,11 @@ CommandRunner add_mesh_command(CLI::App& app) {
       ->check(CLI::Range(0.05, 0.95))
       ->group(sizing);
   add_regularize_options(*cmd, o->regularize);
+  cmd->add_option("--on-collision", o->on_collision,
+                  "Branches passing through other branches or joints: prune the thinner one (at its parent, "
+                  "reported) or fail naming both")
+      ->check(CLI::IsMember({"prune", "fail"}))
+      ->capture_default_str();
   const char* vol = "Volume";
   cmd->add_option("--mesher", o->mesher, "Tetrahedral mesher: tetgen or gmsh")
       ->check(CLI::IsMember({"tetgen", "gmsh"}))
@@ -193,17 +322,35 @@ CommandRunner add_mesh_command(CLI::App& app) {
   cmd->add_option("--msh-version", o->msh_version, "MSH format version: 41 (4.1) or 22 (2.2)")
       ->transform(CLI::Transformer(std::map<std::string, int>{{"4.1", 41}, {"2.2", 22}, {"41", 41}, {"22", 22}}));
   cmd->add_flag("--binary", o->binary, "Binary .msh");
+  const char* solver = "Solver export";
+  cmd->add_option("--order", o->order,
+                  "Element order of volume outputs: 1 (4-node tetrahedra) or 2 (10-node, mid-edge nodes on the "
+                  "tube or skin)")
+      ->check(CLI::IsMember({1, 2}))
+      ->group(solver);
+  cmd->add_option("--materials", o->materials,
+                  "Material rule file (JSON): orthotropic wood constants per part kind, branch order, radius "
+                  "range or input attribute; physical volumes become one per material. Default: green black "
+                  "walnut (USDA Wood Handbook) everywhere")
+      ->group(solver);
+  cmd->add_option("--tip-cap-height", o->pipeline.branch.tip_cap_height,
+                  "Height of the rounded cap closing each branch tip, in tip radii (1 = hemisphere, 0 = flat)")
+      ->check(CLI::Range(0.0, 4.0))
+      ->group(sizing);
   cmd->footer(
       "Lengths are in the input's units (see --length-unit / --to-unit); every output says its unit.\n"
       "Examples:\n"
       "  arbormesh mesh walnut.mtg -o walnut.msh -o walnut.vtu --report walnut.json\n"
       "  arbormesh mesh tree.mtg -o tree.ply                  # surface only, no tetrahedra\n"
+      "  arbormesh mesh tree.mtg -o tree.inp --order 2 --materials wood.json  # CalculiX deck, C3D10\n"
       "  arbormesh mesh tree.mtg -o joints.ply --parts joints # the joint pieces, open at their ports");
   return [cmd, o]() {
     if (!cmd->parsed()) return -1;
     for (const auto& out : o->outputs)
       if (!volume::is_surface_format(out) && !volume::is_volume_format(out))
-        throw core::InputError(out, 0, "unknown output format (accepted: .msh, .vtu, .obj, .ply, .stl, .off)");
+        throw core::InputError(out, 0, "unknown output format (accepted: .msh, .vtu, .inp, .obj, .ply, .stl, .off)");
+    if (!o->materials.empty())
+      o->rules = std::make_shared<const volume::MaterialRules>(volume::read_material_rules(o->materials));
     o->pipeline.parts = o->parts == "joints" ? Parts::joints : o->parts == "branches" ? Parts::branches : Parts::all;
     o->volume.threads = o->pipeline.threads;
     o->volume.tet.mesher = o->mesher == "gmsh" ? volume::Mesher::gmsh : volume::Mesher::tetgen;

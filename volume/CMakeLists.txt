@@ -21,7 +21,10 @@ find_package(TBB REQUIRED)
 
 add_library(arbormesh_volume
   src/assemble.cpp
+  src/inp_writer.cpp
+  src/materials.cpp
   src/quality.cpp
+  src/second_order.cpp
   src/gmsh_backend.cpp
   src/tetgen_backend.cpp
   src/writers.cpp

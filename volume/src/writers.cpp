@@ -11,6 +11,7 @@
 #include <functional>
 
 #include "arbormesh/core/error.h"
+#include "arbormesh/volume/inp.h"
 
 namespace arbormesh::volume {
 namespace fs = std::filesystem;
@@ -169,24 +170,69 @@ std::vector<int> boundary_pieces(const core::TetMesh& m) {
   return piece;
 }
 
-void write_msh41(std::ostream& out, const core::TetMesh& m, const std::vector<PieceInfo>& pieces, const ExportOptions& o) {
+/// The node ids (0-based) of element t in writer order, first or second order; `gmsh` swaps the
+/// last two mid-edge nodes (Gmsh numbers edge (2,3) before (1,3)).
+std::vector<int> tet_nodes(const VolumeOutput& v, std::size_t t, bool gmsh) {
+  const auto& e = v.mesh.tets[t];
+  std::vector<int> n(e.begin(), e.end());
+  if (!v.quadratic.empty()) {
+    const auto& q = v.quadratic.tet_edges[t];
+    n.insert(n.end(), q.begin(), q.end());
+    if (gmsh) std::swap(n[8], n[9]);
+  }
+  return n;
+}
+std::vector<int> face_nodes(const VolumeOutput& v, std::size_t f) {
+  const auto& t = v.mesh.boundary[f];
+  std::vector<int> n(t.begin(), t.end());
+  if (!v.quadratic.empty()) n.insert(n.end(), v.quadratic.face_edges[f].begin(), v.quadratic.face_edges[f].end());
+  return n;
+}
+std::vector<const Eigen::Vector3d*> all_nodes(const VolumeOutput& v) {
+  std::vector<const Eigen::Vector3d*> out;
+  out.reserve(v.mesh.positions.size() + v.quadratic.positions.size());
+  for (const auto& p : v.mesh.positions) out.push_back(&p);
+  for (const auto& p : v.quadratic.positions) out.push_back(&p);
+  return out;
+}
+
+/// Physical volume tag of piece i (1-based): the piece, or its material with a rule file.
+int physical_volume(const VolumeOutput& v, std::size_t i) {
+  return v.materials.from_rules ? v.materials.piece_material.at(i) + 1 : static_cast<int>(i) + 1;
+}
+int material_of(const VolumeOutput& v, std::size_t i) {
+  return v.materials.piece_material.empty() ? 0 : v.materials.piece_material.at(i);
+}
+
+void write_physical_names(std::ostream& out, const VolumeOutput& v, const std::vector<PieceInfo>& pieces) {
+  const std::size_t nvol = v.materials.from_rules ? v.materials.materials.size() : pieces.size();
+  out << "$PhysicalNames\n" << (2 + nvol) << "\n2 1 \"bark\"\n2 2 \"base\"\n";
+  for (std::size_t i = 0; i < nvol; ++i)
+    out << "3 " << i + 1 << ' ' << quoted(v.materials.from_rules ? v.materials.materials[i].name : pieces[i].name) << "\n";
+  out << "$EndPhysicalNames\n";
+}
+
+void write_msh41(std::ostream& out, const VolumeOutput& v, const std::vector<PieceInfo>& pieces, const ExportOptions& o) {
+  const core::TetMesh& m = v.mesh;
   const Layout l = layout(m, pieces.size());
   const std::size_t np = pieces.size();
+  const bool quad = !v.quadratic.empty();
   out << "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n";
-  out << "$Comments\narbormesh volume mesh; unit: " << unit_text(o.unit) << "\n$EndComments\n";
-  // Physical groups: surfaces bark (1), base (2); volumes one per piece (tag = index + 1).
-  out << "$PhysicalNames\n" << (2 + np) << "\n2 1 \"bark\"\n2 2 \"base\"\n";
-  for (std::size_t i = 0; i < np; ++i) out << "3 " << i + 1 << ' ' << quoted(pieces[i].name) << "\n";
-  out << "$EndPhysicalNames\n";
+  out << "$Comments\narbormesh volume mesh; unit: " << unit_text(o.unit) << "; order " << (quad ? 2 : 1)
+      << "\n$EndComments\n";
+  // Physical groups: surfaces bark (1), base (2); volumes one per piece (tag = index + 1), or
+  // one per material with a rule file. Geometric entities stay one per piece.
+  write_physical_names(out, v, pieces);
+  const auto nodes = all_nodes(v);
   Bounds bark_b, base_b;
   for (std::size_t f : l.bark)
-    for (int v : m.boundary[f]) bark_b.add(m.positions[static_cast<std::size_t>(v)]);
+    for (int n : face_nodes(v, f)) bark_b.add(*nodes[static_cast<std::size_t>(n)]);
   for (std::size_t f : l.base)
-    for (int v : m.boundary[f]) base_b.add(m.positions[static_cast<std::size_t>(v)]);
+    for (int n : face_nodes(v, f)) base_b.add(*nodes[static_cast<std::size_t>(n)]);
   std::vector<Bounds> vb(np);
   for (std::size_t i = 0; i < np; ++i)
     for (std::size_t t : l.tets_of_piece[i])
-      for (int v : m.tets[t]) vb[i].add(m.positions[static_cast<std::size_t>(v)]);
+      for (int n : tet_nodes(v, t, false)) vb[i].add(*nodes[static_cast<std::size_t>(n)]);
   auto bbox = [&](const Bounds& b) {
     return num(b.lo.x()) + ' ' + num(b.lo.y()) + ' ' + num(b.lo.z()) + ' ' + num(b.hi.x()) + ' ' + num(b.hi.y()) + ' ' +
            num(b.hi.z());
@@ -195,12 +241,12 @@ void write_msh41(std::ostream& out, const core::TetMesh& m, const std::vector<Pi
   out << "$Entities\n0 0 " << n_surf << ' ' << np << "\n";
   if (!l.bark.empty()) out << "1 " << bbox(bark_b) << " 1 1 0\n";
   if (!l.base.empty()) out << "2 " << bbox(base_b) << " 1 2 0\n";
-  for (std::size_t i = 0; i < np; ++i) out << i + 1 << ' ' << bbox(vb[i]) << " 1 " << i + 1 << " 0\n";
+  for (std::size_t i = 0; i < np; ++i) out << i + 1 << ' ' << bbox(vb[i]) << " 1 " << physical_volume(v, i) << " 0\n";
   out << "$EndEntities\n";
   // All nodes in one block on the first volume entity.
-  out << "$Nodes\n1 " << m.positions.size() << " 1 " << m.positions.size() << "\n3 1 0 " << m.positions.size() << "\n";
-  for (std::size_t i = 0; i < m.positions.size(); ++i) out << i + 1 << '\n';
-  for (const auto& p : m.positions) out << num(p.x()) << ' ' << num(p.y()) << ' ' << num(p.z()) << '\n';
+  out << "$Nodes\n1 " << nodes.size() << " 1 " << nodes.size() << "\n3 1 0 " << nodes.size() << "\n";
+  for (std::size_t i = 0; i < nodes.size(); ++i) out << i + 1 << '\n';
+  for (const auto* p : nodes) out << num(p->x()) << ' ' << num(p->y()) << ' ' << num(p->z()) << '\n';
   out << "$EndNodes\n";
   std::size_t blocks = n_surf, nel = l.bark.size() + l.base.size() + m.tets.size();
   for (std::size_t i = 0; i < np; ++i) blocks += l.tets_of_piece[i].empty() ? 0 : 1;
@@ -208,10 +254,11 @@ void write_msh41(std::ostream& out, const core::TetMesh& m, const std::vector<Pi
   std::size_t tag = 1;
   auto faces = [&](int entity, const std::vector<std::size_t>& list) {
     if (list.empty()) return;
-    out << "2 " << entity << " 2 " << list.size() << "\n";
+    out << "2 " << entity << (quad ? " 9 " : " 2 ") << list.size() << "\n";
     for (std::size_t f : list) {
-      const auto& t = m.boundary[f];
-      out << tag++ << ' ' << t[0] + 1 << ' ' << t[1] + 1 << ' ' << t[2] + 1 << '\n';
+      out << tag++;
+      for (int n : face_nodes(v, f)) out << ' ' << n + 1;
+      out << '\n';
     }
   };
   faces(1, l.bark);
@@ -219,11 +266,12 @@ void write_msh41(std::ostream& out, const core::TetMesh& m, const std::vector<Pi
   std::vector<std::size_t> tet_tag(m.tets.size());
   for (std::size_t i = 0; i < np; ++i) {
     if (l.tets_of_piece[i].empty()) continue;
-    out << "3 " << i + 1 << " 4 " << l.tets_of_piece[i].size() << "\n";
+    out << "3 " << i + 1 << (quad ? " 11 " : " 4 ") << l.tets_of_piece[i].size() << "\n";
     for (std::size_t t : l.tets_of_piece[i]) {
-      const auto& e = m.tets[t];
       tet_tag[t] = tag;
-      out << tag++ << ' ' << e[0] + 1 << ' ' << e[1] + 1 << ' ' << e[2] + 1 << ' ' << e[3] + 1 << '\n';
+      out << tag++;
+      for (int n : tet_nodes(v, t, true)) out << ' ' << n + 1;
+      out << '\n';
     }
   }
   out << "$EndElements\n";
@@ -255,43 +303,53 @@ void write_msh41(std::ostream& out, const core::TetMesh& m, const std::vector<Pi
     const auto& f = pieces[i].fibre;
     out << ' ' << num(f.x()) << ' ' << num(f.y()) << ' ' << num(f.z());
   });
+  element_data("material_id", 1, [&](std::size_t i) { out << ' ' << material_of(v, i); });
 }
 
-void write_msh22(std::ostream& out, const core::TetMesh& m, const std::vector<PieceInfo>& pieces, const ExportOptions& o) {
+void write_msh22(std::ostream& out, const VolumeOutput& v, const std::vector<PieceInfo>& pieces, const ExportOptions& o) {
+  const core::TetMesh& m = v.mesh;
   const Layout l = layout(m, pieces.size());
   const std::size_t np = pieces.size();
+  const bool quad = !v.quadratic.empty();
   out << "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n";
-  out << "$PhysicalNames\n" << (2 + np) << "\n2 1 \"bark\"\n2 2 \"base\"\n";
-  for (std::size_t i = 0; i < np; ++i) out << "3 " << i + 1 << ' ' << quoted(pieces[i].name) << "\n";
-  out << "$EndPhysicalNames\n$Nodes\n" << m.positions.size() << "\n";
-  for (std::size_t i = 0; i < m.positions.size(); ++i) {
-    const auto& p = m.positions[i];
+  write_physical_names(out, v, pieces);
+  const auto nodes = all_nodes(v);
+  out << "$Nodes\n" << nodes.size() << "\n";
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    const auto& p = *nodes[i];
     out << i + 1 << ' ' << num(p.x()) << ' ' << num(p.y()) << ' ' << num(p.z()) << '\n';
   }
   const std::size_t nel = l.bark.size() + l.base.size() + m.tets.size();
   out << "$EndNodes\n$Elements\n" << nel << "\n";
+  // Tags: physical group, then elementary entity (the piece for volumes).
   std::size_t tag = 1;
   for (int kind : {1, 2})
     for (std::size_t f : kind == 1 ? l.bark : l.base) {
-      const auto& t = m.boundary[f];
-      out << tag++ << " 2 2 " << kind << ' ' << kind << ' ' << t[0] + 1 << ' ' << t[1] + 1 << ' ' << t[2] + 1 << '\n';
+      out << tag++ << (quad ? " 9 2 " : " 2 2 ") << kind << ' ' << kind;
+      for (int n : face_nodes(v, f)) out << ' ' << n + 1;
+      out << '\n';
     }
   for (std::size_t i = 0; i < np; ++i)
     for (std::size_t t : l.tets_of_piece[i]) {
-      const auto& e = m.tets[t];
-      out << tag++ << " 4 2 " << i + 1 << ' ' << i + 1 << ' ' << e[0] + 1 << ' ' << e[1] + 1 << ' ' << e[2] + 1 << ' '
-          << e[3] + 1 << '\n';
+      out << tag++ << (quad ? " 11 2 " : " 4 2 ") << physical_volume(v, i) << ' ' << i + 1;
+      for (int n : tet_nodes(v, t, true)) out << ' ' << n + 1;
+      out << '\n';
     }
   out << "$EndElements\n";
   (void)o;
 }
 
-/// VTK XML unstructured grid, raw binary appended data (UInt64 headers), tetrahedra only.
-void write_vtu(std::ostream& out, const core::TetMesh& m, const std::vector<PieceInfo>& pieces, const ExportOptions& o) {
+/// VTK XML unstructured grid, raw binary appended data (UInt64 headers), tetrahedra only
+/// (VTK_TETRA 10 or VTK_QUADRATIC_TETRA 24, whose node order is QuadraticNodes' own).
+void write_vtu(std::ostream& out, const VolumeOutput& v, const std::vector<PieceInfo>& pieces, const ExportOptions& o) {
+  const core::TetMesh& m = v.mesh;
   const Layout l = layout(m, pieces.size());
+  const bool quad = !v.quadratic.empty();
+  const std::size_t npe = quad ? 10 : 4;
   std::vector<std::size_t> order;
   for (const auto& list : l.tets_of_piece) order.insert(order.end(), list.begin(), list.end());
-  const std::size_t nt = order.size(), nv = m.positions.size();
+  const auto nodes = all_nodes(v);
+  const std::size_t nt = order.size(), nv = nodes.size();
   struct Array {
     std::string type, name;
     int comps;
@@ -299,20 +357,21 @@ void write_vtu(std::ostream& out, const core::TetMesh& m, const std::vector<Piec
   };
   std::vector<Array> cell_arrays = {{"Int32", "part_id", 1, nt * 4},      {"Int32", "part_kind", 1, nt * 4},
                                     {"Int32", "branch_order", 1, nt * 4}, {"Float64", "radius", 1, nt * 8},
-                                    {"Float64", "fibre", 3, nt * 24}};
+                                    {"Float64", "fibre", 3, nt * 24},     {"Int32", "material_id", 1, nt * 4}};
   std::size_t offset = 0;
   auto header = [&](const std::string& type, const std::string& name, int comps, std::size_t bytes) {
     out << "        <DataArray type=\"" << type << "\"" << (name.empty() ? "" : " Name=\"" + name + "\"")
         << " NumberOfComponents=\"" << comps << "\" format=\"appended\" offset=\"" << offset << "\"/>\n";
     offset += 8 + bytes;
   };
-  out << "<?xml version=\"1.0\"?>\n<!-- arbormesh volume mesh; unit: " << unit_text(o.unit) << " -->\n"
+  out << "<?xml version=\"1.0\"?>\n<!-- arbormesh volume mesh; unit: " << unit_text(o.unit) << "; order "
+      << (quad ? 2 : 1) << " -->\n"
       << "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
       << "  <UnstructuredGrid>\n    <Piece NumberOfPoints=\"" << nv << "\" NumberOfCells=\"" << nt << "\">\n"
       << "      <Points>\n";
   header("Float64", "Points", 3, nv * 24);
   out << "      </Points>\n      <Cells>\n";
-  header("Int64", "connectivity", 1, nt * 32);
+  header("Int64", "connectivity", 1, nt * npe * 8);
   header("Int64", "offsets", 1, nt * 8);
   header("UInt8", "types", 1, nt);
   out << "      </Cells>\n      <CellData Scalars=\"part_id\">\n";
@@ -320,16 +379,17 @@ void write_vtu(std::ostream& out, const core::TetMesh& m, const std::vector<Piec
   out << "      </CellData>\n    </Piece>\n  </UnstructuredGrid>\n  <AppendedData encoding=\"raw\">\n   _";
   auto block = [&](std::size_t bytes) { put<std::uint64_t>(out, bytes); };
   block(nv * 24);
-  for (const auto& p : m.positions)
-    for (int k = 0; k < 3; ++k) put<double>(out, p[k]);
-  block(nt * 32);
+  for (const auto* p : nodes)
+    for (int k = 0; k < 3; ++k) put<double>(out, (*p)[k]);
+  block(nt * npe * 8);
   for (std::size_t t : order)
-    for (int v : m.tets[t]) put<std::int64_t>(out, v);
+    for (int n : tet_nodes(v, t, false)) put<std::int64_t>(out, n);
   block(nt * 8);
-  for (std::size_t i = 0; i < nt; ++i) put<std::int64_t>(out, static_cast<std::int64_t>(4 * (i + 1)));
+  for (std::size_t i = 0; i < nt; ++i) put<std::int64_t>(out, static_cast<std::int64_t>(npe * (i + 1)));
   block(nt);
-  for (std::size_t i = 0; i < nt; ++i) put<std::uint8_t>(out, 10);  // VTK_TETRA
-  auto info = [&](std::size_t t) -> const PieceInfo& { return pieces[static_cast<std::size_t>(m.tet_tags[t])]; };
+  for (std::size_t i = 0; i < nt; ++i) put<std::uint8_t>(out, quad ? 24 : 10);  // VTK_QUADRATIC_TETRA / VTK_TETRA
+  auto piece_of = [&](std::size_t t) { return static_cast<std::size_t>(m.tet_tags[t]); };
+  auto info = [&](std::size_t t) -> const PieceInfo& { return pieces[piece_of(t)]; };
   block(nt * 4);
   for (std::size_t t : order) put<std::int32_t>(out, m.tet_tags[t]);
   block(nt * 4);
@@ -341,6 +401,8 @@ void write_vtu(std::ostream& out, const core::TetMesh& m, const std::vector<Piec
   block(nt * 24);
   for (std::size_t t : order)
     for (int k = 0; k < 3; ++k) put<double>(out, info(t).fibre[k]);
+  block(nt * 4);
+  for (std::size_t t : order) put<std::int32_t>(out, material_of(v, piece_of(t)));
   out << "\n  </AppendedData>\n</VTKFile>\n";
 }
 
@@ -348,7 +410,16 @@ void write_vtu(std::ostream& out, const core::TetMesh& m, const std::vector<Piec
 
 std::vector<PieceInfo> piece_infos(const std::vector<core::Piece>& pieces) {
   std::vector<PieceInfo> out;
-  for (const auto& p : pieces) out.push_back({p.name, p.kind, p.id, p.branch_order, p.radius, p.fibre});
+  for (const auto& p : pieces) {
+    PieceInfo info;
+    info.name = p.name;
+    info.kind = p.kind;
+    info.id = p.id;
+    info.branch_order = p.branch_order;
+    info.radius = p.radius;
+    info.fibre = p.fibre;
+    out.push_back(std::move(info));
+  }
   return out;
 }
 
@@ -359,7 +430,7 @@ bool is_surface_format(const std::string& path) {
 
 bool is_volume_format(const std::string& path) {
   const std::string e = lower_ext(path);
-  return e == ".msh" || e == ".vtu";
+  return e == ".msh" || e == ".vtu" || e == ".inp";
 }
 
 void write_surface(const std::string& path, const AssembledSurface& s, const std::vector<PieceInfo>& pieces,
@@ -374,17 +445,28 @@ void write_surface(const std::string& path, const AssembledSurface& s, const std
   });
 }
 
-void write_volume(const std::string& path, const core::TetMesh& m, const std::vector<PieceInfo>& pieces,
+void write_volume(const std::string& path, const VolumeOutput& v, const std::vector<PieceInfo>& pieces,
                   const ExportOptions& o) {
   const std::string e = lower_ext(path);
   if (e == ".msh" && o.binary)
     throw core::InputError(path, 0, "binary .msh output is not available yet; write ASCII (omit --binary)");
+  if (!is_volume_format(path)) throw core::InputError(path, 0, "not a volume format (accepted: .msh, .vtu, .inp)");
+  AM_ASSERT(v.materials.piece_material.empty() || v.materials.piece_material.size() == pieces.size(),
+            "one material per piece");
   write_atomically(path, [&](std::ostream& out) {
-    if (e == ".msh" && o.msh_version == 22) write_msh22(out, m, pieces, o);
-    else if (e == ".msh") write_msh41(out, m, pieces, o);
-    else if (e == ".vtu") write_vtu(out, m, pieces, o);
-    else throw core::InputError(path, 0, "not a volume format (accepted: .msh, .vtu)");
+    if (e == ".msh" && o.msh_version == 22) write_msh22(out, v, pieces, o);
+    else if (e == ".msh") write_msh41(out, v, pieces, o);
+    else if (e == ".vtu") write_vtu(out, v, pieces, o);
+    else write_inp(out, v, pieces, o);
   });
+}
+
+void write_volume(const std::string& path, const core::TetMesh& m, const std::vector<PieceInfo>& pieces,
+                  const ExportOptions& o) {
+  VolumeOutput v;
+  v.mesh = m;
+  v.materials = default_materials(pieces.size());
+  write_volume(path, v, pieces, o);
 }
 
 }  // namespace arbormesh::volume

@@ -1,0 +1,66 @@
+#pragma once
+/// @file second_order.h
+/// Second-order (10-node) tetrahedra from a stitched linear mesh: one node per mesh edge, so
+/// neighbouring elements, and neighbouring pieces, share their mid-edge nodes and the mesh stays
+/// conforming.
+///
+/// Where boundary mid-edge nodes go:
+/// - an edge whose two end points lie on a tube piece's tube (their distance to the piece's
+///   centre line equals the tube radius interpolated along it, to 1e-6 relative) gets its node
+///   on that tube: on the circle about the centre line through the edge's midpoint, at the mean
+///   radius of its end points (exact for the straight and gently bent parts of every branch);
+/// - every other boundary edge of the bark (joint skin, tip caps, tube parts at bends) gets the
+///   midpoint of the cubic Hermite curve whose end tangents are the edge projected on the
+///   tangent planes of its end points (normals: angle-weighted, from the bark faces around each
+///   point). On a sphere or cylinder of radius R this misses the surface by O(R (h/R)^4);
+/// - edges of the flat base cap, creases of the bark not on a tube (faces more than 30 degrees
+///   apart, such as the rim of a flat tip) and interior edges stay straight.
+/// A boundary node that would make an element's Jacobian non-positive at any node or Gauss point
+/// is moved back towards the straight midpoint until every element is valid.
+
+#include <Eigen/Core>
+#include <array>
+#include <cstddef>
+#include <vector>
+
+#include "arbormesh/core/tet_mesh.h"
+#include "arbormesh/volume/piece_info.h"
+
+namespace arbormesh::volume {
+
+/// The nodes a linear TetMesh needs to become quadratic.
+struct QuadraticNodes {
+  /// Mid-edge nodes; node k has the global index mesh.positions.size() + k.
+  std::vector<Eigen::Vector3d> positions;
+  /// Per tetrahedron, the global indices of the nodes on its edges (0,1) (1,2) (2,0) (0,3) (1,3)
+  /// (2,3): the order of VTK's quadratic tetra, CalculiX's C3D10 and Abaqus (Gmsh swaps the last
+  /// two; the writer does that).
+  std::vector<std::array<int, 6>> tet_edges;
+  /// Per boundary face, the nodes on its edges (0,1) (1,2) (2,0).
+  std::vector<std::array<int, 3>> face_edges;
+  bool empty() const { return tet_edges.empty(); }
+};
+
+struct SecondOrderReport {
+  std::size_t edges = 0;           ///< mid-edge nodes made
+  std::size_t on_tube = 0;         ///< boundary nodes placed on a tube
+  std::size_t interpolated = 0;    ///< boundary nodes placed on the Hermite interpolation
+  std::size_t straight_boundary = 0;  ///< boundary nodes left straight (flat base, creases)
+  std::size_t relaxed = 0;         ///< boundary nodes moved back to keep elements valid
+  double min_jacobian_ratio = 0;   ///< min over elements of min det J / (6 x linear volume)
+};
+
+/// Adds the mid-edge nodes to `mesh` (see the file comment).
+/// @param[in] mesh    positively oriented linear mesh; boundary tagged bark/base (SurfaceTag)
+/// @param[in] pieces  one per tet tag; centre_line used for tube pieces
+/// @param[out] report counts and the element quality figure, when not null
+/// @throws core::MeshingError when an element stays invalid even with straight edges (a bug)
+QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<PieceInfo>& pieces,
+                                 SecondOrderReport* report = nullptr);
+
+/// min over the 10 nodes and 4 Gauss points of det J, divided by 6 x the volume of the
+/// straight-sided element (1 for a straight-sided tetrahedron, <= 0 when inverted).
+/// @param[in] x  the 10 node positions, in the QuadraticNodes::tet_edges order
+double quadratic_jacobian_ratio(const std::array<Eigen::Vector3d, 10>& x);
+
+}  // namespace arbormesh::volume

@@ -1,0 +1,230 @@
+#include "arbormesh/volume/inp.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cstdio>
+#include <map>
+#include <set>
+#include <string>
+
+#include "arbormesh/core/error.h"
+#include "arbormesh/core/port.h"
+
+namespace arbormesh::volume {
+namespace {
+
+using Vec = Eigen::Vector3d;
+
+/// Coordinates with 14 significant digits: CalculiX reads at most 20 characters per number
+/// (Fortran f20.0), and "-1.2345678901234e-18" is 20.
+std::string num(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.14g", v);
+  return buf;
+}
+/// Nine digits for unit vectors: an element's frame line (id + 6 numbers) fits 132 characters.
+std::string dir(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+/// Eight digits for material constants: the first *ELASTIC line holds eight of them.
+std::string con(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.8g", v);
+  return buf;
+}
+
+/// Letters, digits and '_' only, unique without regard to case.
+class NameTable {
+ public:
+  std::string make(const std::string& wanted) {
+    std::string s;
+    for (char c : wanted) s += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+    if (s.empty() || std::isdigit(static_cast<unsigned char>(s[0]))) s = "N" + s;
+    if (s.size() > 70) s.resize(70);
+    std::string out = s;
+    for (int k = 2; taken_.count(upper(out)); ++k) out = s + "_" + std::to_string(k);
+    taken_.insert(upper(out));
+    return out;
+  }
+
+ private:
+  static std::string upper(std::string s) {
+    for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    return s;
+  }
+  std::set<std::string> taken_;
+};
+
+/// Writes ids, 16 to a line (CalculiX reads at most 16 entries per data line).
+void write_ids(std::ostream& out, const std::vector<std::size_t>& ids) {
+  for (std::size_t i = 0; i < ids.size(); ++i) out << ids[i] << (i + 1 == ids.size() || i % 16 == 15 ? "\n" : ", ");
+}
+
+/// Contiguous runs [first, last] of sorted ids, as GENERATE lines.
+void write_ranges(std::ostream& out, const std::vector<std::pair<std::size_t, std::size_t>>& runs) {
+  for (const auto& [a, b] : runs) out << a << ", " << b << ", 1\n";
+}
+
+}  // namespace
+
+void material_frame(const PieceInfo& piece, const Vec& centroid, Vec& l, Vec& r) {
+  const std::vector<Vec>& line = piece.centre_line;
+  Vec origin = centroid;
+  l = piece.fibre.norm() > 0 ? Vec(piece.fibre.normalized()) : Vec::UnitZ();
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i + 1 < line.size(); ++i) {
+    const Vec d = line[i + 1] - line[i];
+    const double len2 = d.squaredNorm();
+    if (len2 <= 0.0) continue;
+    const double t = std::clamp((centroid - line[i]).dot(d) / len2, 0.0, 1.0);
+    const Vec p = line[i] + t * d;
+    const double dist = (centroid - p).squaredNorm();
+    if (dist < best) {
+      best = dist;
+      origin = p;
+      l = d / std::sqrt(len2);
+    }
+  }
+  Vec radial = centroid - origin;
+  radial -= radial.dot(l) * l;
+  r = radial.norm() > 1e-9 * (1.0 + piece.radius) ? Vec(radial.normalized()) : core::any_perpendicular(l);
+}
+
+void write_inp(std::ostream& out, const VolumeOutput& v, const std::vector<PieceInfo>& pieces, const ExportOptions& o) {
+  const core::TetMesh& m = v.mesh;
+  const bool quad = !v.quadratic.empty();
+  const std::size_t np = pieces.size();
+  const std::size_t nv = m.positions.size();
+  MaterialAssignment mats = v.materials;
+  if (mats.piece_material.empty()) mats = default_materials(np);
+
+  // Elements grouped by piece, numbered from 1 in that order.
+  std::vector<std::vector<std::size_t>> tets_of_piece(np);
+  for (std::size_t t = 0; t < m.tets.size(); ++t) tets_of_piece.at(static_cast<std::size_t>(m.tet_tags[t])).push_back(t);
+  std::vector<std::size_t> element_id(m.tets.size());
+  std::vector<std::pair<std::size_t, std::size_t>> piece_run(np, {0, 0});
+  std::size_t next = 1;
+  for (std::size_t i = 0; i < np; ++i) {
+    piece_run[i].first = next;
+    for (std::size_t t : tets_of_piece[i]) element_id[t] = next++;
+    piece_run[i].second = next - 1;
+  }
+
+  out << "** arbormesh tree mesh for Abaqus / CalculiX (model data; *INCLUDE it in an analysis deck)\n"
+      << "** length unit: " << (o.unit.empty() ? "undeclared (the input's)" : o.unit)
+      << "; material constants as given (SI: m, Pa, kg/m^3)\n"
+      << "** elements: " << (quad ? "C3D10" : "C3D4") << " " << m.tets.size() << ", nodes "
+      << nv + v.quadratic.positions.size() << ", pieces " << np << ", materials " << mats.materials.size() << "\n"
+      << "** material axes: 1 = L (fibre, along the branch), 2 = R (radial), 3 = T (tangential)\n"
+      << "*HEADING\narbormesh tree mesh\n";
+  out << "*NODE, NSET=NALL\n";
+  for (std::size_t i = 0; i < nv; ++i) {
+    const Vec& p = m.positions[i];
+    out << i + 1 << ", " << num(p.x()) << ", " << num(p.y()) << ", " << num(p.z()) << "\n";
+  }
+  for (std::size_t i = 0; i < v.quadratic.positions.size(); ++i) {
+    const Vec& p = v.quadratic.positions[i];
+    out << nv + i + 1 << ", " << num(p.x()) << ", " << num(p.y()) << ", " << num(p.z()) << "\n";
+  }
+
+  NameTable names;
+  std::vector<std::string> piece_set(np);
+  for (std::size_t i = 0; i < np; ++i) piece_set[i] = names.make(pieces[i].name);
+  for (std::size_t i = 0; i < np; ++i) {
+    if (tets_of_piece[i].empty()) continue;
+    out << "*ELEMENT, TYPE=" << (quad ? "C3D10" : "C3D4") << ", ELSET=" << piece_set[i] << "\n";
+    for (std::size_t t : tets_of_piece[i]) {
+      out << element_id[t];
+      for (int n : m.tets[t]) out << ", " << n + 1;
+      if (quad)
+        for (int n : v.quadratic.tet_edges[t]) out << ", " << n + 1;
+      out << "\n";
+    }
+  }
+  out << "*ELSET, ELSET=EALL, GENERATE\n1, " << m.tets.size() << ", 1\n";
+  std::vector<std::string> mat_name(mats.materials.size()), mat_set(mats.materials.size());
+  for (std::size_t k = 0; k < mats.materials.size(); ++k) {
+    mat_name[k] = names.make(mats.materials[k].name);
+    mat_set[k] = names.make("MAT_" + mats.materials[k].name);
+    std::vector<std::pair<std::size_t, std::size_t>> runs;
+    for (std::size_t i = 0; i < np; ++i)
+      if (mats.piece_material[i] == static_cast<int>(k) && !tets_of_piece[i].empty()) runs.push_back(piece_run[i]);
+    if (runs.empty()) continue;
+    out << "*ELSET, ELSET=" << mat_set[k] << ", GENERATE\n";
+    write_ranges(out, runs);
+  }
+
+  // Boundary faces: the element and its local face (CalculiX numbering, 0-based vertices):
+  // S1 (0,1,2), S2 (0,3,1), S3 (1,3,2), S4 (2,3,0).
+  static const int kFace[4][3] = {{0, 1, 2}, {0, 1, 3}, {1, 2, 3}, {0, 2, 3}};
+  auto key = [](std::array<int, 3> f) {
+    std::sort(f.begin(), f.end());
+    return f;
+  };
+  std::map<std::array<int, 3>, std::pair<std::size_t, int>> face_of;
+  for (std::size_t f = 0; f < m.boundary.size(); ++f) face_of.emplace(key(m.boundary[f]), std::make_pair(std::size_t(0), 0));
+  for (std::size_t t = 0; t < m.tets.size(); ++t)
+    for (int s = 0; s < 4; ++s) {
+      const auto& e = m.tets[t];
+      const auto it = face_of.find(key({e[static_cast<std::size_t>(kFace[s][0])], e[static_cast<std::size_t>(kFace[s][1])],
+                                        e[static_cast<std::size_t>(kFace[s][2])]}));
+      if (it != face_of.end()) it->second = {element_id[t], s + 1};
+    }
+  std::set<std::size_t> base_nodes;
+  std::vector<std::pair<std::size_t, int>> bark;
+  for (std::size_t f = 0; f < m.boundary.size(); ++f) {
+    const auto& ef = face_of.at(key(m.boundary[f]));
+    if (ef.first == 0) throw core::LogicError("a boundary face bounds no element");
+    if (m.boundary_tags[f] == SurfaceTag::base) {
+      for (int n : m.boundary[f]) base_nodes.insert(static_cast<std::size_t>(n) + 1);
+      if (quad)
+        for (int n : v.quadratic.face_edges[f]) base_nodes.insert(static_cast<std::size_t>(n) + 1);
+    } else {
+      bark.push_back(ef);
+    }
+  }
+  std::sort(bark.begin(), bark.end());
+  if (!base_nodes.empty()) {
+    out << "*NSET, NSET=BASE\n";
+    write_ids(out, std::vector<std::size_t>(base_nodes.begin(), base_nodes.end()));
+  }
+  if (!bark.empty()) {
+    out << "*SURFACE, NAME=BARK, TYPE=ELEMENT\n";
+    for (const auto& [e, s] : bark) out << e << ", S" << s << "\n";
+  }
+
+  for (std::size_t k = 0; k < mats.materials.size(); ++k) {
+    const Material& mt = mats.materials[k];
+    out << "*MATERIAL, NAME=" << mat_name[k] << "\n"
+        << "*ELASTIC, TYPE=ENGINEERING CONSTANTS\n"
+        << con(mt.E_L) << ", " << con(mt.E_R) << ", " << con(mt.E_T) << ", " << con(mt.nu_LR) << ", " << con(mt.nu_LT)
+        << ", " << con(mt.nu_RT) << ", " << con(mt.G_LR) << ", " << con(mt.G_LT) << "\n"
+        << con(mt.G_RT) << "\n"
+        << "*DENSITY\n"
+        << con(mt.density) << "\n";
+  }
+
+  out << "*DISTRIBUTION, NAME=FIBRE_FRAMES\n, 1., 0., 0., 0., 1., 0.\n";
+  for (std::size_t i = 0; i < np; ++i)
+    for (std::size_t t : tets_of_piece[i]) {
+      Vec c = Vec::Zero();
+      for (int n : m.tets[t]) c += m.positions[static_cast<std::size_t>(n)];
+      c /= 4.0;
+      Vec l, r;
+      material_frame(pieces[i], c, l, r);
+      out << element_id[t] << ", " << dir(l.x()) << ", " << dir(l.y()) << ", " << dir(l.z()) << ", " << dir(r.x()) << ", "
+          << dir(r.y()) << ", " << dir(r.z()) << "\n";
+    }
+  out << "*ORIENTATION, NAME=FIBRE, SYSTEM=RECTANGULAR\nFIBRE_FRAMES\n";
+  for (std::size_t k = 0; k < mats.materials.size(); ++k) {
+    bool used = false;
+    for (std::size_t i = 0; i < np; ++i) used |= mats.piece_material[i] == static_cast<int>(k) && !tets_of_piece[i].empty();
+    if (!used) continue;
+    out << "*SOLID SECTION, ELSET=" << mat_set[k] << ", MATERIAL=" << mat_name[k] << ", ORIENTATION=FIBRE\n";
+  }
+}
+
+}  // namespace arbormesh::volume

@@ -1,0 +1,289 @@
+#include "arbormesh/volume/second_order.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <unordered_map>
+
+#include "arbormesh/core/error.h"
+#include "arbormesh/volume/assemble.h"
+
+namespace arbormesh::volume {
+namespace {
+
+using Vec = Eigen::Vector3d;
+
+/// Local edges of a tetrahedron, in the QuadraticNodes::tet_edges order.
+constexpr int kTetEdge[6][2] = {{0, 1}, {1, 2}, {2, 0}, {0, 3}, {1, 3}, {2, 3}};
+constexpr int kFaceEdge[3][2] = {{0, 1}, {1, 2}, {2, 0}};
+
+std::uint64_t edge_key(int a, int b) {
+  if (a > b) std::swap(a, b);
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
+}
+
+/// Closest point of a polyline to q: the point, its arc length, the local radius (linear along
+/// arc length) and the unit direction of its segment.
+struct LinePoint {
+  Vec point = Vec::Zero();
+  Vec direction = Vec::UnitZ();
+  double radius = 0.0;
+  double distance = std::numeric_limits<double>::infinity();
+};
+
+LinePoint closest_on_line(const std::vector<Vec>& line, const std::vector<double>& radius, const Vec& q) {
+  LinePoint best;
+  for (std::size_t i = 0; i + 1 < line.size(); ++i) {
+    const Vec d = line[i + 1] - line[i];
+    const double len2 = d.squaredNorm();
+    if (len2 <= 0.0) continue;
+    const double t = std::clamp((q - line[i]).dot(d) / len2, 0.0, 1.0);
+    const Vec p = line[i] + t * d;
+    const double dist = (q - p).norm();
+    if (dist < best.distance) {
+      best.distance = dist;
+      best.point = p;
+      best.direction = d / std::sqrt(len2);
+      best.radius = radius[i] + t * (radius[i + 1] - radius[i]);
+    }
+  }
+  return best;
+}
+
+/// True when q lies on the tube about `line` (distance = local radius) and is not at a segment
+/// end cap of the polyline (its projection falls inside a segment or at a straight joint).
+bool on_tube(const PieceInfo& piece, const Vec& q) {
+  const LinePoint lp = closest_on_line(piece.centre_line, piece.centre_radius, q);
+  if (!(lp.radius > 0.0) || !std::isfinite(lp.distance)) return false;
+  if (std::abs(lp.distance - lp.radius) > 1e-6 * lp.radius) return false;
+  // The radial vector must be perpendicular to the segment: not past the line's ends.
+  return std::abs((q - lp.point).dot(lp.direction)) <= 1e-6 * lp.radius;
+}
+
+bool is_tube(const PieceInfo& p) {
+  return p.kind != core::PieceKind::joint && p.centre_line.size() >= 2 && p.centre_radius.size() == p.centre_line.size();
+}
+
+/// Derivatives of the 10 shape functions with respect to (xi1, xi2, xi3) at a point.
+double jacobian_det(const std::array<Vec, 10>& x, double x1, double x2, double x3) {
+  const double l[4] = {1.0 - x1 - x2 - x3, x1, x2, x3};
+  // dL_i/dxi_k: L0 -> -1, L_k -> 1 for k = 1..3.
+  auto dl = [](int i, int k) { return i == 0 ? -1.0 : (i == k + 1 ? 1.0 : 0.0); };
+  Eigen::Matrix3d j = Eigen::Matrix3d::Zero();
+  for (int k = 0; k < 3; ++k) {
+    Vec col = Vec::Zero();
+    for (int i = 0; i < 4; ++i) col += (4.0 * l[i] - 1.0) * dl(i, k) * x[static_cast<std::size_t>(i)];
+    for (int e = 0; e < 6; ++e) {
+      const int a = kTetEdge[e][0], b = kTetEdge[e][1];
+      col += 4.0 * (dl(a, k) * l[b] + l[a] * dl(b, k)) * x[static_cast<std::size_t>(4 + e)];
+    }
+    j.col(k) = col;
+  }
+  return j.determinant();
+}
+
+}  // namespace
+
+double quadratic_jacobian_ratio(const std::array<Vec, 10>& x) {
+  const double v6 = (x[1] - x[0]).dot((x[2] - x[0]).cross(x[3] - x[0]));
+  if (!(v6 > 0.0)) return v6 < 0.0 ? -1.0 : 0.0;
+  static const double pts[14][3] = {
+      {0, 0, 0},     {1, 0, 0},       {0, 1, 0},       {0, 0, 1},       {0.5, 0, 0},
+      {0.5, 0.5, 0}, {0, 0.5, 0},     {0, 0, 0.5},     {0.5, 0, 0.5},   {0, 0.5, 0.5},
+      // 4-point Gauss rule
+      {0.1381966011250105, 0.1381966011250105, 0.1381966011250105},
+      {0.5854101966249685, 0.1381966011250105, 0.1381966011250105},
+      {0.1381966011250105, 0.5854101966249685, 0.1381966011250105},
+      {0.1381966011250105, 0.1381966011250105, 0.5854101966249685}};
+  double m = std::numeric_limits<double>::infinity();
+  for (const auto& p : pts) m = std::min(m, jacobian_det(x, p[0], p[1], p[2]));
+  return m / v6;
+}
+
+QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<PieceInfo>& pieces,
+                                 SecondOrderReport* report) {
+  QuadraticNodes q;
+  const int nv = static_cast<int>(mesh.positions.size());
+  std::unordered_map<std::uint64_t, int> edge_id;
+  edge_id.reserve(mesh.tets.size() * 2);
+  std::vector<std::array<int, 2>> edges;
+  q.tet_edges.resize(mesh.tets.size());
+  for (std::size_t t = 0; t < mesh.tets.size(); ++t)
+    for (int e = 0; e < 6; ++e) {
+      const int a = mesh.tets[t][static_cast<std::size_t>(kTetEdge[e][0])];
+      const int b = mesh.tets[t][static_cast<std::size_t>(kTetEdge[e][1])];
+      const auto [it, fresh] = edge_id.emplace(edge_key(a, b), static_cast<int>(edges.size()));
+      if (fresh) edges.push_back({a, b});
+      q.tet_edges[t][static_cast<std::size_t>(e)] = nv + it->second;
+    }
+  const std::size_t ne = edges.size();
+  q.positions.resize(ne);
+  for (std::size_t e = 0; e < ne; ++e)
+    q.positions[e] = 0.5 * (mesh.positions[static_cast<std::size_t>(edges[e][0])] +
+                            mesh.positions[static_cast<std::size_t>(edges[e][1])]);
+
+  // Piece of each boundary face: the tag of the tetrahedron it bounds.
+  std::map<std::array<int, 3>, int> face_piece_of;
+  auto sorted = [](std::array<int, 3> f) {
+    std::sort(f.begin(), f.end());
+    return f;
+  };
+  for (const auto& f : mesh.boundary) face_piece_of.emplace(sorted(f), -1);
+  for (std::size_t t = 0; t < mesh.tets.size(); ++t) {
+    const auto& e = mesh.tets[t];
+    const std::array<std::array<int, 3>, 4> fs{{{e[0], e[1], e[2]}, {e[0], e[1], e[3]}, {e[0], e[2], e[3]}, {e[1], e[2], e[3]}}};
+    for (const auto& f : fs) {
+      const auto it = face_piece_of.find(sorted(f));
+      if (it != face_piece_of.end()) it->second = mesh.tet_tags[t];
+    }
+  }
+
+  // Per boundary edge: bark faces seen, base faces seen, the pieces around it.
+  struct BoundaryEdge {
+    int bark = 0, base = 0;
+    std::vector<int> pieces;
+  };
+  std::unordered_map<int, BoundaryEdge> bedge;
+  // Bark faces around each vertex, with their unit normals and corner angles: normals for the
+  // Hermite interpolation are averaged over the faces on the edge's side of a crease only.
+  struct Corner {
+    Vec normal;
+    double angle;
+  };
+  std::vector<std::vector<Corner>> corners(static_cast<std::size_t>(nv));
+  std::unordered_map<int, std::vector<Vec>> edge_normals;  // bark face normals beside each edge
+  q.face_edges.resize(mesh.boundary.size());
+  for (std::size_t f = 0; f < mesh.boundary.size(); ++f) {
+    const auto& tri = mesh.boundary[f];
+    const bool bark = mesh.boundary_tags[f] != SurfaceTag::base;
+    const int piece = face_piece_of[sorted(tri)];
+    const Vec& p0 = mesh.positions[static_cast<std::size_t>(tri[0])];
+    const Vec fn = (mesh.positions[static_cast<std::size_t>(tri[1])] - p0).cross(mesh.positions[static_cast<std::size_t>(tri[2])] - p0);
+    const Vec unit = fn.norm() > 0.0 ? Vec(fn.normalized()) : Vec::Zero();
+    for (int e = 0; e < 3; ++e) {
+      const int a = tri[static_cast<std::size_t>(kFaceEdge[e][0])], b = tri[static_cast<std::size_t>(kFaceEdge[e][1])];
+      const auto it = edge_id.find(edge_key(a, b));
+      AM_ASSERT(it != edge_id.end(), "a boundary face edge is not an edge of any tetrahedron");
+      q.face_edges[f][static_cast<std::size_t>(e)] = nv + it->second;
+      BoundaryEdge& be = bedge[it->second];
+      (bark ? be.bark : be.base) += 1;
+      if (piece >= 0 && std::find(be.pieces.begin(), be.pieces.end(), piece) == be.pieces.end()) be.pieces.push_back(piece);
+      if (bark) edge_normals[it->second].push_back(unit);
+    }
+    if (!bark || fn.norm() <= 0.0) continue;
+    for (int k = 0; k < 3; ++k) {
+      const Vec& p = mesh.positions[static_cast<std::size_t>(tri[static_cast<std::size_t>(k)])];
+      const Vec u = mesh.positions[static_cast<std::size_t>(tri[static_cast<std::size_t>((k + 1) % 3)])] - p;
+      const Vec v = mesh.positions[static_cast<std::size_t>(tri[static_cast<std::size_t>((k + 2) % 3)])] - p;
+      corners[static_cast<std::size_t>(tri[static_cast<std::size_t>(k)])].push_back({unit, std::atan2(u.cross(v).norm(), u.dot(v))});
+    }
+  }
+  // Normal at vertex a seen from an edge whose faces have mean normal ne: the angle-weighted
+  // mean over the faces around a within 45 degrees of ne (a crease, such as the rim of a flat
+  // tip, keeps each side flat).
+  auto normal_at = [&](int a, const Vec& ne) {
+    Vec n = Vec::Zero();
+    for (const Corner& c : corners[static_cast<std::size_t>(a)])
+      if (c.normal.dot(ne) > 0.7071) n += c.angle * c.normal;
+    return n.norm() > 0.0 ? Vec(n.normalized()) : Vec::Zero();
+  };
+
+  SecondOrderReport rep;
+  rep.edges = ne;
+  // Placed position of each boundary node and its weight (1 = fully placed, 0 = straight).
+  std::vector<Vec> displacement(ne, Vec::Zero());
+  std::vector<double> weight(ne, 0.0);
+  for (const auto& [e, be] : bedge) {
+    if (be.bark == 0) {
+      ++rep.straight_boundary;
+      continue;
+    }
+    const Vec& a = mesh.positions[static_cast<std::size_t>(edges[static_cast<std::size_t>(e)][0])];
+    const Vec& b = mesh.positions[static_cast<std::size_t>(edges[static_cast<std::size_t>(e)][1])];
+    const Vec m = 0.5 * (a + b);
+    bool placed = false;
+    for (int pi : be.pieces) {
+      const PieceInfo& piece = pieces.at(static_cast<std::size_t>(pi));
+      if (!is_tube(piece) || !on_tube(piece, a) || !on_tube(piece, b)) continue;
+      const LinePoint lp = closest_on_line(piece.centre_line, piece.centre_radius, m);
+      Vec d = m - lp.point;
+      d -= d.dot(lp.direction) * lp.direction;
+      if (d.norm() <= 1e-12 * lp.radius) continue;
+      displacement[static_cast<std::size_t>(e)] = lp.point + lp.radius * d.normalized() - m;
+      placed = true;
+      ++rep.on_tube;
+      break;
+    }
+    const std::vector<Vec>& en = edge_normals[e];
+    const bool crease = en.size() == 2 && en[0].dot(en[1]) < 0.866;  // faces more than 30 degrees apart
+    if (!placed && crease) {
+      ++rep.straight_boundary;
+      continue;
+    }
+    if (!placed) {
+      Vec ne = Vec::Zero();
+      for (const Vec& n : en) ne += n;
+      if (ne.norm() > 0.0) ne.normalize();
+      const Vec na = normal_at(edges[static_cast<std::size_t>(e)][0], ne);
+      const Vec nb = normal_at(edges[static_cast<std::size_t>(e)][1], ne);
+      const Vec chord = b - a;
+      Vec ta = chord - chord.dot(na) * na, tb = chord - chord.dot(nb) * nb;
+      if (na.norm() > 0.0 && nb.norm() > 0.0 && ta.norm() > 0.0 && tb.norm() > 0.0) {
+        ta *= chord.norm() / ta.norm();
+        tb *= chord.norm() / tb.norm();
+        // Midpoint of the cubic Hermite curve from a to b with end tangents ta, tb.
+        displacement[static_cast<std::size_t>(e)] = (ta - tb) / 8.0;
+        ++rep.interpolated;
+      }
+    }
+    weight[static_cast<std::size_t>(e)] = 1.0;
+  }
+  auto apply = [&](std::size_t e) { q.positions[e] = 0.5 * (mesh.positions[static_cast<std::size_t>(edges[e][0])] + mesh.positions[static_cast<std::size_t>(edges[e][1])]) + weight[e] * displacement[e]; };
+  for (std::size_t e = 0; e < ne; ++e) apply(e);
+
+  // Element validity: pull boundary nodes back towards the chord where an element would fold.
+  constexpr double kMinRatio = 0.05;
+  auto nodes_of = [&](std::size_t t) {
+    std::array<Vec, 10> x;
+    for (int k = 0; k < 4; ++k) x[static_cast<std::size_t>(k)] = mesh.positions[static_cast<std::size_t>(mesh.tets[t][static_cast<std::size_t>(k)])];
+    for (int k = 0; k < 6; ++k) x[static_cast<std::size_t>(4 + k)] = q.positions[static_cast<std::size_t>(q.tet_edges[t][static_cast<std::size_t>(k)] - nv)];
+    return x;
+  };
+  std::vector<char> relaxed(ne, 0);
+  std::vector<std::size_t> bad;
+  for (std::size_t t = 0; t < mesh.tets.size(); ++t)
+    if (quadratic_jacobian_ratio(nodes_of(t)) < kMinRatio) bad.push_back(t);
+  for (int round = 0; round < 12 && !bad.empty(); ++round) {
+    for (std::size_t t : bad)
+      for (int k = 0; k < 6; ++k) {
+        const auto e = static_cast<std::size_t>(q.tet_edges[t][static_cast<std::size_t>(k)] - nv);
+        if (weight[e] <= 0.0) continue;
+        weight[e] = round < 10 ? 0.5 * weight[e] : 0.0;
+        relaxed[e] = 1;
+        apply(e);
+      }
+    std::vector<std::size_t> still;
+    for (std::size_t t : bad)
+      if (quadratic_jacobian_ratio(nodes_of(t)) < kMinRatio) still.push_back(t);
+    // Neighbours of a moved node may have changed too: recheck everything once settled.
+    if (still.empty()) {
+      for (std::size_t t = 0; t < mesh.tets.size(); ++t)
+        if (quadratic_jacobian_ratio(nodes_of(t)) < kMinRatio) still.push_back(t);
+    }
+    bad = std::move(still);
+  }
+  double min_ratio = std::numeric_limits<double>::infinity();
+  for (std::size_t t = 0; t < mesh.tets.size(); ++t) min_ratio = std::min(min_ratio, quadratic_jacobian_ratio(nodes_of(t)));
+  if (mesh.tets.empty()) min_ratio = 1.0;
+  if (!(min_ratio > 0.0))
+    throw core::MeshingError("second-order elements: an element has a non-positive Jacobian (ratio " +
+                             std::to_string(min_ratio) + ") even with straight edges");
+  rep.relaxed = static_cast<std::size_t>(std::count(relaxed.begin(), relaxed.end(), 1));
+  rep.min_jacobian_ratio = min_ratio;
+  if (report) *report = rep;
+  return q;
+}
+
+}  // namespace arbormesh::volume
