@@ -178,6 +178,14 @@ TEST(Cli, MeshStraightTrunkWritesEveryFormatAndAReport) {
   EXPECT_NEAR(v / (M_PI * 0.15 * 0.15 * (5.0 - 0.05)), 1.0, 0.03);
   EXPECT_TRUE(t["seconds"].contains("tetrahedralize"));
   EXPECT_GT(rep["peak_memory_mib"].get<double>(), 0.0);
+  // The sidecar traces the piece to the input's lines.
+  const auto side = nlohmann::json::parse(std::ifstream(stem + ".parts.json"));
+  ASSERT_EQ(side["pieces"].size(), 1u);
+  EXPECT_EQ(side["pieces"][0]["name"], "trunk_0");
+  EXPECT_EQ(side["pieces"][0]["physical_tag"], 1);
+  ASSERT_EQ(side["pieces"][0]["skeleton_nodes"].size(), 3u);
+  EXPECT_EQ(side["pieces"][0]["skeleton_nodes"][0]["line"], 4);
+  EXPECT_EQ(side["unit"], "m");
 }
 
 TEST(Cli, MeshUsageAndInputErrorsExitOneAndWriteNothing) {
