@@ -315,6 +315,12 @@ CommandRunner add_mesh_command(CLI::App& app) {
   cmd->add_option("--min-dihedral", o->volume.tet.min_dihedral_deg, "Quality bound: minimum dihedral angle, degrees")
       ->check(CLI::Range(0.0, 25.0))
       ->group(vol);
+  cmd->add_option("--size-factor", o->volume.tet.size_factor,
+                  "Interior element size relative to the one graded from the surface (< 1 refines the inside; "
+                  "the surface is refined with --segments-per-circumference)")
+      ->check(CLI::Range(0.05, 10.0))
+      ->capture_default_str()
+      ->group(vol);
   cmd->add_option("--debug-dir", o->volume.diagnostics_dir,
                   "Write diagnostics here: every piece that fails to mesh, closed with its port disks (.off)")
       ->check(CLI::ExistingDirectory);

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "arbormesh/skeleton/read_tree.h"
@@ -201,4 +202,24 @@ TEST(Cli, MeshUsageAndInputErrorsExitOneAndWriteNothing) {
   EXPECT_FALSE(std::filesystem::exists(dir / "bad.msh"));
   EXPECT_EQ(run("mesh " + trunk + " -o " + (dir / "t.msh").string() + " --segments-per-circumference 3").status, 1);
   EXPECT_EQ(run("mesh " + trunk).status, 1);  // -o is required
+}
+
+TEST(Cli, MeshIsTheSameForAnyThreadCountAndSizeFactorRefines) {
+  const std::string trunk = std::string(ARBORMESH_SOURCE_DIR) + "/examples/trees/straight_trunk.swc";
+  const auto dir = arbormesh::test::scratch_dir("CliMeshDeterminism");
+  auto slurp = [](const std::string& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string a = (dir / "a.msh").string(), b = (dir / "b.msh").string(), c = (dir / "c.msh").string();
+  ASSERT_EQ(run("mesh " + trunk + " -o " + a + " --threads 1 -q").status, 0);
+  ASSERT_EQ(run("mesh " + trunk + " -o " + b + " --threads 2 -q").status, 0);
+  EXPECT_TRUE(slurp(a) == slurp(b)) << "the mesh depends on the thread count";
+  const auto rep = (dir / "c.json").string();
+  const auto small = write_file("CliMeshDeterminism", "small.swc", "# unit: m\n1 1 0 0 0 0.1 -1\n2 1 0 0 1 0.1 1\n");
+  ASSERT_EQ(run("mesh " + small + " -o " + c + " --size-factor 0.7 -q --report " + rep).status, 0);
+  const auto fine = nlohmann::json::parse(std::ifstream(rep))["trees"][0]["volume"]["tetrahedra"].get<long>();
+  ASSERT_EQ(run("mesh " + small + " -o " + c + " -q --report " + rep).status, 0);
+  const auto coarse = nlohmann::json::parse(std::ifstream(rep))["trees"][0]["volume"]["tetrahedra"].get<long>();
+  EXPECT_GT(fine, coarse * 3 / 2);
 }

@@ -12,7 +12,20 @@
 namespace arbormesh::volume {
 namespace {
 
-std::string tetgen_switches(const TetOptions& o, int attempt) {
+/// Mean edge length of the surface (each edge once per incident face; good enough for sizing).
+double mean_edge(const core::SurfaceMesh& s) {
+  double sum = 0.0;
+  for (const auto& t : s.triangles)
+    for (int k = 0; k < 3; ++k)
+      sum += (s.positions[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])] -
+              s.positions[static_cast<std::size_t>(t[static_cast<std::size_t>((k + 1) % 3)])])
+                 .norm();
+  return s.triangles.empty() ? 0.0 : sum / (3.0 * static_cast<double>(s.triangles.size()));
+}
+
+/// `max_volume` > 0 adds TetGen's volume bound (-a), used to refine the interior below the
+/// size graded from the boundary.
+std::string tetgen_switches(const TetOptions& o, int attempt, double max_volume) {
   // p: piecewise linear complex; Y: keep the boundary as given (no Steiner points on it);
   // q: quality bound radius-edge / minimum dihedral; Q: quiet. Later attempts relax quality.
   char buf[96];
@@ -22,7 +35,12 @@ std::string tetgen_switches(const TetOptions& o, int attempt) {
     std::snprintf(buf, sizeof buf, "pYQq%.3g/%.3g", std::max(2.0, o.max_radius_edge), 5.0);
   else
     std::snprintf(buf, sizeof buf, "pYQ");
-  return buf;
+  std::string sw = buf;
+  if (max_volume > 0.0 && attempt < 2) {
+    std::snprintf(buf, sizeof buf, "a%.6g", max_volume);
+    sw += buf;
+  }
+  return sw;
 }
 
 }  // namespace
@@ -40,13 +58,20 @@ core::TetMesh tetrahedralize(const core::SurfaceMesh& surface, const TetOptions&
     attempts = {{Mesher::tetgen, 0}, {Mesher::tetgen, 1}, {Mesher::tetgen, 2}, {other, 0}, {other, 1}};
   else
     attempts = {{Mesher::gmsh, 0}, {Mesher::gmsh, 1}, {other, 0}, {other, 1}, {other, 2}};
+  // Interior size: graded from the boundary by the meshers; a size factor below 1 bounds the
+  // element volume by that of a regular tetrahedron with edge factor x the boundary's mean edge.
+  double max_volume = 0.0;
+  if (options.size_factor < 1.0) {
+    const double h = options.size_factor * mean_edge(surface);
+    max_volume = h * h * h / (6.0 * std::sqrt(2.0));
+  }
   std::string why, first_why;
   for (std::size_t i = 0; i < attempts.size(); ++i) {
     const Attempt& a = attempts[i];
     std::optional<core::TetMesh> m;
     std::string label;
     if (a.mesher == Mesher::tetgen) {
-      const std::string sw = tetgen_switches(options, a.level);
+      const std::string sw = tetgen_switches(options, a.level, max_volume);
       label = "TetGen -" + sw;
       m = detail::run_tetgen_isolated(surface, sw, why);
     } else {

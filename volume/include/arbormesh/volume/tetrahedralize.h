@@ -18,8 +18,10 @@ struct TetOptions {
   double max_radius_edge = 1.6;
   /// Minimum dihedral angle asked of quality tetrahedra, degrees (TetGen -q second value).
   double min_dihedral_deg = 12.0;
-  /// Scales the interior element size relative to the boundary's (1 = as graded from the
-  /// boundary; < 1 refines with a volume bound).
+  /// Interior element size. 1: as the mesher grades it from the boundary (coarser than the
+  /// surface inside thick pieces). Below 1: every element at most the volume of a regular
+  /// tetrahedron whose edge is this factor times the piece's mean surface edge (TetGen -a;
+  /// Gmsh Mesh.MeshSizeFactor). Steep: 0.7 gives about 14 times the elements on a trunk.
   double size_factor = 1.0;
 };
 
