@@ -26,6 +26,11 @@ add_subdirectory(quadpatch)
 add_subdirectory(volume)
 add_subdirectory(app)
 
+# Benchmark programs (bench/*.sh run them; each is listed in its own .cmake file).
+if(EXISTS ${PROJECT_SOURCE_DIR}/bench/joints.cmake)
+  include(${PROJECT_SOURCE_DIR}/bench/joints.cmake)
+endif()
+
 if(ARBORMESH_BUILD_EXAMPLES)
   add_subdirectory(examples)
 endif()
