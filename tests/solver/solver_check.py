@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """CalculiX checks of arbormesh's solver export (.inp, --order 2, --materials).
 
-usage: solver_check.py ARBORMESH CCX WORKDIR CASE [INPUT]
+usage: solver_check.py ARBORMESH CCX WORKDIR CASE [INPUT [extra arbormesh mesh options]]
 
 CASE:
   trunk_static     straight 5 m x 0.15 m trunk, isotropic, clamped at BASE: tip deflection under
@@ -10,7 +10,7 @@ CASE:
   trunk_orthotropic  the default green wood (L along the trunk, from the per-element frames):
                    tip deflection within 3% of Timoshenko with E_L and the L-R/L-T shear moduli
   rules            material rule files: assignment, and exit 1 with clear messages for bad ones
-  tree_loads       INPUT (a tree with joints) under self-weight plus a lateral pressure on the
+  tree_loads       INPUT (a tree with joints; "Y" for a generated Y-shaped tree) under self-weight plus a lateral pressure on the
                    windward BARK faces: the job converges, displacements are finite, the base
                    reaction balances the applied loads (computed here from the geometry) to 0.5%
 Prints 'N passed, N failed'; 'SKIPPED: ...' when ccx is absent.
@@ -143,6 +143,14 @@ def case_trunk_static(exe, ccx, work, inp):
     rf = ccx_model.totals(dat, "total force")
     weight = RHO * G * m.volume()
     check(abs(rf[0] + weight) < 5e-3 * weight, "base reaction %.2f N balances the weight %.2f N" % (-rf[0], weight))
+    # First order: CalculiX reads the C3D4 deck too (linear tetrahedra are stiffer in bending).
+    lin_file, _ = mesh(exe, inp, work, "trunk_linear", ["--materials", rules, "--tip-cap-height", "0"])
+    lin = ccx_model.InpMesh(lin_file)
+    check(lin.element_type == "C3D4", "the first-order deck has C3D4 elements")
+    dat, _ = ccx_model.run_ccx(ccx, work, "self_weight_linear", trunk_deck(
+        lin_file, "", "*STATIC\n*DLOAD\nEALL, GRAV, %.17g, 1., 0., 0.\n*NODE PRINT, NSET=BASE, TOTALS=ONLY\nRF\n" % G))
+    rf = ccx_model.totals(dat, "total force")
+    check(rf[0] < 0 and abs(rf[0]) > 0.9 * weight, "C3D4 deck: CalculiX solves it (base reaction %.2f N)" % -rf[0])
 
 
 def case_trunk_frequency(exe, ccx, work, inp):
@@ -187,9 +195,27 @@ def case_trunk_orthotropic(exe, ccx, work, inp):
     check(abs(err) < 0.03, "orthotropic trunk: tip deflection within 3%% of the beam with E_L (%+.2f%%)" % (100 * err))
 
 
-def case_tree_loads(exe, ccx, work, inp):
+Y_TREE = """# A Y-shaped tree: a 2 m trunk forking into two 1.8 m branches (solver_check.py).
+# unit: m
+1 1 0 0 0 0.12 -1
+2 1 0 0 1.0 0.12 1
+3 1 0 0 2.0 0.11 2
+4 1 0.45 0 2.8 0.08 3
+5 1 0.9 0 3.6 0.07 4
+6 1 -0.4 0.1 2.8 0.07 3
+7 1 -0.8 0.2 3.6 0.06 6
+"""
+
+
+def case_tree_loads(exe, ccx, work, inp, extra):
     rules = write_iso_rules(work)
-    mesh_file, rep = mesh(exe, inp, work, "tree", ["--order", "2", "--materials", rules])
+    if inp == "Y":
+        inp = os.path.join(work, "y_tree.swc")
+        with open(inp, "w") as f:
+            f.write(Y_TREE)
+    mesh_file, rep = mesh(exe, inp, work, "tree", ["--order", "2", "--materials", rules] + extra)
+    pieces = rep["trees"][0]["pieces"]
+    check(pieces["joints"] >= 1 and pieces["branches"] >= 3, "the tree has joints and branches: %s" % pieces)
     m = ccx_model.InpMesh(mesh_file)
     bark = m.surfaces["BARK"]
     # Windward faces: outward normal against the wind (wind along +x).
@@ -275,15 +301,19 @@ def case_rules(exe, ccx, work, inp):
 def main():
     exe, ccx, work, case = sys.argv[1:5]
     inp = sys.argv[5] if len(sys.argv) > 5 else None
+    extra = sys.argv[6:]
     if case != "rules" and not shutil.which(ccx) and not os.path.exists(ccx):
         print("SKIPPED: CalculiX (ccx) not found; install calculix-ccx to run the solver checks")
         return 0
-    if inp is not None and not os.path.exists(inp):
+    if inp is not None and inp != "Y" and not os.path.exists(inp):
         print("SKIPPED: input %s not found" % inp)
         return 0
     os.makedirs(work, exist_ok=True)
+    if case == "tree_loads":
+        case_tree_loads(exe, ccx, work, inp, extra)
+        return 0
     {"trunk_static": case_trunk_static, "trunk_frequency": case_trunk_frequency,
-     "trunk_orthotropic": case_trunk_orthotropic, "tree_loads": case_tree_loads, "rules": case_rules}[case](exe, ccx, work, inp)
+     "trunk_orthotropic": case_trunk_orthotropic, "rules": case_rules}[case](exe, ccx, work, inp)
 
 
 if __name__ == "__main__":

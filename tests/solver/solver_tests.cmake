@@ -47,3 +47,14 @@ add_test(NAME Example.WindLoad
                  --workdir ${arbormesh_solver_dir}/wind_load)
 set_tests_properties(Example.WindLoad PROPERTIES PASS_REGULAR_EXPRESSION "first three natural frequencies: [0-9]"
                      TIMEOUT 300)
+
+# Trees with joints under self-weight and a lateral pressure on the windward bark: the job
+# converges and the base reaction balances the loads to 0.5%.
+arbormesh_solver_test(YTreeLoads tree_loads Y)
+arbormesh_solver_test(RealTreeLoads tree_loads ${ARBORMESH_SHARED_DATA_DIR}/mtg/mappleT_F_0.mtg
+                      --length-unit m --min-radius 0.005 --segments-per-circumference 16)
+
+# The export stage without a solver: second-order nodes, material rules, .inp text.
+arbormesh_add_test_executable(arbormesh_solver_tests
+  SOURCES solver/export_test.cpp
+  LIBS arbormesh::volume arbormesh::branches)
