@@ -151,6 +151,11 @@ def run_ccx(ccx, workdir, job, deck):
     if r.returncode != 0 or "*ERROR" in log:
         errors = [l for l in log.splitlines() if "ERROR" in l]
         raise RuntimeError("ccx failed on %s (status %d): %s" % (job, r.returncode, "; ".join(errors[:5]) or log[-500:]))
+    # The decks hold only what CalculiX reads: a warning (a card it cannot interpret, an unknown
+    # parameter) is a failure too.
+    warnings = [l.strip() for l in log.splitlines() if "*WARNING" in l]
+    if warnings:
+        raise RuntimeError("ccx warned on %s: %s" % (job, "; ".join(warnings[:5])))
     with open(os.path.join(workdir, job + ".dat")) as f:
         return f.read(), log
 

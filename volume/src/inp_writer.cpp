@@ -207,7 +207,10 @@ void write_inp(std::ostream& out, const VolumeOutput& v, const std::vector<Piece
         << con(mt.density) << "\n";
   }
 
-  out << "*DISTRIBUTION, NAME=FIBRE_FRAMES\n, 1., 0., 0., 0., 1., 0.\n";
+  // NOTE: Abaqus also wants "*DISTRIBUTION TABLE, NAME=T / COORD3D, COORD3D" and TABLE=T here;
+  // CalculiX 2.20 cannot interpret that card (a warning), so it is left to a comment.
+  out << "** Abaqus: insert *DISTRIBUTION TABLE, NAME=FIBRE_TABLE / COORD3D, COORD3D and add TABLE=FIBRE_TABLE\n"
+      << "*DISTRIBUTION, NAME=FIBRE_FRAMES, LOCATION=ELEMENT\n, 1., 0., 0., 0., 1., 0.\n";
   for (std::size_t i = 0; i < np; ++i)
     for (std::size_t t : tets_of_piece[i]) {
       Vec c = Vec::Zero();
