@@ -55,7 +55,9 @@ arbormesh_add_test_executable(arbormesh_volume_tests
   LIBS arbormesh::volume arbormesh::branches)
 
 # The solver tests (CalculiX) are listed beside their sources.
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/solver/solver_tests.cmake)
+# The sanitizer build (scripts/test.sh) builds and runs only C++ unit tests; the tests that run
+# the arbormesh executable through python are registered in the normal build only.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/solver/solver_tests.cmake AND NOT ARBORMESH_SANITIZE)
   include(${CMAKE_CURRENT_SOURCE_DIR}/solver/solver_tests.cmake)
 endif()
 
@@ -74,7 +76,9 @@ add_dependencies(arbormesh_app_tests arbormesh arbormesh-lsystem)
 set(ARBORMESH_PYTHON /usr/bin/python3)
 execute_process(COMMAND ${ARBORMESH_PYTHON} -c "import meshio, gmsh, numpy" RESULT_VARIABLE arbormesh_no_meshio
                 OUTPUT_QUIET ERROR_QUIET)
-if(arbormesh_no_meshio EQUAL 0)
+if(ARBORMESH_SANITIZE)
+  # (see above: no python tests in the sanitizer build)
+elseif(arbormesh_no_meshio EQUAL 0)
   add_test(NAME ReadBack.StraightTrunk
            COMMAND ${ARBORMESH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/volume/read_back.py $<TARGET_FILE:arbormesh>
                    ${PROJECT_SOURCE_DIR}/examples/trees/straight_trunk.swc ${CMAKE_CURRENT_BINARY_DIR}/scratch/read_back_trunk)
