@@ -86,7 +86,12 @@ elseif(arbormesh_no_meshio EQUAL 0)
            COMMAND ${ARBORMESH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/volume/read_back.py $<TARGET_FILE:arbormesh>
                    ${PROJECT_SOURCE_DIR}/examples/trees/straight_trunk.swc
                    ${CMAKE_CURRENT_BINARY_DIR}/scratch/read_back_trunk_gmsh --mesher gmsh)
-  set_tests_properties(ReadBack.StraightTrunk ReadBack.StraightTrunkGmsh PROPERTIES
+  # Whole trees with joints: closed genus-0 surfaces, volume near the skeleton's, conforming
+  # tetrahedra (two small L-system trees; the joint stage is the slow one).
+  add_test(NAME ReadBack.SyntheticTrees
+           COMMAND ${ARBORMESH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/volume/synthetic_trees.py $<TARGET_FILE:arbormesh>
+                   $<TARGET_FILE:arbormesh-lsystem> ${CMAKE_CURRENT_BINARY_DIR}/scratch/synthetic_trees 2 --volume)
+  set_tests_properties(ReadBack.StraightTrunk ReadBack.StraightTrunkGmsh ReadBack.SyntheticTrees PROPERTIES
                        PASS_REGULAR_EXPRESSION " 0 failed" TIMEOUT 600)
 else()
   message(WARNING "python3 with meshio, gmsh and numpy not found: the read-back tests are not registered")

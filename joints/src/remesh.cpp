@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 #include <utility>
 
 #include "arbormesh/core/error.h"
@@ -60,8 +61,9 @@ Vec tri_normal(const Vec& a, const Vec& b, const Vec& c) { return (b - a).cross(
 
 class Remesher {
  public:
-  Remesher(const core::SurfaceMesh& initial, const std::vector<char>& fixed, const SkinProjector& surface)
-      : surface_(surface) {
+  Remesher(const core::SurfaceMesh& initial, const std::vector<char>& fixed, const SkinProjector& surface,
+           std::size_t max_faces)
+      : surface_(surface), max_faces_(max_faces) {
     fixed_ = mesh_.add_property_map<VertexIndex, char>("v:fixed", 0).first;
     origin_ = mesh_.add_property_map<VertexIndex, int>("v:origin", -1).first;
     size_ = mesh_.add_property_map<VertexIndex, double>("v:size", 0.0).first;
@@ -128,6 +130,7 @@ class Remesher {
 
  private:
   const SkinProjector& surface_;
+  std::size_t max_faces_;
   Mesh mesh_;
   Mesh::Property_map<VertexIndex, char> fixed_;
   Mesh::Property_map<VertexIndex, int> origin_;
@@ -144,6 +147,7 @@ class Remesher {
     hint_[v] = hit.face;
   }
 
+  static double item_length(double ratio, double size) { return ratio * size; }
   double target(HalfedgeIndex h) const { return 0.5 * (size_[mesh_.source(h)] + size_[mesh_.target(h)]); }
   double length(HalfedgeIndex h) const { return (pos(mesh_.target(h)) - pos(mesh_.source(h))).norm(); }
 
@@ -192,6 +196,8 @@ class Remesher {
       }
       if (todo.empty()) return;
       std::sort(todo.begin(), todo.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+      if (mesh_.number_of_faces() + 2 * todo.size() > max_faces_)
+        throw core::MeshingError("remeshing diverged (more than " + std::to_string(max_faces_) + " triangles)");
       for (const auto& item : todo) {
         const HalfedgeIndex h = mesh_.halfedge(item.second);
         const Vec mid = 0.5 * (pos(mesh_.source(h)) + pos(mesh_.target(h)));
@@ -419,39 +425,17 @@ struct SkinProjector::Impl {
     return reference.positions[static_cast<std::size_t>(reference.triangles[f][static_cast<std::size_t>(k)])];
   }
 
-  /// Closest point on the reference mesh: a descent from `hint` over neighbouring faces (the
-  /// remesher moves vertices by less than an edge, so this is the common case), or the AABB
-  /// tree without a usable hint.
-  void closest(const Vec& x, int hint, Vec* q, std::size_t* face) const {
+  /// The closest point on the reference mesh (exact, AABB tree); the closest point on face
+  /// `hint` (when valid) only bounds the search, which makes nearby queries fast.
+  void closest_global(const Vec& x, int hint, Vec* q, std::size_t* face) const {
     if (hint >= 0 && static_cast<std::size_t>(hint) < reference.triangles.size()) {
-      std::size_t f = static_cast<std::size_t>(hint);
+      const std::size_t f = static_cast<std::size_t>(hint);
       int feature = 6;
-      Vec best = closest_on_triangle(x, corner(f, 0), corner(f, 1), corner(f, 2), &feature);
-      double d = (x - best).squaredNorm();
-      for (int step = 0; step < 256 && feature != 6; ++step) {
-        std::size_t next = f;
-        Vec next_q = best;
-        int next_feature = feature;
-        auto consider = [&](int g) {
-          if (g < 0 || static_cast<std::size_t>(g) == f) return;
-          int fe = 6;
-          const std::size_t gg = static_cast<std::size_t>(g);
-          const Vec c = closest_on_triangle(x, corner(gg, 0), corner(gg, 1), corner(gg, 2), &fe);
-          const double dc = (x - c).squaredNorm();
-          if (dc < d * (1.0 - 1e-12) - 1e-300) d = dc, next = gg, next_q = c, next_feature = fe;
-        };
-        if (feature >= 3) {
-          consider(adjacency.neighbour(static_cast<int>(f), feature - 3));
-        } else {
-          const int v = reference.triangles[f][static_cast<std::size_t>(feature)];
-          for (int i = vertex_face_offset[static_cast<std::size_t>(v)]; i < vertex_face_offset[static_cast<std::size_t>(v) + 1]; ++i)
-            consider(vertex_faces[static_cast<std::size_t>(i)]);
-        }
-        if (next == f) break;
-        f = next, best = next_q, feature = next_feature;
-      }
-      *q = best;
-      *face = f;
+      const Vec h = closest_on_triangle(x, corner(f, 0), corner(f, 1), corner(f, 2), &feature);
+      const auto hit = tree.closest_point_and_primitive(
+          to_point(x), Tree::Point_and_primitive_id(to_point(h), triangles.begin() + static_cast<std::ptrdiff_t>(f)));
+      *face = static_cast<std::size_t>(hit.second - triangles.begin());
+      *q = to_vec(hit.first);
       return;
     }
     const auto hit = tree.closest_point_and_primitive(to_point(x));
@@ -487,31 +471,28 @@ SkinProjector::Hit SkinProjector::project(const Vec& x, int hint) const {
   const Impl& m = *impl_;
   Vec q;
   std::size_t face = 0;
-  m.closest(x, hint, &q, &face);
-  const int zone = m.face_zone[face];
-  if (zone >= 0) m.closest(m.collars[static_cast<std::size_t>(zone)].invert(x), static_cast<int>(face), &q, &face);
-  const double size = m.size_at(q, face);
+  // The closest point on the reference mesh, searched globally (AABB tree). The neighbour
+  // descent from `hint` and the Newton snap onto the exact skin were faster but not robust:
+  // the descent stops in local minima and the snap can land on another sheet of a cell's
+  // quadric, which folds the mesh (self-intersections, runaway splitting). With the ports
+  // placed clear of other balls (TreeModel::skin_shrink), the collars are identities.
+  m.closest_global(x, hint, &q, &face);
   Vec normal = (m.corner(face, 1) - m.corner(face, 0)).cross(m.corner(face, 2) - m.corner(face, 0));
-  int cell = m.face_cell[face];
-  const Vec snapped = m.skin.snap(q, &cell);
-  // The reference mesh is within a few percent of a radius of the skin; a longer jump means the
-  // exact evaluation failed (location outside the complex): keep the mesh's point.
-  if ((snapped - q).norm() < 0.25 * size && cell >= 0) {
-    q = snapped;
-    const Vec g = m.skin.quadrics[static_cast<std::size_t>(m.skin.quadric[static_cast<std::size_t>(cell)])].gradient(q);
-    if (g.dot(normal) > 0.0) normal = g;
+  const int zone = m.face_zone[face];
+  if (zone >= 0) {
+    m.closest_global(m.collars[static_cast<std::size_t>(zone)].invert(x), static_cast<int>(face), &q, &face);
+    normal = (m.corner(face, 1) - m.corner(face, 0)).cross(m.corner(face, 2) - m.corner(face, 0));
+    q = m.collars[static_cast<std::size_t>(zone)].apply(q);
   }
-  normal.normalize();
-  const int final_zone = m.face_zone[face];
-  if (final_zone >= 0) q = m.collars[static_cast<std::size_t>(final_zone)].apply(q);
-  return {q, size, normal, static_cast<int>(face)};
+  return {q, m.size_at(q, face), normal.normalized(), static_cast<int>(face)};
 }
 
+
 core::SurfaceMesh remesh_graded(const core::SurfaceMesh& initial, const std::vector<char>& fixed,
-                                const SkinProjector& surface, int iterations, std::vector<int>* origin,
-                                RemeshStats* stats) {
+                                const SkinProjector& surface, int iterations, std::size_t max_faces,
+                                std::vector<int>* origin, RemeshStats* stats) {
   AM_ASSERT(fixed.size() == initial.positions.size(), "remesh_graded: one fixed flag per vertex");
-  Remesher r(initial, fixed, surface);
+  Remesher r(initial, fixed, surface, max_faces);
   r.run(std::max(1, iterations));
   if (stats) *stats = r.stats;
   return r.result(origin);

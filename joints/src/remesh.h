@@ -60,12 +60,15 @@ struct RemeshStats {
 /// @param[in] fixed            one flag per `initial` vertex; boundary vertices must be fixed
 /// @param[in] surface          the surface to stay on, with the size field
 /// @param[in] iterations       rounds of split/collapse/flip/relax (>= 1)
+/// @param[in] max_faces        face budget: splitting beyond it throws (a diverging run)
 /// @param[out] origin          for each output vertex, its index in `initial` if it was fixed,
 ///                             else -1
 /// @param[out] stats           optional counters
-/// @throws core::MeshingError when `initial` is not a manifold triangle mesh
+/// @throws core::MeshingError when `initial` is not a manifold triangle mesh or the face
+///         budget is exceeded
 core::SurfaceMesh remesh_graded(const core::SurfaceMesh& initial, const std::vector<char>& fixed,
-                                const SkinProjector& surface, int iterations, std::vector<int>* origin,
+                                const SkinProjector& surface, int iterations, std::size_t max_faces,
+                                std::vector<int>* origin,
                                 RemeshStats* stats = nullptr);
 
 }  // namespace arbormesh::joints::detail

@@ -1,5 +1,6 @@
 #include "size_field.h"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -29,55 +30,52 @@ std::vector<std::vector<int>> vertex_neighbours(const core::SurfaceMesh& m) {
   return nb;
 }
 
-/// Largest absolute normal curvature along the edges at each vertex, from area-weighted vertex
-/// normals: kappa_ij = |(n_j - n_i) . (p_j - p_i)| / |p_j - p_i|^2, averaged once with the
-/// neighbours to calm the noise of CGAL's irregular triangles.
-std::vector<double> max_curvature(const core::SurfaceMesh& m, const std::vector<std::vector<int>>& nb) {
-  std::vector<Eigen::Vector3d> normal(m.positions.size(), Eigen::Vector3d::Zero());
-  for (const auto& t : m.triangles) {
-    const Eigen::Vector3d n = (m.positions[at(t[1])] - m.positions[at(t[0])])
-                                  .cross(m.positions[at(t[2])] - m.positions[at(t[0])]);
-    for (const int v : t) normal[at(v)] += n;
+/// Largest normal curvature of the exact skin at each vertex: inside a mixed cell the skin is
+/// the zero set of the cell's quadric f, whose normal curvatures are bounded by
+/// |M|_2 / |grad f| (M = the Hessian). Exact, unlike estimates from CGAL's irregular triangles;
+/// the largest over the faces around the vertex.
+std::vector<double> max_curvature(const core::SurfaceMesh& m, const MixedComplex& skin,
+                                  const std::vector<int>& face_cell) {
+  std::vector<double> bound(skin.quadrics.size(), 0.0);
+  for (std::size_t q = 0; q < skin.quadrics.size(); ++q) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(skin.quadrics[q].m, Eigen::EigenvaluesOnly);
+    bound[q] = eig.eigenvalues().cwiseAbs().maxCoeff();
   }
-  for (auto& n : normal)
-    if (n.norm() > 0.0) n.normalize();
   std::vector<double> k(m.positions.size(), 0.0);
-  for (std::size_t i = 0; i < nb.size(); ++i)
-    for (const int j : nb[i]) {
-      const Eigen::Vector3d e = m.positions[at(j)] - m.positions[i];
-      const double l2 = e.squaredNorm();
-      if (l2 > 0.0) k[i] = std::max(k[i], std::abs((normal[at(j)] - normal[i]).dot(e)) / l2);
+  for (std::size_t f = 0; f < m.triangles.size(); ++f) {
+    const int cell = face_cell[f];
+    if (cell < 0 || at(cell) >= skin.quadric.size()) continue;
+    const std::size_t q = at(skin.quadric[at(cell)]);
+    for (const int v : m.triangles[f]) {
+      const double g = skin.quadrics[q].gradient(m.positions[at(v)]).norm();
+      if (g > 0.0) k[at(v)] = std::max(k[at(v)], bound[q] / g);
     }
-  std::vector<double> smooth(k.size(), 0.0);
-  for (std::size_t i = 0; i < nb.size(); ++i) {
-    double s = k[i];
-    for (const int j : nb[i]) s += k[at(j)];
-    smooth[i] = s / static_cast<double>(nb[i].size() + 1);
   }
-  return smooth;
+  return k;
 }
 
 }  // namespace
 
-std::vector<double> compute_size_field(const core::SurfaceMesh& reference, const std::vector<PortFrame>& ports,
+std::vector<double> compute_size_field(const core::SurfaceMesh& reference, const MixedComplex& skin,
+                                       const std::vector<int>& face_cell, const std::vector<PortFrame>& ports,
                                        const SizeFieldOptions& options) {
   const std::size_t n = reference.positions.size();
   double h_ring_max = 0.0, h_ring_min = std::numeric_limits<double>::infinity();
-  double angular = std::numeric_limits<double>::infinity();  // edge / radius of the finest ring
+  double angular = 0.0;  // edge / radius of the coarsest ring
   for (const PortFrame& p : ports) {
     h_ring_max = std::max(h_ring_max, p.edge);
     h_ring_min = std::min(h_ring_min, p.edge);
-    angular = std::min(angular, p.edge / p.radius);
+    angular = std::max(angular, p.edge / p.radius);
   }
   const double h_max = std::max(h_ring_min, options.max_edge_ratio * h_ring_max);
-  // Never finer than half the finest ring: the curvature estimate is noisy.
+  // Never finer than half the finest ring, however tight the skin's creases.
   const double h_min = 0.5 * h_ring_min;
   const double g = options.gradation;
 
   const auto nb = vertex_neighbours(reference);
   std::vector<double> h(n, h_max);
   std::vector<double> kappa;
-  if (options.curvature_ratio > 0.0) kappa = max_curvature(reference, nb);
+  if (options.curvature_ratio > 0.0) kappa = max_curvature(reference, skin, face_cell);
   for (std::size_t i = 0; i < n; ++i) {
     const Eigen::Vector3d& x = reference.positions[i];
     for (const PortFrame& p : ports) {

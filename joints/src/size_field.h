@@ -7,12 +7,14 @@
 ///   h(x) = min( h_max,  min_i (h_i + gradation * dist(x, ring_i)),  curvature bound ),
 /// then made `gradation`-Lipschitz along the surface (Dijkstra over the reference mesh). So a
 /// trunk joint carrying a twig is fine only around the twig. The curvature bound keeps the
-/// angular resolution of the rings where the skin bends more tightly than any ring:
-/// h <= curvature_ratio * min_i(h_i / r_i) / kappa_max.
+/// angular resolution of the coarsest ring where the skin bends more tightly than the rings:
+/// h <= curvature_ratio * max_i(h_i / r_i) / kappa_max (kappa from the exact skin's quadrics),
+/// and never below half the finest ring's edge.
 
 #include <vector>
 
 #include "arbormesh/core/surface_mesh.h"
+#include "mixed_complex.h"
 #include "opening.h"
 
 namespace arbormesh::joints::detail {
@@ -24,7 +26,9 @@ struct SizeFieldOptions {
 };
 
 /// Target edge length at every vertex of `reference` (same length unit as its positions).
-std::vector<double> compute_size_field(const core::SurfaceMesh& reference, const std::vector<PortFrame>& ports,
+/// `skin` and `face_cell` (one cell per reference face) give the exact curvature.
+std::vector<double> compute_size_field(const core::SurfaceMesh& reference, const MixedComplex& skin,
+                                       const std::vector<int>& face_cell, const std::vector<PortFrame>& ports,
                                        const SizeFieldOptions& options);
 
 }  // namespace arbormesh::joints::detail

@@ -15,12 +15,14 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <iterator>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
 #include <string>
 
 #include "arbormesh/core/error.h"
+#include "arbormesh/core/log.h"
+#include "arbormesh/joints/surface_checks.h"
 #include "mesh_topology.h"
 #include "opening.h"
 #include "remesh.h"
@@ -32,6 +34,18 @@ namespace arbormesh::joints {
 namespace {
 
 using detail::PortFrame;
+
+/// Depth of the band between each port ring and the first row of the remeshed surface, x the
+/// ring's edge length. The band's triangles are right triangles with legs 1 and kBandDepth
+/// (smallest angle 27 degrees at 0.5).
+constexpr double kBandDepth = 0.5;
+/// Largest tilt of the band's triangles against the tube (radians): the row is kept within
+/// depth * tan(kBandTilt) of the ring's radius, so the joint meets the tube within this angle
+/// even where the skin curves away faster (a port ball with no dormant ball behind it).
+constexpr double kBandTilt = 7.0 * 3.14159265358979323846 / 180.0;
+/// Depths of the strip between a row and the cut of the initial mesh, x the ring's edge length
+/// (the remesher rebuilds it), in the order tried.
+constexpr double kStripDepths[] = {0.3, 0.2, 0.45, 0.12, 0.6, 0.8};
 using Clock = std::chrono::steady_clock;
 
 std::size_t at(int i) { return static_cast<std::size_t>(i); }
@@ -112,6 +126,109 @@ void keep_component_of_ports(core::SurfaceMesh& m, const std::vector<PortFrame>&
   m.triangles = std::move(kept);
   if (per_face) *per_face = std::move(kept_data);
   detail::remove_unused_vertices(m);
+}
+
+/// From the skin's initial mesh (closed, on the surface) to the joint surface in model
+/// coordinates: (optionally remesh it closed first), cut each port's cap a bit behind its row
+/// and zip the cut to the row, remesh with the rows fixed, then add the bands from the rows to
+/// the exact rings.
+/// @throws core::MeshingError when an opening cannot be cut or the remesher diverges
+core::SurfaceMesh open_and_remesh(core::SurfaceMesh initial, bool remesh_closed_first,
+                                  const std::vector<PortFrame>& ports,
+                                  const std::vector<std::vector<Eigen::Vector3d>>& rows,
+                                  const detail::SkinProjector& surface, const JointOptions& options,
+                                  std::size_t max_faces, const Frame& frame, const skeleton::TreeModel& model,
+                                  JointSurfaceInfo& inf) {
+  auto t0 = Clock::now();
+  detail::RemeshStats stats;
+  for (Eigen::Vector3d& x : initial.positions) x = surface.project(x).point;
+  if (remesh_closed_first) {
+    std::vector<int> unused;
+    initial = detail::remesh_graded(initial, std::vector<char>(initial.positions.size(), 0), surface,
+                                    options.remesh_iterations, max_faces, &unused, &stats);
+    inf.splits += stats.splits;
+    inf.collapses += stats.collapses;
+    inf.flips += stats.flips;
+  }
+  inf.seconds_remesh += seconds_since(t0);
+
+  t0 = Clock::now();
+  std::vector<int> ring_origin;  // initial vertex -> (port index << 20 | row index), or -1
+  ring_origin.assign(initial.positions.size(), -1);
+  for (std::size_t i = 0; i < ports.size(); ++i) {
+    const double a = kBandDepth * ports[i].edge;
+    PortFrame row_port = ports[i];
+    row_port.ring = rows[i];
+    // The cut may wind back about the axis at one depth and not at another: try a few.
+    std::vector<int> ring;
+    for (std::size_t attempt = 0; ring.empty(); ++attempt) {
+      core::SurfaceMesh trial = initial;
+      try {
+        const std::vector<int> loop =
+            detail::clip_port_cap(trial, ports[i], -a - kStripDepths[attempt] * ports[i].edge);
+        ring = detail::zip_to_ring(trial, row_port, loop);
+        initial = std::move(trial);
+      } catch (const core::MeshingError&) {
+        if (attempt + 1 == std::size(kStripDepths)) throw;
+      }
+    }
+    ring_origin.resize(initial.positions.size(), -1);
+    for (std::size_t k = 0; k < ring.size(); ++k) ring_origin[at(ring[k])] = static_cast<int>((i << 20) | k);
+  }
+  std::vector<int> map;
+  detail::remove_unused_vertices(initial, &map);
+  std::vector<int> compact(initial.positions.size(), -1);
+  for (std::size_t v = 0; v < map.size(); ++v)
+    if (map[v] >= 0) compact[at(map[v])] = v < ring_origin.size() ? ring_origin[v] : -1;
+  ring_origin = std::move(compact);
+  inf.seconds_opening += seconds_since(t0);
+
+  // Remeshing with the rows fixed (after a closed remesh, mostly the strips next to them).
+  t0 = Clock::now();
+  std::vector<char> fixed(initial.positions.size(), 0);
+  for (std::size_t v = 0; v < fixed.size(); ++v) fixed[v] = ring_origin[v] >= 0 ? 1 : 0;
+  std::vector<int> origin;
+  const int iterations = remesh_closed_first ? std::max(2, options.remesh_iterations / 2) : options.remesh_iterations;
+  core::SurfaceMesh out = detail::remesh_graded(initial, fixed, surface, iterations, max_faces, &origin, &stats);
+  inf.splits += stats.splits;
+  inf.collapses += stats.collapses;
+  inf.flips += stats.flips;
+  inf.seconds_remesh += seconds_since(t0);
+
+  // Back to model coordinates; then the bands from the rows to the exact rings.
+  std::vector<std::vector<int>> row_vertex(ports.size());
+  for (std::size_t i = 0; i < ports.size(); ++i) row_vertex[i].assign(ports[i].ring.size(), -1);
+  std::size_t row_vertices = 0;
+  for (std::size_t v = 0; v < out.positions.size(); ++v) {
+    const int o = origin[v];
+    if (o >= 0 && ring_origin[at(o)] >= 0) {
+      const int code = ring_origin[at(o)];
+      const std::size_t i = at(code >> 20), k = at(code & 0xFFFFF);
+      out.positions[v] = frame.to_model(rows[i][k]);
+      row_vertex[i][k] = static_cast<int>(v);
+      ++row_vertices;
+    } else {
+      out.positions[v] = frame.to_model(out.positions[v]);
+    }
+  }
+  std::size_t expected = 0;
+  for (const PortFrame& p : ports) expected += p.ring.size();
+  AM_ASSERT(row_vertices == expected, "remeshing lost a band row vertex");
+  for (std::size_t i = 0; i < ports.size(); ++i) {
+    const core::Port& port = model.ports[at(ports[i].port_id)];
+    const std::size_t n = port.ring.size();
+    const int first = static_cast<int>(out.positions.size());
+    for (const Eigen::Vector3d& x : port.ring) out.positions.push_back(x);
+    for (std::size_t k = 0; k < n; ++k) {
+      const int r0 = first + static_cast<int>(k), r1 = first + static_cast<int>((k + 1) % n);
+      const int w0 = row_vertex[i][k], w1 = row_vertex[i][(k + 1) % n];
+      // Counter-clockwise seen from outside: the ring runs counter-clockwise about the axis
+      // and the row lies behind it.
+      out.triangles.push_back({r1, r0, w0});
+      out.triangles.push_back({w0, w1, r1});
+    }
+  }
+  return out;
 }
 
 }  // namespace
@@ -213,70 +330,76 @@ core::SurfaceMesh build_joint_surface(const skeleton::TreeModel& model, int join
   size_options.gradation = options.size_gradation;
   size_options.max_edge_ratio = options.max_edge_ratio;
   size_options.curvature_ratio = options.curvature_ratio;
-  const std::vector<double> sizes = detail::compute_size_field(reference, ports, size_options);
+  const std::vector<double> sizes = detail::compute_size_field(reference, skin.complex, face_cell, ports, size_options);
   const detail::SkinProjector surface(reference, skin.complex, face_cell, zones, collars, sizes);
 
-  // The initial mesh: CGAL's coarse skin, moved onto the collared surface, each cap cut half a
-  // ring edge behind its plane (room for one row of triangles) and zipped to the exact ring.
-  std::vector<int> ring_origin;  // initial vertex -> (port index << 20 | ring index), or -1
-  try {
-    for (Eigen::Vector3d& x : initial.positions) x = surface.project(x).point;
-    ring_origin.assign(initial.positions.size(), -1);
-    for (std::size_t i = 0; i < ports.size(); ++i) {
-      const std::vector<int> loop = detail::clip_port_cap(initial, ports[i], -0.5 * ports[i].edge);
-      const std::vector<int> ring = detail::zip_to_ring(initial, ports[i], loop);
-      ring_origin.resize(initial.positions.size(), -1);
-      for (std::size_t k = 0; k < ring.size(); ++k) ring_origin[at(ring[k])] = static_cast<int>((i << 20) | k);
+  // The band behind each ring (see kBandDepth): a row of N points at depth a behind the ring,
+  // at the ring points' angles, radially on the skin but kept within kBandTilt of the ring's
+  // radius. The remesher never sees the band: its boundary is the rows, and the band's
+  // triangles join each row to its exact ring at the end.
+  std::vector<std::vector<Eigen::Vector3d>> rows(ports.size());
+  for (std::size_t i = 0; i < ports.size(); ++i) {
+    const PortFrame& p = ports[i];
+    const double a = kBandDepth * p.edge;
+    const double slack = a * std::tan(kBandTilt);
+    for (const Eigen::Vector3d& x : p.ring) {
+      const Eigen::Vector3d e = p.radial(x).normalized();
+      const Eigen::Vector3d base = p.centre - a * p.axis;
+      const double rho = p.radial(surface.project(base + p.radius * e).point).norm();
+      rows[i].push_back(base + std::clamp(rho, p.radius - slack, p.radius + slack) * e);
     }
-    std::vector<int> map;
-    detail::remove_unused_vertices(initial, &map);
-    std::vector<int> compact(initial.positions.size(), -1);
-    for (std::size_t v = 0; v < map.size(); ++v)
-      if (map[v] >= 0) compact[at(map[v])] = v < ring_origin.size() ? ring_origin[v] : -1;
-    ring_origin = std::move(compact);
-  } catch (const core::MeshingError& e) {
-    throw core::MeshingError(who + ": " + e.what());
   }
+
   inf.seconds_opening = seconds_since(t0);
 
-  // --- remeshing
-  t0 = Clock::now();
-  std::vector<char> fixed(initial.positions.size(), 0);
-  for (std::size_t v = 0; v < fixed.size(); ++v) fixed[v] = ring_origin[v] >= 0 ? 1 : 0;
-  std::vector<int> origin;
-  detail::RemeshStats stats;
-  core::SurfaceMesh out;
-  try {
-    if (std::getenv("AM_NOREMESH")) {  // TEMP DEBUG
-      out = initial;
-      origin.resize(out.positions.size());
-      for (std::size_t v = 0; v < origin.size(); ++v) origin[v] = fixed[v] ? static_cast<int>(v) : -1;
-    } else
-    out = detail::remesh_graded(initial, fixed, surface, options.remesh_iterations, &origin, &stats);
-  } catch (const core::MeshingError& e) {
-    throw core::MeshingError(who + ": " + e.what());
+  // Face budget of the remesher: a multiple of what the size field asks for, so that a
+  // diverging run (vertices projected across a thin gap and split again and again) stops.
+  double wanted = 0.0;
+  for (const auto& t : reference.triangles) {
+    const double h = (sizes[at(t[0])] + sizes[at(t[1])] + sizes[at(t[2])]) / 3.0;
+    const Eigen::Vector3d& a = reference.positions[at(t[0])];
+    wanted += 0.5 * (reference.positions[at(t[1])] - a).cross(reference.positions[at(t[2])] - a).norm() /
+              (0.433 * h * h);
   }
-  inf.splits = stats.splits;
-  inf.collapses = stats.collapses;
-  inf.flips = stats.flips;
-  inf.seconds_remesh = seconds_since(t0);
+  const std::size_t max_faces = static_cast<std::size_t>(8.0 * wanted) + 4 * initial.triangles.size() + 2000;
 
-  // --- back to model coordinates; ring vertices take the ports' exact points
-  std::size_t ring_vertices = 0;
-  for (std::size_t v = 0; v < out.positions.size(); ++v) {
-    const int o = origin[v];
-    if (o >= 0 && ring_origin[at(o)] >= 0) {
-      const int code = ring_origin[at(o)];
-      const core::Port& port = model.ports[at(ports[at(code >> 20)].port_id)];
-      out.positions[v] = port.ring[at(code & 0xFFFFF)];
-      ++ring_vertices;
-    } else {
-      out.positions[v] = frame.to_model(out.positions[v]);
+  std::vector<core::Port> model_ports;
+  for (const PortFrame& p : ports) model_ports.push_back(model.ports[at(p.port_id)]);
+  // Two routes: (0) open CGAL's mesh and remesh it; (1) remesh the closed skin first, then open
+  // it and remesh again. CGAL's marching-tetrahedra triangles fold locally, so a plane may cut
+  // them in a loop that winds back about the port axis (no opening), and a bad start can leave
+  // bad triangles behind; route 1 costs about twice as much and is tried only when route 0
+  // fails or its result fails check_joint_surface. The better result is kept.
+  core::SurfaceMesh best;
+  int best_score = -1;
+  std::string failure, best_problems;
+  for (int route = 0; route < 2 && best_score != 0; ++route) {
+    try {
+      core::SurfaceMesh out = open_and_remesh(initial, route == 1, ports, rows, surface, options, max_faces, frame,
+                                              model, inf);
+      const SurfaceCheck check = check_joint_surface(out, model_ports);
+      // 0: valid; then topological problems (worst) above quality problems.
+      int score = 0;
+      if (!check.valid()) score += 4;
+      if (check.fraction_below_20deg > 0.01) score += 1;
+      if (check.max_ring_normal_deg > 10.0) score += 2;
+      if (best_score < 0 || score < best_score) {
+        best = std::move(out);
+        best_score = score;
+        best_problems.clear();
+        for (const std::string& problem : check.problems) best_problems += "; " + problem;
+        if (check.fraction_below_20deg > 0.01)
+          best_problems += "; " + std::to_string(100.0 * check.fraction_below_20deg) + "% of triangles below 20 degrees";
+        if (check.max_ring_normal_deg > 10.0)
+          best_problems += "; normals at a ring " + std::to_string(check.max_ring_normal_deg) + " degrees off the tube";
+      }
+    } catch (const core::MeshingError& e) {
+      failure = e.what();
     }
   }
-  std::size_t expected = 0;
-  for (const PortFrame& p : ports) expected += p.ring.size();
-  AM_ASSERT(ring_vertices == expected, "remeshing lost a port ring vertex");
+  if (best_score < 0) throw core::MeshingError(who + ": " + failure);
+  if (best_score > 0) core::log_warning("joints", who + ": best surface found still fails its check" + best_problems);
+  core::SurfaceMesh out = std::move(best);
   out.face_tags.assign(out.triangles.size(), joint_id);
   return out;
 }

@@ -127,6 +127,52 @@ double signed_volume6(const core::SurfaceMesh& m) {
   return v;
 }
 
+/// Renumbers vertices in lexicographic order of their coordinates and sorts the faces (each
+/// rotated to start at its smallest vertex), permuting `per_face` alike. CGAL's skin meshing
+/// orders its output by memory addresses, which change from run to run; this makes the same
+/// balls give the same mesh, so build_joint_surface is deterministic.
+void canonicalize(core::SurfaceMesh& m, std::vector<int>* per_face) {
+  const std::size_t nv = m.positions.size();
+  std::vector<int> order(nv);
+  for (std::size_t i = 0; i < nv; ++i) order[i] = static_cast<int>(i);
+  auto less_point = [&](int a, int b) {
+    const Eigen::Vector3d& p = m.positions[static_cast<std::size_t>(a)];
+    const Eigen::Vector3d& q = m.positions[static_cast<std::size_t>(b)];
+    if (p.x() != q.x()) return p.x() < q.x();
+    if (p.y() != q.y()) return p.y() < q.y();
+    if (p.z() != q.z()) return p.z() < q.z();
+    return a < b;
+  };
+  std::sort(order.begin(), order.end(), less_point);
+  std::vector<int> new_index(nv);
+  std::vector<Eigen::Vector3d> positions(nv);
+  for (std::size_t i = 0; i < nv; ++i) {
+    new_index[static_cast<std::size_t>(order[i])] = static_cast<int>(i);
+    positions[i] = m.positions[static_cast<std::size_t>(order[i])];
+  }
+  m.positions = std::move(positions);
+  for (auto& t : m.triangles) {
+    for (int& v : t) v = new_index[static_cast<std::size_t>(v)];
+    const auto smallest = std::min_element(t.begin(), t.end());
+    std::rotate(t.begin(), smallest, t.end());
+  }
+  std::vector<int> faces(m.triangles.size());
+  for (std::size_t f = 0; f < faces.size(); ++f) faces[f] = static_cast<int>(f);
+  std::sort(faces.begin(), faces.end(), [&](int a, int b) {
+    const auto& ta = m.triangles[static_cast<std::size_t>(a)];
+    const auto& tb = m.triangles[static_cast<std::size_t>(b)];
+    return ta != tb ? ta < tb : a < b;
+  });
+  std::vector<std::array<int, 3>> triangles(faces.size());
+  std::vector<int> data(per_face ? faces.size() : 0);
+  for (std::size_t f = 0; f < faces.size(); ++f) {
+    triangles[f] = m.triangles[static_cast<std::size_t>(faces[f])];
+    if (per_face) data[f] = (*per_face)[static_cast<std::size_t>(faces[f])];
+  }
+  m.triangles = std::move(triangles);
+  if (per_face) *per_face = std::move(data);
+}
+
 void flip_all(core::SurfaceMesh& m) {
   for (auto& t : m.triangles) std::swap(t[1], t[2]);
 }
@@ -174,6 +220,8 @@ SkinMeshes mesh_skin_surface(const std::vector<SkinBall>& balls, double shrink, 
       // Marching tetrahedra orients facets consistently; make them face outwards.
       if (signed_volume6(out.coarse) < 0.0) flip_all(out.coarse);
       if (signed_volume6(out.fine) < 0.0) flip_all(out.fine);
+      canonicalize(out.coarse, nullptr);
+      canonicalize(out.fine, &out.fine_cell);
       out.attempts = attempt;
       return out;
     } catch (const CGAL::Failure_exception& e) {

@@ -17,8 +17,9 @@ struct JointOptions {
   double shrink = 0.25;
   /// CGAL subdivision steps of the reference skin mesh the remesher projects onto; each step
   /// quarters the triangles and halves the chordal error (2 steps: ~1% of a ball radius).
-  /// [0, 4].
-  int subdivisions = 1;
+  /// [0, 4]. 0 by default: the remesher's projection (closest point on this mesh) costs about
+  /// as much as everything else together at 1 step, and the rings fix the openings anyway.
+  int subdivisions = 0;
   /// Growth of the target edge length per unit distance away from a port ring (dimensionless):
   /// 0.25 lets the edge length double over four edge lengths. (0, 1].
   double size_gradation = 0.25;
@@ -26,10 +27,9 @@ struct JointOptions {
   /// joint's bulk no coarser than its coarsest ring. [0.1, 10].
   double max_edge_ratio = 1.0;
   /// Curvature bound on the edge length: where the skin bends more tightly than a ring, edges
-  /// keep the rings' angular resolution times this factor. 0 disables. [0, 10]. Off by default:
-  /// the estimate on CGAL's marching-tetrahedra mesh is noisy and then clamps the whole joint
-  /// to the finest allowed size (8x the triangles, slivers at the rings).
-  double curvature_ratio = 0.0;
+  /// keep the rings' angular resolution times this factor (curvature of the exact skin, from
+  /// its mixed cells' quadrics). 0 disables. [0, 10].
+  double curvature_ratio = 1.0;
   /// Remeshing rounds (split, collapse, flip, relax). [1, 50].
   int remesh_iterations = 6;
   /// Length of the collar behind each port plane over which the skin is bent onto the port
@@ -61,7 +61,11 @@ struct JointSurfaceInfo {
 /// The result is an oriented 2-manifold with one boundary loop per port of the joint; the loop
 /// of port p consists of p.ring's points, with exactly the same coordinates, in ring order
 /// (counter-clockwise about p.axis). Faces are counter-clockwise seen from outside, and
-/// `face_tags` holds `joint_id` for every face.
+/// `face_tags` holds `joint_id` for every face. The result is checked with
+/// check_joint_surface (and rebuilt by a second, slower route when it fails); when neither
+/// route gives a surface that passes (no self-intersections, < 1% of triangles under 20
+/// degrees, ring normals within 10 degrees of the tube), the better one is returned and a
+/// warning is logged (tag "joints").
 ///
 /// @param[in] model     the tree model (balls of the joint, its ports and their rings)
 /// @param[in] joint_id  index into model.joints

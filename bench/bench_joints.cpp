@@ -1,0 +1,77 @@
+// Joints per second: builds every joint surface of a tree file (default: walnut.mtg) at default
+// sizing, once on one thread and once with oneTBB on all threads, and prints joints per second
+// and triangle counts. Usage: arbormesh_bench_joints [FILE] [MAX_JOINTS]
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "arbormesh/joints/skin_joint.h"
+#include "arbormesh/skeleton/read_tree.h"
+#include "arbormesh/skeleton/tree_model.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Run {
+  double seconds = 0.0;
+  std::size_t triangles = 0, largest = 0;
+  int failed = 0;
+};
+
+Run run(const arbormesh::skeleton::TreeModel& model, int count, bool parallel) {
+  std::vector<std::size_t> faces(static_cast<std::size_t>(count), 0);
+  std::vector<char> failed(static_cast<std::size_t>(count), 0);
+  auto one = [&](int j) {
+    try {
+      faces[static_cast<std::size_t>(j)] = arbormesh::joints::build_joint_surface(model, j).triangles.size();
+    } catch (const std::exception&) {
+      failed[static_cast<std::size_t>(j)] = 1;
+    }
+  };
+  const auto t0 = Clock::now();
+  if (parallel)
+    tbb::parallel_for(0, count, one);
+  else
+    for (int j = 0; j < count; ++j) one(j);
+  Run r;
+  r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  for (int j = 0; j < count; ++j) {
+    r.triangles += faces[static_cast<std::size_t>(j)];
+    r.largest = std::max(r.largest, faces[static_cast<std::size_t>(j)]);
+    r.failed += failed[static_cast<std::size_t>(j)];
+  }
+  return r;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string path = argc > 1 ? argv[1] : std::string(ARBORMESH_SHARED_DATA_DIR) + "/mtg/walnut.mtg";
+  try {
+    const auto trees = arbormesh::skeleton::read_trees(path);
+    const auto model = arbormesh::skeleton::build_tree_model(trees.at(0));
+    int count = static_cast<int>(model.joints.size());
+    if (argc > 2) count = std::min(count, std::stoi(argv[2]));
+    std::printf("%s: %d joints (of %zu)\n", path.c_str(), count, model.joints.size());
+    const Run serial = run(model, count, false);
+    std::printf("1 thread : %.2f s, %.1f joints/s, %zu triangles (%.0f per joint, largest %zu), %d failed\n",
+                serial.seconds, count / serial.seconds, serial.triangles,
+                static_cast<double>(serial.triangles) / std::max(count, 1), serial.largest, serial.failed);
+    const int threads = tbb::this_task_arena::max_concurrency();
+    const Run par = run(model, count, true);
+    std::printf("%d threads: %.2f s, %.1f joints/s, %zu triangles, %d failed%s\n", threads, par.seconds,
+                count / par.seconds, par.triangles, par.failed,
+                par.triangles == serial.triangles ? " (same as 1 thread)" : " (DIFFERS from 1 thread)");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_joints: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,100 @@
+#!/usr/bin/python3
+"""Whole-tree surfaces (and volumes) of synthetic L-system trees, checked from the written files.
+
+usage: synthetic_trees.py ARBORMESH LSYSTEM WORKDIR COUNT [--volume] [extra arbormesh options...]
+
+For COUNT seeds, grows a tree with 1 to 60 joints (2-5 children, curved internodes, short
+internodes that force joint merging) with the project's generator, meshes it to .ply (and .msh
+with --volume) and checks with meshio, not with arbormesh's own code: the surface is closed and
+orientable (every edge in exactly two faces, used once in each direction), one connected piece of
+genus 0 (Euler characteristic 2), outward (positive enclosed volume), every face tagged with a
+piece and exactly the trunk's base tagged base; its enclosed volume is within 10% of the
+skeleton's union volume (from the report). With --volume the tetrahedra's total volume equals the
+surface's to 1e-9 and every tetrahedron has a positive volume. Prints 'N passed, N failed'.
+"""
+import collections
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+
+failures = []
+passed = 0
+
+
+def check(cond, what):
+    global passed
+    if cond:
+        passed += 1
+    else:
+        failures.append(what)
+        print("FAIL:", what)
+
+
+def check_surface(tag, pts, tris, kind):
+    edges = collections.Counter()
+    for t in tris:
+        for a, b in ((t[0], t[1]), (t[1], t[2]), (t[2], t[0])):
+            edges[(int(a), int(b))] += 1
+    closed = all(c == 1 and edges.get((b, a), 0) == 1 for (a, b), c in edges.items())
+    check(closed, "%s: closed and consistently oriented (each edge once in each direction)" % tag)
+    used = np.unique(tris)
+    v, e, f = len(used), len(edges) // 2, len(tris)
+    check(v - e + f == 2, "%s: genus 0, one piece (V - E + F = %d)" % (tag, v - e + f))
+    vol = np.einsum("ij,ij->i", pts[tris[:, 0]], np.cross(pts[tris[:, 1]], pts[tris[:, 2]])).sum() / 6.0
+    check(vol > 0, "%s: outward normals (enclosed volume %g)" % (tag, vol))
+    check((kind == 2).sum() > 0 and (kind == 1).sum() > 0, "%s: bark and base faces present" % tag)
+    return vol
+
+
+def main():
+    exe, lsys, work, count = sys.argv[1], sys.argv[2], sys.argv[3], int(sys.argv[4])
+    rest = sys.argv[5:]
+    volume = "--volume" in rest
+    extra = [a for a in rest if a != "--volume"]
+    os.makedirs(work, exist_ok=True)
+    import meshio
+    for seed in range(count):
+        joints = 1 + (seed * 7) % 60
+        tag = "seed %d (%d joints)" % (seed, joints)
+        mtg = os.path.join(work, "tree_%d.mtg" % seed)
+        g = subprocess.run([lsys, "--joints", str(joints), "--seed", str(seed), "--children-max", str(2 + seed % 4),
+                            "-o", mtg], capture_output=True, text=True)
+        check(g.returncode == 0, "%s: generator: %s" % (tag, g.stderr.strip()))
+        if g.returncode != 0:
+            continue
+        stem = os.path.join(work, "tree_%d" % seed)
+        cmd = [exe, "mesh", mtg, "-o", stem + ".ply", "--report", stem + ".json", "-q"] + extra
+        if volume:
+            cmd += ["-o", stem + ".msh"]
+        r = subprocess.run(cmd, capture_output=True, text=True)
+        check(r.returncode == 0, "%s: arbormesh exit status %d: %s" % (tag, r.returncode, r.stderr.strip()[:300]))
+        if r.returncode != 0:
+            continue
+        ply = meshio.read(stem + ".ply")
+        tris = np.concatenate([c.data for c in ply.cells if c.type == "triangle"])
+        kind = np.concatenate([d for d, c in zip(ply.cell_data["kind"], ply.cells) if c.type == "triangle"])
+        vol = check_surface(tag, ply.points, tris, kind)
+        rep = json.load(open(stem + ".json"))["trees"][0]
+        ratio = vol / rep["surface"]["skeleton_union_volume"]
+        check(0.9 <= ratio <= 1.1, "%s: surface volume / skeleton union volume = %.3f" % (tag, ratio))
+        if volume:
+            msh = meshio.read(stem + ".msh")
+            tets = np.concatenate([c.data for c in msh.cells if c.type == "tetra"])
+            p = msh.points
+            tv = np.einsum("ij,ij->i", p[tets[:, 1]] - p[tets[:, 0]],
+                           np.cross(p[tets[:, 2]] - p[tets[:, 0]], p[tets[:, 3]] - p[tets[:, 0]])) / 6.0
+            check(tv.min() > 0, "%s: every tetrahedron has a positive volume" % tag)
+            check(abs(tv.sum() / vol - 1) < 1e-9, "%s: meshed volume %.12g == surface volume %.12g" % (tag, tv.sum(), vol))
+
+
+if __name__ == "__main__":
+    try:
+        main()
+    except Exception as e:
+        failures.append("exception: %r" % (e,))
+        print("FAIL: exception", repr(e))
+    print("%d passed, %d failed" % (passed, len(failures)))
+    sys.exit(1 if failures else 0)
