@@ -1,5 +1,89 @@
 #include "skin_surface.h"
 
+// CGAL's skin surface code keys std::maps and std::sets by handles, i.e. by memory addresses
+// (Triangulation_simplex_3::operator<, the marching tetrahedra's edge maps, the incremental
+// builder's facet maps), and the triangulated mixed complex it builds depends on that order:
+// with the default allocator the same balls gave different meshes from run to run. Every
+// allocation CGAL makes in this translation unit therefore comes from a per-thread arena that
+// hands out strictly increasing addresses, so address order is allocation order, which is the
+// same in every run and on every thread. Must come before any CGAL header (CGAL/memory.h).
+#include <sys/mman.h>
+
+#include <cstddef>
+#include <cstdlib>
+#include <new>
+
+namespace arbormesh::joints::detail {
+
+/// One large reserved (not committed) address range per thread, handed out bump-pointer style.
+/// Freeing is a no-op; the range is rewound when nothing allocated from it is alive any more
+/// (arena_rewind, between skin computations). When it is exhausted, allocations fall back to
+/// the heap (correct, but no longer address-ordered).
+struct SkinArena {
+  static constexpr std::size_t kReserve = std::size_t{8} << 30;  // 8 GiB of address space
+  char* base = nullptr;
+  std::size_t used = 0;
+  std::size_t live = 0;
+  bool failed = false;
+  void* allocate(std::size_t bytes) {
+    if (!base && !failed) {
+      void* p = ::mmap(nullptr, kReserve, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
+      if (p == MAP_FAILED) failed = true; else base = static_cast<char*>(p);
+    }
+    const std::size_t size = (bytes + 63) & ~std::size_t{63};
+    if (base && used + size <= kReserve) {
+      void* p = base + used;
+      used += size;
+      ++live;
+      return p;
+    }
+    void* p = std::malloc(bytes ? bytes : 1);
+    if (!p) throw std::bad_alloc();
+    return p;
+  }
+  void deallocate(void* p) {
+    if (base && static_cast<char*>(p) >= base && static_cast<char*>(p) < base + kReserve) {
+      --live;
+      return;
+    }
+    std::free(p);
+  }
+  /// Rewinds to the start when every allocation was given back (keeps the pages).
+  void rewind() {
+    if (live == 0) used = 0;
+  }
+  ~SkinArena() {
+    if (base) ::munmap(base, kReserve);
+  }
+};
+
+inline SkinArena& skin_arena() {
+  thread_local SkinArena arena;
+  return arena;
+}
+
+template <class T>
+struct SkinArenaAllocator {
+  using value_type = T;
+  SkinArenaAllocator() noexcept = default;
+  template <class U>
+  SkinArenaAllocator(const SkinArenaAllocator<U>&) noexcept {}
+  template <class U>
+  struct rebind {
+    using other = SkinArenaAllocator<U>;
+  };
+  T* allocate(std::size_t n) { return static_cast<T*>(skin_arena().allocate(n * sizeof(T))); }
+  void deallocate(T* p, std::size_t) noexcept { skin_arena().deallocate(p); }
+  template <class U>
+  bool operator==(const SkinArenaAllocator<U>&) const noexcept { return true; }
+  template <class U>
+  bool operator!=(const SkinArenaAllocator<U>&) const noexcept { return false; }
+};
+
+}  // namespace arbormesh::joints::detail
+
+#define CGAL_ALLOCATOR(T) ::arbormesh::joints::detail::SkinArenaAllocator<T>
+
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polyhedron_3.h>
 #include <CGAL/Skin_surface_3.h>
@@ -128,9 +212,9 @@ double signed_volume6(const core::SurfaceMesh& m) {
 }
 
 /// Renumbers vertices in lexicographic order of their coordinates and sorts the faces (each
-/// rotated to start at its smallest vertex), permuting `per_face` alike. CGAL's skin meshing
-/// orders its output by memory addresses, which change from run to run; this makes the same
-/// balls give the same mesh, so build_joint_surface is deterministic.
+/// rotated to start at its smallest vertex), permuting `per_face` alike. Not what makes the
+/// output deterministic (that is the address-ordered arena above: without it the vertex
+/// positions themselves differed), but it gives the meshes an order independent of CGAL's.
 void canonicalize(core::SurfaceMesh& m, std::vector<int>* per_face) {
   const std::size_t nv = m.positions.size();
   std::vector<int> order(nv);
@@ -191,6 +275,7 @@ SkinMeshes mesh_skin_surface(const std::vector<SkinBall>& balls, double shrink, 
   int attempt = 0;
   for (const double relative : kRelativeOffsets) {
     ++attempt;
+    skin_arena().rewind();  // nothing of the previous attempt is alive here
     const double offset = relative * r_min;
     std::vector<WeightedPoint> points;
     points.reserve(balls.size());

@@ -112,8 +112,7 @@ TEST(SkinJoint, GradedSizing) {
 }
 
 // Open work (issue 3): the tests named DISABLED_ below state the issue's full requirements and
-// do not pass yet (measured: 94% of walnut joints valid, 66% of random joints; meshes differ
-// from run to run). Run them with --gtest_also_run_disabled_tests.
+// do not pass yet (measured: 94% of walnut joints valid, 66% of random joints). Run them with --gtest_also_run_disabled_tests.
 TEST(SkinJoint, DISABLED_DegenerateSymmetricLayouts) {
   // Equal balls evenly spaced on a line (straight continuation), co-spherical symmetric
   // crosses and stars: CGAL asserts on some of these unperturbed (CGAL issue 6147).
@@ -164,13 +163,19 @@ TEST(SkinJoint, RejectsBadArguments) {
   EXPECT_THROW(joints::build_joint_surface(model, 0, bad), core::InputError);
 }
 
-TEST(SkinJoint, DISABLED_Deterministic) {
+TEST(SkinJoint, Deterministic) {
+  // Bit-identical surfaces run after run and on any thread: CGAL's skin code orders its
+  // containers by memory address, so skin_surface.cpp gives it address-ordered allocations.
   const auto model = test::make_joint_model(test::random_joint(7));
   const core::SurfaceMesh a = joints::build_joint_surface(model, 0);
   const core::SurfaceMesh b = joints::build_joint_surface(model, 0);
-  ASSERT_EQ(a.positions.size(), b.positions.size());
-  ASSERT_EQ(a.triangles, b.triangles);
-  for (std::size_t i = 0; i < a.positions.size(); ++i) EXPECT_EQ(a.positions[i], b.positions[i]);
+  std::vector<core::SurfaceMesh> parallel(3);
+  tbb::parallel_for(0, 3, [&](int i) { parallel[static_cast<std::size_t>(i)] = joints::build_joint_surface(model, 0); });
+  for (const core::SurfaceMesh* m : std::vector<const core::SurfaceMesh*>{&b, &parallel[0], &parallel[1], &parallel[2]}) {
+    ASSERT_EQ(a.positions.size(), m->positions.size());
+    ASSERT_EQ(a.triangles, m->triangles);
+    for (std::size_t i = 0; i < a.positions.size(); ++i) ASSERT_EQ(a.positions[i], m->positions[i]) << "vertex " << i;
+  }
 }
 
 /// 240 random joints (fixed seeds): 2 to 8 children, child-child angles down to 10 degrees,
