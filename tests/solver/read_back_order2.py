@@ -19,18 +19,9 @@ import sys
 
 import numpy as np
 
-failures = []
-passed = 0
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+from checks import check, run_checks  # noqa: E402
 EDGES = [(0, 1), (1, 2), (2, 0), (0, 3), (1, 3), (2, 3)]  # VTK / meshio tetra10 order
-
-
-def check(cond, what):
-    global passed
-    if cond:
-        passed += 1
-    else:
-        failures.append(what)
-        print("FAIL:", what)
 
 
 def jacobian_dets(x):
@@ -143,10 +134,4 @@ def main():
 
 
 if __name__ == "__main__":
-    try:
-        main()
-    except Exception as e:  # an unreadable file is a failure, reported as such
-        failures.append("exception: %r" % (e,))
-        print("FAIL: exception", repr(e))
-    print("%d passed, %d failed" % (passed, len(failures)))
-    sys.exit(1 if failures else 0)
+    run_checks(main)

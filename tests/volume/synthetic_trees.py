@@ -20,17 +20,8 @@ import sys
 
 import numpy as np
 
-failures = []
-passed = 0
-
-
-def check(cond, what):
-    global passed
-    if cond:
-        passed += 1
-    else:
-        failures.append(what)
-        print("FAIL:", what)
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+from checks import check, run_checks  # noqa: E402
 
 
 def check_surface(tag, pts, tris, kind):
@@ -91,10 +82,4 @@ def main():
 
 
 if __name__ == "__main__":
-    try:
-        main()
-    except Exception as e:
-        failures.append("exception: %r" % (e,))
-        print("FAIL: exception", repr(e))
-    print("%d passed, %d failed" % (passed, len(failures)))
-    sys.exit(1 if failures else 0)
+    run_checks(main)
