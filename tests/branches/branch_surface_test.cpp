@@ -11,28 +11,14 @@
 
 #include "arbormesh/core/port_disk.h"
 #include "arbormesh/skeleton/read_tree.h"
-#include "arbormesh/skeleton/tree_builder.h"
 #include "lsystem_tree.h"
+#include "sketch_tree.h"
 #include "test_helpers.h"
 
 using namespace arbormesh;
 using Vec = Eigen::Vector3d;
 
 namespace {
-
-skeleton::Tree chain_tree(const std::vector<Vec>& points, const std::vector<double>& radii) {
-  skeleton::TreeBuilder b("test", "m", {});
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    skeleton::NodeRecord r;
-    r.id = static_cast<long long>(i);
-    r.has_parent = i > 0;
-    r.parent_id = static_cast<long long>(i) - 1;
-    r.position = points[i];
-    r.radius = radii[i];
-    b.add(r);
-  }
-  return b.build().at(0);
-}
 
 /// Directed edge counts of a surface: every interior edge once in each direction.
 struct EdgeCheck {
@@ -136,7 +122,7 @@ void expect_valid_branch(const skeleton::TreeModel& model, int id, const std::st
 
 TEST(BranchSurface, StraightTrunkIsAClosedCylinderOfTheRightVolume) {
   const double r = 0.15, len = 5.0;
-  const auto tree = chain_tree({{0, 0, 0}, {0, 0, len / 2}, {0, 0, len}}, {r, r, r});
+  const auto tree = test::chain_tree({{0, 0, 0}, {0, 0, len / 2}, {0, 0, len}}, r);
   const auto model = skeleton::build_tree_model(tree);
   ASSERT_EQ(model.branches.size(), 1u);
   expect_valid_branch(model, 0, "trunk");
@@ -151,22 +137,12 @@ TEST(BranchSurface, StraightTrunkIsAClosedCylinderOfTheRightVolume) {
 }
 
 TEST(BranchSurface, YTreeTubesMatchTheirPortsExactly) {
-  skeleton::TreeBuilder b("y", "m", {});
-  auto add = [&](long long id, long long parent, Vec p, double r) {
-    skeleton::NodeRecord rec;
-    rec.id = id;
-    rec.has_parent = parent >= 0;
-    rec.parent_id = parent;
-    rec.position = p;
-    rec.radius = r;
-    b.add(rec);
-  };
-  add(0, -1, {0, 0, 0}, 0.2);
-  add(1, 0, {0, 0, 2}, 0.2);
-  add(2, 1, {0.1, 1.2, 3.5}, 0.12);
-  add(3, 2, {0.3, 1.5, 4.5}, 0.12);
-  add(4, 1, {0.2, -1.0, 3.8}, 0.1);
-  const auto tree = b.build().at(0);
+  test::SketchTree b;
+  const auto root = b.add(-1, {0, 0, 0}, 0.2);
+  const auto fork = b.add(root, {0, 0, 2}, 0.2);
+  b.add(b.add(fork, {0.1, 1.2, 3.5}, 0.12), {0.3, 1.5, 4.5}, 0.12);
+  b.add(fork, {0.2, -1.0, 3.8}, 0.1);
+  const auto tree = b.build();
   const auto model = skeleton::build_tree_model(tree);
   for (std::size_t i = 0; i < model.branches.size(); ++i) expect_valid_branch(model, static_cast<int>(i), "Y");
 }

@@ -9,7 +9,7 @@
 
 #include "arbormesh/branches/branch_surface.h"
 #include "arbormesh/core/error.h"
-#include "arbormesh/skeleton/tree_builder.h"
+#include "sketch_tree.h"
 #include "arbormesh/skeleton/tree_model.h"
 #include "arbormesh/volume/assemble.h"
 #include "arbormesh/volume/inp.h"
@@ -32,18 +32,8 @@ struct Trunk {
 
 /// A straight trunk of one piece, meshed, with its centre line for the second-order stage.
 Trunk make_trunk() {
-  skeleton::TreeBuilder b("trunk", "m", {});
-  for (int i = 0; i < 3; ++i) {
-    skeleton::NodeRecord r;
-    r.id = i;
-    r.has_parent = i > 0;
-    r.parent_id = i - 1;
-    r.position = {0, 0, kLength * i / 2.0};
-    r.radius = kRadius;
-    b.add(r);
-  }
   Trunk t;
-  t.model = skeleton::build_tree_model(b.build().at(0));
+  t.model = skeleton::build_tree_model(test::chain_tree({{0, 0, 0}, {0, 0, kLength / 2}, {0, 0, kLength}}, kRadius));
   auto s = branches::build_branch_surface(t.model, 0);
   core::Piece p;
   p.kind = core::PieceKind::trunk;

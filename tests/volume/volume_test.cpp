@@ -10,7 +10,7 @@
 
 #include "arbormesh/branches/branch_surface.h"
 #include "arbormesh/core/error.h"
-#include "arbormesh/skeleton/tree_builder.h"
+#include "sketch_tree.h"
 #include "arbormesh/skeleton/tree_model.h"
 #include "arbormesh/volume/assemble.h"
 #include "arbormesh/volume/quality.h"
@@ -20,18 +20,9 @@ using namespace arbormesh;
 
 namespace {
 
+/// A trunk along z, slightly leaning in x, of three nodes.
 skeleton::Tree straight_trunk(double length, double radius) {
-  skeleton::TreeBuilder b("trunk", "m", {});
-  for (int i = 0; i < 3; ++i) {
-    skeleton::NodeRecord r;
-    r.id = i;
-    r.has_parent = i > 0;
-    r.parent_id = i - 1;
-    r.position = {0.1 * i, 0, length * i / 2.0};
-    r.radius = radius;
-    b.add(r);
-  }
-  return b.build().at(0);
+  return test::chain_tree({{0, 0, 0}, {0.1, 0, length / 2}, {0.2, 0, length}}, radius);
 }
 
 core::Piece trunk_piece(const skeleton::TreeModel& model) {
