@@ -91,10 +91,7 @@ CentreLine make_centre_line(const skeleton::ModelBranch& b, const Vec& start_axi
 }
 
 std::string describe(const skeleton::ModelBranch& b) {
-  std::string s = "branch " + std::to_string(b.id) + " (skeleton nodes";
-  for (std::size_t i = 0; i < b.nodes.size() && i < 6; ++i) s += " " + std::to_string(b.nodes[i]);
-  if (b.nodes.size() > 6) s += " ...";
-  return s + ")";
+  return "branch " + std::to_string(b.id) + " (skeleton nodes" + core::node_list(b.nodes, 6) + ")";
 }
 
 /// Angular parameter (turns) of point q about centre c in the frame (u, v).

@@ -20,4 +20,11 @@ void throw_logic_error(const char* file, int line, const std::string& what) {
   throw LogicError(std::string("internal error at ") + file + ":" + std::to_string(line) + ": " + what);
 }
 
+std::string node_list(const std::vector<int>& nodes, std::size_t max_shown) {
+  std::string s;
+  for (std::size_t i = 0; i < nodes.size() && i < max_shown; ++i) s += " " + std::to_string(nodes[i]);
+  if (nodes.size() > max_shown) s += " ...";
+  return s;
+}
+
 }  // namespace arbormesh::core

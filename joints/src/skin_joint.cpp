@@ -67,11 +67,7 @@ void check_options(const JointOptions& o) {
 }
 
 std::string joint_name(const skeleton::ModelJoint& j) {
-  std::string s = "joint " + std::to_string(j.id) + " (nodes";
-  const std::size_t shown = std::min<std::size_t>(j.nodes.size(), 8);
-  for (std::size_t i = 0; i < shown; ++i) s += " " + std::to_string(j.nodes[i]);
-  if (j.nodes.size() > shown) s += " ...";
-  return s + ")";
+  return "joint " + std::to_string(j.id) + " (nodes" + core::node_list(j.nodes, 8) + ")";
 }
 
 /// The joint's normalised frame: x_n = (x - origin) * scale.

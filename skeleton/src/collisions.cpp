@@ -64,9 +64,7 @@ std::string describe_branch(const TreeModel& m, int b) {
   const ModelBranch& br = m.branches[at(b)];
   std::string s = (br.is_trunk ? "the trunk (branch " : "branch ") + std::to_string(b);
   s += br.is_trunk ? ", skeleton nodes" : " (skeleton nodes";
-  for (std::size_t i = 0; i < br.nodes.size() && i < 6; ++i) s += " " + std::to_string(br.nodes[i]);
-  if (br.nodes.size() > 6) s += " ...";
-  return s + ")";
+  return s + core::node_list(br.nodes, 6) + ")";
 }
 
 double mean_radius(const ModelBranch& b) {

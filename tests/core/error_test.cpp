@@ -43,3 +43,9 @@ TEST(Log, SinkReceivesMessagesAtOrAboveLevel) {
   EXPECT_EQ(got[1], "t:debug shown");
   set_log_level(LogLevel::warning);
 }
+
+TEST(NodeList, ShowsTheFirstIdsThenAnEllipsis) {
+  EXPECT_EQ(arbormesh::core::node_list({}, 6), "");
+  EXPECT_EQ(arbormesh::core::node_list({3, 4, 5}, 6), " 3 4 5");
+  EXPECT_EQ(arbormesh::core::node_list({1, 2, 3, 4}, 3), " 1 2 3 ...");
+}

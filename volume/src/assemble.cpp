@@ -15,11 +15,7 @@ namespace arbormesh::volume {
 namespace {
 
 std::string describe(const core::Piece& p) {
-  std::string s = p.name + " (skeleton nodes";
-  for (std::size_t i = 0; i < p.skeleton_nodes.size() && i < 8; ++i) s += " " + std::to_string(p.skeleton_nodes[i]);
-  if (p.skeleton_nodes.size() > 8) s += " ...";
-  if (p.skeleton_nodes.empty()) s += " none";
-  return s + ")";
+  return p.name + " (skeleton nodes" + (p.skeleton_nodes.empty() ? " none" : core::node_list(p.skeleton_nodes, 8)) + ")";
 }
 
 /// Global vertex ids of shared port points (ring points, then disk interior points).

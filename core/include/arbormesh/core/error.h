@@ -5,6 +5,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace arbormesh::core {
 
@@ -39,6 +40,10 @@ struct ExternalToolError : Error {
 struct LogicError : Error {
   using Error::Error;
 };
+
+/// Skeleton node ids for a MeshingError message: " 3 4 5", the first `max_shown` of them, then
+/// " ..." when there are more.
+std::string node_list(const std::vector<int>& nodes, std::size_t max_shown);
 
 [[noreturn]] void throw_logic_error(const char* file, int line, const std::string& what);
 
