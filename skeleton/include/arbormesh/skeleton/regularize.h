@@ -25,7 +25,7 @@ struct RegularizeOptions {
   /// against the parent's direction (a connection no real tree makes); 180 keeps all.
   double max_joint_angle_deg = 150.0;
   /// Keep radii tapered along each branch (linear between nodes) instead of replacing them by
-  /// the branch's length-weighted mean (the paper's choice, §6.2).
+  /// the mean of the branch's node radii (one radius per branch: the paper's choice, §6.2).
   bool taper = false;
   /// Leonardo da Vinci's rule at joints: where the children's summed cross-section exceeds the
   /// parent's by more than this fraction, scale the children (and what they carry) down to
