@@ -483,6 +483,15 @@ SkinProjector::Hit SkinProjector::project(const Vec& x, int hint) const {
     m.closest_global(m.collars[static_cast<std::size_t>(zone)].invert(x), static_cast<int>(face), &q, &face);
     normal = (m.corner(face, 1) - m.corner(face, 0)).cross(m.corner(face, 2) - m.corner(face, 0));
     q = m.collars[static_cast<std::size_t>(zone)].apply(q);
+  } else {
+    // The exact skin's normal at q (its mixed cell's quadric gradient): the reference faces'
+    // normals are those of CGAL's marching-tetrahedra triangles, tilted by tens of degrees
+    // in creases, and the remesher's fold tests (face_ok) would trust them.
+    const int cell = m.skin.locate(q, m.face_cell[face]);
+    if (cell >= 0) {
+      const Vec g = m.skin.quadrics[static_cast<std::size_t>(m.skin.quadric[static_cast<std::size_t>(cell)])].gradient(q);
+      if (g.dot(normal) > 0.0 && g.norm() > 0.0) normal = g;
+    }
   }
   return {q, m.size_at(q, face), normal.normalized(), static_cast<int>(face)};
 }

@@ -84,7 +84,8 @@ Eigen::Vector3d BranchCurve::tangent_at(double s, int side) const {
 // The intersection test (§4.1.1, Fig. 4)
 
 bool ball_meets_half_cylinder(const Eigen::Vector3d& base, const Eigen::Vector3d& axis,
-                              double cylinder_radius, const Eigen::Vector3d& centre, double radius) {
+                              double cylinder_radius, const Eigen::Vector3d& centre, double radius,
+                              double margin) {
   // Distance from the ball's centre to the (convex) solid half-cylinder, split by where the
   // centre projects: beside the cylinder (a >= 0) or behind its base disk (a < 0).
   const Eigen::Vector3d w = centre - base;
@@ -98,7 +99,7 @@ bool ball_meets_half_cylinder(const Eigen::Vector3d& base, const Eigen::Vector3d
   else
     distance = std::hypot(a, q - cylinder_radius);
   const double touching = 1e-6 * std::max(cylinder_radius, radius);
-  return distance < radius - touching;
+  return distance < radius - std::max(touching, margin);
 }
 
 bool ball_disturbs_port_circle(const Eigen::Vector3d& port_centre, const Eigen::Vector3d& axis,
@@ -146,6 +147,9 @@ struct Active {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
   double radius = 0.0;
+  /// Where the ball was before its last advance (the joint node before the first): the start
+  /// of the chord the port bend rule measures.
+  Eigen::Vector3d previous = Eigen::Vector3d::Zero();
   /// Dormant balls [0, checked) are known not to obstruct this ball at its current position.
   std::size_t checked = 0;
 };
@@ -185,6 +189,7 @@ class Placer {
         a.end = e;
         // §4.1.2: P_i starts at P_TJ + r_i D_i, r_i the branch radius at the joint.
         a.k = e.side == 0 ? c.radius_at(0.0) : c.radius_at(c.length());
+        a.previous = e.side == 0 ? c.point_at(0.0) : c.point_at(c.length());
         set_ball(a);
         g.active.push_back(a);
       }
@@ -259,6 +264,15 @@ class Placer {
     return ball_meets_half_cylinder(a.centre, a.axis, a.radius, centre, radius) ||
            (options_.shrink > 0.0 &&
             ball_disturbs_port_circle(a.centre, a.axis, a.radius, centre, radius, options_.shrink));
+  }
+
+  /// The port bend rule (PlacementOptions::max_port_bend).
+  bool bends_at_port(const Active& a) const {
+    if (options_.max_port_bend >= 180.0) return false;
+    const Eigen::Vector3d chord = a.centre - a.previous;
+    const double length = chord.norm();
+    if (length <= 1e-9 * a.radius) return false;
+    return chord.dot(a.axis) < std::cos(options_.max_port_bend * 3.14159265358979323846 / 180.0) * length;
   }
 
   static PlacedBall as_dormant(const Active& a) { return PlacedBall{a.centre, a.radius, a.end.branch}; }
@@ -370,6 +384,7 @@ class Placer {
       bool any = false;
       for (std::size_t i = 0; i < gg.active.size(); ++i) {
         Active& a = gg.active[i];
+        hit[i] = bends_at_port(a);
         for (std::size_t j = 0; j < gg.active.size() && !hit[i]; ++j) {
           if (j == i) continue;
           ++gg.tests;
@@ -377,9 +392,12 @@ class Placer {
         }
         for (std::size_t d = a.checked; d < gg.dormant.size() && !hit[i]; ++d) {
           const PlacedBall& b = gg.dormant[d];
-          if (b.branch == a.end.branch) continue;  // its own trail: the tube it continues
           ++gg.tests;
-          hit[i] = obstructs(a, b.centre, b.radius);
+          if (b.branch == a.end.branch)  // its own trail: the tube it continues, unless bent
+            hit[i] = ball_meets_half_cylinder(a.centre, a.axis, a.radius, b.centre, b.radius,
+                                              options_.trail_margin * a.radius);
+          else
+            hit[i] = obstructs(a, b.centre, b.radius);
         }
         if (!hit[i]) a.checked = gg.dormant.size();
         any = any || hit[i];
@@ -393,6 +411,7 @@ class Placer {
         if (!hit[i]) continue;
         Active& a = gg.active[i];
         gg.dormant.push_back(as_dormant(a));  // B_i duplicated into B_dormant (§4.1.2)
+        a.previous = a.centre;
         a.k += options_.step * a.radius;      // k_i = k_i + r_i
         set_ball(a);
         a.checked = 0;

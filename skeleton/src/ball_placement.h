@@ -92,9 +92,12 @@ inline double min_tube(double factor, double radius) { return std::max(factor, 1
 /// unobstructed", and the port circle and the tube beyond it stay clear of every other ball.
 /// A ball merely touching the cylinder (within 1e-6 of the larger radius) does not count, so
 /// symmetric configurations that touch exactly do not depend on rounding.
-/// @param[in] axis  unit vector
+/// @param[in] axis    unit vector
+/// @param[in] margin  the ball must reach this far into the cylinder to count (>= 0; the
+///                    own-trail test below uses a fraction of the port radius)
 bool ball_meets_half_cylinder(const Eigen::Vector3d& base, const Eigen::Vector3d& axis,
-                              double cylinder_radius, const Eigen::Vector3d& centre, double radius);
+                              double cylinder_radius, const Eigen::Vector3d& centre, double radius,
+                              double margin = 0.0);
 
 /// The skin-surface side of the test. In the skin of shrink factor s built from grown balls
 /// (CGAL's grow_balls, as joints/ does), the skin equals sphere i exactly inside ball i's
@@ -135,6 +138,19 @@ struct PlacementOptions {
   long long max_tests = 50000000;  ///< per joint group: stop after this many ball/cylinder tests
   /// Shrink factor of the skin joints/ builds; > 0 adds ball_disturbs_port_circle to the test.
   double shrink = 0.25;
+  /// Largest turn of a branch at its port (degrees): the angle between the port axis (the
+  /// branch's tangent at the ball) and the chord from the ball's previous position (the joint
+  /// node, for the first one). A ball sitting past a sharper bend advances, so the port plane
+  /// does not cut obliquely through the ball's own trail (noisy QSM and measured skeletons
+  /// zig-zag, and a skin section at an oblique plane is neither the port circle nor local).
+  /// 180 disables the rule.
+  double max_port_bend = 25.0;
+  /// A ball of the port's own trail (its branch's dormant balls, which the other tests skip:
+  /// the tube it continues) obstructs it when it reaches this far into the port's half
+  /// cylinder, x the port radius. A straight trail of equal balls one step apart only touches
+  /// the cylinder; past a bend (or a taper steeper than this per radius) the trail sticks
+  /// through the port plane and the skin's section there is no longer the port circle.
+  double trail_margin = 0.1;
 };
 
 /// A ball left behind (B_dormant) or an active ball, by position.

@@ -20,7 +20,11 @@
 ///   that cutting the skin at the port plane gives the port ring exactly (DESIGN.md). The
 ///   paper's test alone leaves many ports inside the fillets an s = 0.25 skin grows between
 ///   balls. Every other ball of the joint is tested, dormant ones included (they are part of
-///   the skin), except ball i's own trail (the tube it continues). All obstructed balls advance
+///   the skin); ball i's own trail (the tube it continues) only obstructs it when it reaches
+///   more than 0.1 r_i into the half-cylinder (it does past a bend); (3) the branch must not
+///   turn by more than options.max_port_bend at the port (the chord from the ball's previous
+///   position against the port axis), so the port plane does not cut that trail obliquely.
+///   All obstructed balls advance
 ///   together (k_i += step r_i, along the polyline), so the result does not depend on order.
 /// - Termination: each advance moves a ball at least step x (smallest radius) towards the end
 ///   of a finite branch, where it merges or is absorbed, or down the trunk's straight extension,
@@ -83,6 +87,8 @@ void validate_options(const TreeModelOptions& o) {
   if (o.max_ball_advances < 0) throw InputError("max_ball_advances must be >= 0");
   if (!(o.skin_shrink >= 0.0 && o.skin_shrink <= 1.0))
     throw InputError("skin_shrink must be in [0, 1], got " + std::to_string(o.skin_shrink));
+  if (!(o.max_port_bend > 0.0 && o.max_port_bend <= 180.0))
+    throw InputError("max_port_bend must be in (0, 180] degrees, got " + std::to_string(o.max_port_bend));
 }
 
 std::string node_name(const Tree& tree, int i) {
@@ -264,6 +270,7 @@ TreeModel build_tree_model(const Tree& tree, const TreeModelOptions& options) {
   popts.min_tube = options.min_tube_length;
   popts.max_advances = options.max_ball_advances;
   popts.shrink = options.skin_shrink;
+  popts.max_port_bend = options.max_port_bend;
   model.skin_shrink = options.skin_shrink;
   const detail::PlacementResult placed = detail::place_balls(curves, joint_ends, popts);
 

@@ -355,6 +355,12 @@ TEST(BallPlacement, HalfCylinderTest) {
   EXPECT_FALSE(ball_meets_half_cylinder(o, z, 1.0, {1.5, 0, -0.5}, 0.7));  // off the rim: 0.707
   EXPECT_TRUE(ball_meets_half_cylinder(o, z, 1.0, {1.5, 0, -0.5}, 0.72));
   EXPECT_FALSE(ball_meets_half_cylinder(o, z, 1.0, {2, 0, 5}, 1.0));  // touching only
+  // With a margin the ball must reach that far in: a trail ball one radius behind, bent by
+  // 20 degrees, reaches 1 - cos 20 = 0.06 in; bent by 40 degrees, 0.23.
+  const auto bent = [](double deg) { return Vector3d(std::sin(deg * kPi / 180), 0, -std::cos(deg * kPi / 180)); };
+  EXPECT_TRUE(ball_meets_half_cylinder(o, z, 1.0, bent(20), 1.0));
+  EXPECT_FALSE(ball_meets_half_cylinder(o, z, 1.0, bent(20), 1.0, 0.1));
+  EXPECT_TRUE(ball_meets_half_cylinder(o, z, 1.0, bent(40), 1.0, 0.1));
 }
 
 TEST(BallPlacement, SkinSideTest) {
@@ -426,6 +432,46 @@ TEST(TreeModel, YJoint) {
   EXPECT_EQ(m.branches[2].order, 1);
   EXPECT_EQ(m.branches[0].path.front(), Vector3d(0, 0, 0));
   EXPECT_EQ(m.branches[0].nodes, (std::vector<int>{0, 1}));
+}
+
+/// A child that turns sharply a little past its joint (QSM and measured skeletons zig-zag):
+/// its port must sit past the bend, where neither the chord from its previous ball position
+/// nor its own trail cuts the port plane obliquely.
+TEST(TreeModel, PortsSitPastSharpBends) {
+  for (double leg : {0.1, 0.3})
+    for (double bend : {30.0, 60.0, 85.0}) {
+      SCOPED_TRACE("leg " + std::to_string(leg) + ", bend " + std::to_string(bend));
+      Sketch s;
+      const int j = trunk(s);
+      s.chain(j, Vector3d(0, 0, 2) + 2.0 * dir(180, 45), 2, 0.12);
+      // Out at 45 degrees for `leg`, then turning by `bend` in the same plane.
+      const Vector3d d0 = dir(0, 45);
+      const Vector3d corner = Vector3d(0, 0, 2) + leg * d0;
+      const int c = s.chain(j, corner, 1, 0.12);
+      const Vector3d d1 = Eigen::AngleAxisd(bend * kPi / 180, Vector3d::UnitY()) * d0;
+      s.chain(c, corner + 2.0 * d1, 4, 0.12);
+      const TreeModel m = build_checked(s.tree);
+      ASSERT_EQ(m.joints.size(), 1u);
+      // Ports: the parent side, then the children in input order (the bent one second).
+      const int pid = m.joints[0].ports[2];
+      const core::Port& p = m.ports[static_cast<std::size_t>(pid)];
+      int branch = -1;
+      for (const auto& b : m.branches)
+        if (b.start_port == pid) branch = b.id;
+      ASSERT_GE(branch, 0);
+      const double past = (p.centre - corner).dot(d1);
+      if (leg < 0.12) {
+        // The first ball (one radius out) lies past the corner: it must move on until the
+        // chord from its previous position follows the new direction.
+        EXPECT_NEAR(p.axis.dot(d1), 1.0, 1e-9);
+        EXPECT_GE(past, 0.12 - 1e-9);
+      }
+      // Whichever leg it sits on, the port plane does not cut into its own trail.
+      for (const skeleton::Ball& b : m.joints[0].balls)
+        if (b.branch == branch && !b.active)
+          EXPECT_FALSE(skeleton::detail::ball_meets_half_cylinder(p.centre, p.axis, p.radius, b.centre, b.radius,
+                                                                  0.1 * p.radius + 1e-9));
+    }
 }
 
 TEST(TreeModel, ThreeChildJointWithNarrowAngle) {

@@ -104,6 +104,12 @@ struct TreeModelOptions {
   /// trunk leaving it at right angles: 2.6 r from the joint instead of r), so more joints
   /// merge. The value used is recorded in TreeModel::skin_shrink.
   double skin_shrink = 0.25;
+  /// Largest turn of a branch at a port, in degrees, (0, 180]: the angle between the port axis
+  /// (the branch tangent at the port) and the chord from the ball's previous position (the
+  /// joint node, for the first position). A port past a sharper bend advances along its
+  /// branch, so its plane does not cut obliquely through the tube it continues (zig-zagging
+  /// QSM and measured skeletons do this). 180 turns the rule off.
+  double max_port_bend = 25.0;
 };
 
 /// Figures of the decomposition (for reports and tests).
