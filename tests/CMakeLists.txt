@@ -93,6 +93,15 @@ elseif(arbormesh_no_meshio EQUAL 0)
                    $<TARGET_FILE:arbormesh-lsystem> ${CMAKE_CURRENT_BINARY_DIR}/scratch/synthetic_trees 2 --volume)
   set_tests_properties(ReadBack.StraightTrunk ReadBack.StraightTrunkGmsh ReadBack.SyntheticTrees PROPERTIES
                        PASS_REGULAR_EXPRESSION " 0 failed" TIMEOUT 600)
+  # A real tree end to end with default options: the TreeQSM cylinder model of aRchi's tree 1
+  # (160 joints, ~1M tetrahedra).
+  set(arbormesh_archi "${ARBORMESH_SHARED_DATA_DIR}/qsm/aRchi_Tree_1_TreeQSM.txt")
+  if(EXISTS "${arbormesh_archi}")
+    add_test(NAME ReadBack.ArchiQsm
+             COMMAND ${ARBORMESH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/volume/read_back.py $<TARGET_FILE:arbormesh>
+                     "${arbormesh_archi}" ${CMAKE_CURRENT_BINARY_DIR}/scratch/read_back_archi)
+    set_tests_properties(ReadBack.ArchiQsm PROPERTIES PASS_REGULAR_EXPRESSION " 0 failed" TIMEOUT 900)
+  endif()
 else()
   message(WARNING "python3 with meshio, gmsh and numpy not found: the read-back tests are not registered")
 endif()

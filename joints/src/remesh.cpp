@@ -105,6 +105,7 @@ class Remesher {
       relax(1);
     }
     flip_for_angles();
+    remove_slivers();
   }
 
   core::SurfaceMesh result(std::vector<int>* origin) const {
@@ -315,6 +316,142 @@ class Remesher {
         ++flips;
       }
       if (flips == 0) return;
+    }
+  }
+
+  /// Largest angle of the face of h, and the halfedge opposite it (its longest edge).
+  HalfedgeIndex longest_edge(HalfedgeIndex h) const {
+    HalfedgeIndex best = h;
+    for (int k = 0; k < 2; ++k) {
+      h = mesh_.next(h);
+      if (length(h) > length(best)) best = h;
+    }
+    return best;
+  }
+
+  /// Faces around v with v at p (the normal there np), skipping those that hold `other`: how
+  /// many are unacceptable (face_ok) and their smallest angle. Lexicographic: fewer bad faces
+  /// first, then the larger smallest angle.
+  struct StarQuality {
+    int bad = 0;
+    double min = 3.0;
+    void add(const StarQuality& o) { bad += o.bad, min = std::min(min, o.min); }
+    bool better_than(const StarQuality& o) const { return bad != o.bad ? bad < o.bad : min > o.min; }
+  };
+  StarQuality star_quality(VertexIndex v, VertexIndex other, const Vec& p, const Vec& np) const {
+    StarQuality q;
+    for (const HalfedgeIndex hh : CGAL::halfedges_around_target(mesh_.halfedge(v), mesh_)) {
+      if (mesh_.is_border(hh)) continue;
+      const VertexIndex a = mesh_.source(hh);
+      const VertexIndex b = mesh_.target(mesh_.next(hh));
+      if (a == other || b == other) continue;
+      const Vec pa = pos(a), pb = pos(b);
+      q.bad += face_ok(pa, p, pb, normal_[a], np, normal_[b]) ? 0 : 1;
+      q.min = std::min(q.min, min_angle(pa, p, pb));
+    }
+    return q;
+  }
+
+  /// Collapses edge e moving `a` onto `b` (b keeps its position) when the faces left around b
+  /// are better (StarQuality) than the faces around a and b now; returns whether it did.
+  bool collapse_onto(EdgeIndex e, VertexIndex a, VertexIndex b) {
+    if (fixed_[a]) return false;
+    if (!CGAL::Euler::does_satisfy_link_condition(e, mesh_)) return false;
+    const Vec pb = pos(b);
+    StarQuality before = star_quality(a, Mesh::null_vertex(), pos(a), normal_[a]);
+    before.add(star_quality(b, Mesh::null_vertex(), pb, normal_[b]));
+    StarQuality after = star_quality(a, b, pb, normal_[b]);
+    after.add(star_quality(b, a, pb, normal_[b]));
+    if (!after.better_than(before)) return false;
+    const char keep_fixed = fixed_[b];
+    const int keep_origin = origin_[b];
+    const SkinProjector::Hit hit{pb, size_[b], normal_[b], hint_[b]};
+    const VertexIndex kept = CGAL::Euler::collapse_edge(e, mesh_);
+    fixed_[kept] = keep_fixed;
+    origin_[kept] = keep_origin;
+    place(kept, hit, true);
+    ++stats.collapses;
+    return true;
+  }
+
+  /// Flips h when the two new faces are better (StarQuality of the pair) than the two old.
+  bool flip_if_better(HalfedgeIndex h) {
+    const HalfedgeIndex o = mesh_.opposite(h);
+    const VertexIndex a = mesh_.source(h), b = mesh_.target(h);
+    const VertexIndex c = mesh_.target(mesh_.next(h)), d = mesh_.target(mesh_.next(o));
+    if (c == d || mesh_.halfedge(c, d) != Mesh::null_halfedge()) return false;
+    if (valence(a) <= 3 || valence(b) <= 3) return false;
+    const Vec pa = pos(a), pb = pos(b), pc = pos(c), pd = pos(d);
+    auto pair = [&](const Vec& x0, const Vec& x1, const Vec& x2, VertexIndex v0, VertexIndex v1, VertexIndex v2,
+                    const Vec& y0, const Vec& y1, const Vec& y2, VertexIndex w0, VertexIndex w1, VertexIndex w2) {
+      StarQuality q;
+      q.bad = (face_ok(x0, x1, x2, normal_[v0], normal_[v1], normal_[v2]) ? 0 : 1) +
+              (face_ok(y0, y1, y2, normal_[w0], normal_[w1], normal_[w2]) ? 0 : 1);
+      q.min = std::min(min_angle(x0, x1, x2), min_angle(y0, y1, y2));
+      return q;
+    };
+    const StarQuality before = pair(pa, pb, pc, a, b, c, pb, pa, pd, b, a, d);
+    const StarQuality after = pair(pa, pd, pc, a, d, c, pd, pb, pc, d, b, c);
+    if (!after.better_than(before)) return false;
+    // Keep the shape where the old pair was sound: no new crease sharper than 60 degrees.
+    const Vec m0 = tri_normal(pa, pd, pc), m1 = tri_normal(pd, pb, pc);
+    if (before.bad == 0 && m0.dot(m1) < 0.5 * m0.norm() * m1.norm()) return false;
+    CGAL::Euler::flip_edge(h, mesh_);
+    ++stats.flips;
+    return true;
+  }
+
+  /// Last pass against slivers (a triangle under kSliver): the remesher's own rules (sizes,
+  /// valence, the flips' shape rule) can leave a needle or a cap in a tight crease, and one
+  /// such triangle is enough to make TetGen fail on the closed piece. A needle's shortest
+  /// edge is collapsed onto whichever end gives the better faces; a cap's longest edge is
+  /// flipped; a sliver next to an interior vertex of valence 3 loses that vertex.
+  void remove_slivers() {
+    constexpr double kSliver = 12.0 * 3.14159265358979323846 / 180.0;
+    for (int pass = 0; pass < 6; ++pass) {
+      std::vector<std::pair<double, FaceIndex>> bad;
+      for (const FaceIndex f : mesh_.faces()) {
+        const HalfedgeIndex h = mesh_.halfedge(f);
+        const double q = min_angle(pos(mesh_.source(h)), pos(mesh_.target(h)), pos(mesh_.target(mesh_.next(h))));
+        if (q < kSliver) bad.emplace_back(q, f);
+      }
+      if (bad.empty()) return;
+      std::sort(bad.begin(), bad.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+      int changed = 0;
+      for (const auto& [q0, f] : bad) {
+        if (mesh_.is_removed(f)) continue;
+        const HalfedgeIndex h0 = mesh_.halfedge(f);
+        const VertexIndex corner[3] = {mesh_.source(h0), mesh_.target(h0), mesh_.target(mesh_.next(h0))};
+        const double q = min_angle(pos(corner[0]), pos(corner[1]), pos(corner[2]));
+        if (!(q < kSliver)) continue;
+        // Valence-3 interior vertices: their three faces can only be fixed by removing them.
+        bool done = false;
+        for (const VertexIndex v : corner) {
+          if (done || fixed_[v] || mesh_.is_border(v) || valence(v) != 3) continue;
+          std::vector<HalfedgeIndex> spokes;  // collected first: a collapse invalidates the circulator
+          for (const HalfedgeIndex hv : CGAL::halfedges_around_target(mesh_.halfedge(v), mesh_)) spokes.push_back(hv);
+          for (const HalfedgeIndex hv : spokes)
+            if (!done) done = collapse_onto(mesh_.edge(hv), v, mesh_.source(hv));
+        }
+        if (done) {
+          ++changed;
+          continue;  // h0 may be gone
+        }
+        // Needle: the shortest edge is much shorter than the longest.
+        const HalfedgeIndex hl = longest_edge(h0);
+        HalfedgeIndex hs = h0;
+        for (HalfedgeIndex h = mesh_.next(h0); h != h0; h = mesh_.next(h))
+          if (length(h) < length(hs)) hs = h;
+        if (length(hs) < 0.35 * length(hl) && !mesh_.is_border(mesh_.edge(hs))) {
+          const EdgeIndex e = mesh_.edge(hs);
+          const VertexIndex a = mesh_.source(hs), b = mesh_.target(hs);
+          done = collapse_onto(e, a, b) || collapse_onto(e, b, a);
+        }
+        // Cap: flip the longest edge.
+        if (!done && !mesh_.is_border(mesh_.edge(hl))) done = flip_if_better(hl);
+        changed += done;
+      }
+      if (changed == 0) return;
     }
   }
 

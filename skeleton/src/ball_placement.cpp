@@ -120,6 +120,14 @@ bool ball_disturbs_port_circle(const Eigen::Vector3d& port_centre, const Eigen::
   return reach > side + tolerance;
 }
 
+bool trail_reaches_port_plane(const Eigen::Vector3d& port_centre, const Eigen::Vector3d& axis, double port_radius,
+                              const Eigen::Vector3d& centre, double radius) {
+  const Eigen::Vector3d w = centre - port_centre;
+  const double a = w.dot(axis);
+  const double q = (w - a * axis).norm();
+  return q > kTrailOffAxis * port_radius && a + radius > -kTrailClearance * port_radius;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Placement
 //
@@ -395,7 +403,8 @@ class Placer {
           ++gg.tests;
           if (b.branch == a.end.branch)  // its own trail: the tube it continues, unless bent
             hit[i] = ball_meets_half_cylinder(a.centre, a.axis, a.radius, b.centre, b.radius,
-                                              options_.trail_margin * a.radius);
+                                              options_.trail_margin * a.radius) ||
+                     trail_reaches_port_plane(a.centre, a.axis, a.radius, b.centre, b.radius);
           else
             hit[i] = obstructs(a, b.centre, b.radius);
         }

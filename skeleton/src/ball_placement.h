@@ -125,6 +125,20 @@ struct PlacementBranch {
   std::array<int, 2> joint{-1, -1};
 };
 
+/// Off-axis trail balls (see trail_reaches_port_plane): farther than this from the port axis,
+/// x the port radius; they must stay this far behind the port plane, x the port radius.
+constexpr double kTrailOffAxis = 0.5;
+constexpr double kTrailClearance = 0.4;
+
+/// Does a ball of the port's own trail lie beside the port axis (more than kTrailOffAxis r_i
+/// from it) and reach within kTrailClearance r_i of the port plane? Past a sharp corner the
+/// trail runs sideways just behind the port ball, and the skin's tube along it crosses the
+/// slab behind the port plane that joints/ cuts the opening in: the section there is webbed
+/// to the trail, not the port circle. A straight or gently curved trail (radius of curvature
+/// above ~2.3 r_i) stays on the axis or far enough behind.
+bool trail_reaches_port_plane(const Eigen::Vector3d& port_centre, const Eigen::Vector3d& axis, double port_radius,
+                              const Eigen::Vector3d& centre, double radius);
+
 /// A branch end touching a joint.
 struct BranchEnd {
   int branch = -1;

@@ -12,7 +12,9 @@
 
 #include "arbormesh/core/error.h"
 #include "arbormesh/joints/surface_checks.h"
+#include "arbormesh/skeleton/collisions.h"
 #include "arbormesh/skeleton/read_tree.h"
+#include "arbormesh/skeleton/regularize.h"
 #include "joint_factory.h"
 #include "test_helpers.h"
 
@@ -201,12 +203,16 @@ TEST(SkinJoint, DISABLED_RandomJointsAreValid) {
             << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s\n";
 }
 
-/// Every joint of a real tree file is valid.
+/// Every joint of a real tree file is valid, with the model `arbormesh mesh` builds by default:
+/// the regularized skeleton (skeleton/regularize.h), its model, colliding branches pruned.
 void check_every_joint(const std::string& path) {
   const auto trees = skeleton::read_trees(path);
   ASSERT_FALSE(trees.empty());
   for (std::size_t t = 0; t < trees.size(); ++t) {
-    const skeleton::TreeModel model = skeleton::build_tree_model(trees[t]);
+    skeleton::Tree tree = skeleton::regularize_tree(trees[t], skeleton::RegularizeOptions{});
+    const skeleton::TreeModelOptions model_options;
+    skeleton::TreeModel model = skeleton::build_tree_model(tree, model_options);
+    skeleton::resolve_collisions(tree, model, model_options, skeleton::CollisionPolicy::prune);
     const int n = static_cast<int>(model.joints.size());
     std::vector<std::string> result(static_cast<std::size_t>(n));
     std::vector<std::size_t> faces(static_cast<std::size_t>(n), 0);
@@ -232,12 +238,12 @@ TEST(SkinJointRealFiles, DISABLED_Walnut) {
   check_every_joint(path);
 }
 
-TEST(SkinJointRealFiles, DISABLED_Maple) {
+TEST(SkinJointRealFiles, Maple) {
   AM_REQUIRE_DATA(path, "mtg/mappleT_F_0.mtg");
   check_every_joint(path);
 }
 
-TEST(SkinJointRealFiles, DISABLED_ArchiQsm) {
+TEST(SkinJointRealFiles, ArchiQsm) {
   AM_REQUIRE_DATA(path, "qsm/aRchi_Tree_1_TreeQSM.txt");
   check_every_joint(path);
 }

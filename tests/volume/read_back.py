@@ -10,7 +10,6 @@ face in two tets, the boundary faces are exactly the bark + base triangles); the
 equals the enclosed volume of the written surface to 1e-9.
 Prints 'N passed, N failed'.
 """
-import collections
 import json
 import os
 import subprocess
@@ -72,13 +71,12 @@ def main():
     # Conformity.
     vol = tet_volumes(pts, tets)
     check(vol.min() > 0, "no inverted or flat tetrahedron (min volume %g)" % vol.min())
-    faces = collections.Counter()
-    for t in tets:
-        for f in ((t[0], t[1], t[2]), (t[0], t[1], t[3]), (t[0], t[2], t[3]), (t[1], t[2], t[3])):
-            faces[tuple(sorted(f))] += 1
-    check(max(faces.values()) <= 2, "no face in more than two tetrahedra")
-    free = {f for f, c in faces.items() if c == 1}
-    bnd = {tuple(sorted(f)) for f in tris}
+    all_faces = np.sort(np.concatenate([tets[:, [0, 1, 2]], tets[:, [0, 1, 3]], tets[:, [0, 2, 3]],
+                                        tets[:, [1, 2, 3]]]), axis=1)
+    uniq, counts = np.unique(all_faces, axis=0, return_counts=True)
+    check(counts.max() <= 2, "no face in more than two tetrahedra")
+    free = {tuple(f) for f in uniq[counts == 1]}
+    bnd = {tuple(f) for f in np.sort(tris, axis=1)}
     check(free == bnd, "boundary faces of the tets are exactly the bark and base triangles")
     used = np.zeros(len(pts), bool)
     used[tets.ravel()] = True
