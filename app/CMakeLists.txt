@@ -3,6 +3,7 @@ add_executable(arbormesh
   check_command.cpp
   convert_command.cpp
   input_options.cpp
+  joint_debug.cpp
   mesh_command.cpp
   regularize_options.cpp
   sidecar.cpp

@@ -322,7 +322,9 @@ CommandRunner add_mesh_command(CLI::App& app) {
       ->capture_default_str()
       ->group(vol);
   cmd->add_option("--debug-dir", o->volume.diagnostics_dir,
-                  "Write diagnostics here: every piece that fails to mesh, closed with its port disks (.off)")
+                  "Write diagnostics here: per joint its balls (joint_N.balls.csv, .balls.off) and its surface "
+                  "before cutting, before remeshing and at the end (joint_N.skin.off, .cut.off, .surface.off); "
+                  "every piece that fails to tetrahedralize, closed with its port disks (NAME.off)")
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--threads", o->pipeline.threads, "Worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--msh-version", o->msh_version, "MSH format version: 41 (4.1) or 22 (2.2)")
@@ -359,6 +361,7 @@ CommandRunner add_mesh_command(CLI::App& app) {
       o->rules = std::make_shared<const volume::MaterialRules>(volume::read_material_rules(o->materials));
     o->pipeline.parts = o->parts == "joints" ? Parts::joints : o->parts == "branches" ? Parts::branches : Parts::all;
     o->volume.threads = o->pipeline.threads;
+    o->pipeline.debug_dir = o->volume.diagnostics_dir;
     o->volume.tet.mesher = o->mesher == "gmsh" ? volume::Mesher::gmsh : volume::Mesher::tetgen;
     const auto t0 = std::chrono::steady_clock::now();
     const auto trees = load_trees(o->input);

@@ -8,6 +8,7 @@
 
 #include "arbormesh/core/error.h"
 #include "arbormesh/core/progress.h"
+#include "joint_debug.h"
 
 namespace arbormesh::app {
 namespace {
@@ -91,11 +92,21 @@ std::vector<core::Piece> build_pieces(const skeleton::Tree& tree, const skeleton
   {
     core::Progress progress("joints", nj);
     tbb::parallel_for(std::size_t(0), nj, [&](std::size_t i) {
+      const int id = static_cast<int>(i);
+      joints::JointSurfaceInfo info;
+      joints::JointOptions joint_options = options.joint;
+      joint_options.keep_stages = !options.debug_dir.empty();
       try {
-        const int id = static_cast<int>(i);
-        pieces[i] = joint_piece(model, id, joints::build_joint_surface(model, id, options.joint));
+        pieces[i] = joint_piece(model, id, joints::build_joint_surface(model, id, joint_options, &info));
       } catch (const core::Error& e) {
         errors[i] = e.what();
+      }
+      if (!options.debug_dir.empty()) {
+        try {
+          write_joint_debug(options.debug_dir, model, id, info, errors[i].empty() ? &pieces[i].surface : nullptr);
+        } catch (const core::Error& e) {
+          if (errors[i].empty()) errors[i] = e.what();
+        }
       }
       progress.advance();
     });

@@ -22,6 +22,8 @@ struct PipelineOptions {
   branches::BranchOptions branch;
   Parts parts = Parts::all;
   int threads = 0;  ///< 0 = all cores
+  /// --debug-dir: per joint, its balls and its surface at each stage (app/joint_debug.h).
+  std::string debug_dir;
 };
 
 struct StageTimes {

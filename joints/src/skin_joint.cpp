@@ -178,6 +178,10 @@ core::SurfaceMesh open_and_remesh(core::SurfaceMesh initial, bool remesh_closed_
     if (map[v] >= 0) compact[at(map[v])] = v < ring_origin.size() ? ring_origin[v] : -1;
   ring_origin = std::move(compact);
   inf.seconds_opening += seconds_since(t0);
+  if (options.keep_stages) {
+    inf.cut = initial;
+    for (Eigen::Vector3d& x : inf.cut.positions) x = frame.to_model(x);
+  }
 
   // Remeshing with the rows fixed (after a closed remesh, mostly the strips next to them).
   t0 = Clock::now();
@@ -226,6 +230,140 @@ core::SurfaceMesh open_and_remesh(core::SurfaceMesh initial, bool remesh_closed_
   }
   return out;
 }
+
+/// A surface built from the skin meshed at one subdivision level, scored as in
+/// build_joint_surface (0: passes check_joint_surface).
+struct Attempt {
+  core::SurfaceMesh mesh;
+  int score = -1;
+  std::string problems;
+};
+
+/// Skin -> openings -> the two remeshing routes, from one CGAL skin mesh with `subdivisions`
+/// steps. @throws core::MeshingError when no route gives a surface
+Attempt build_from_skin(const std::vector<detail::SkinBall>& balls, const std::vector<PortFrame>& ports,
+                        const Frame& frame, const skeleton::TreeModel& model, const JointOptions& options,
+                        int subdivisions, const std::string& who, JointSurfaceInfo& inf) {
+  // --- skin
+  auto t0 = Clock::now();
+  detail::SkinMeshes skin;
+  try {
+    skin = detail::mesh_skin_surface(balls, options.shrink, subdivisions);
+  } catch (const core::ExternalToolError& e) {
+    throw core::ExternalToolError(who + ": " + e.what());
+  }
+  if (options.keep_stages) {
+    inf.skin = skin.coarse;
+    for (Eigen::Vector3d& x : inf.skin.positions) x = frame.to_model(x);
+  }
+  inf.skin_attempts += skin.attempts;
+  inf.seconds_skin += seconds_since(t0);
+
+  // --- openings
+  t0 = Clock::now();
+  core::SurfaceMesh& reference = skin.fine;
+  core::SurfaceMesh& initial = skin.coarse;
+  std::vector<int>& face_cell = skin.fine_cell;
+  std::vector<detail::Collar> collars;
+  std::vector<int> zones;
+  try {
+    keep_component_of_ports(reference, ports, who, &face_cell);
+    keep_component_of_ports(initial, ports, who);
+    inf.skin_triangles = static_cast<int>(reference.triangles.size());
+    inf.port_deviation.clear();
+    const detail::FaceAdjacency adjacency(reference);
+    for (const PortFrame& port : ports) {
+      const double collar = options.collar_length * port.radius;
+      const detail::PortSection section =
+          detail::measure_section(reference, adjacency, skin.complex, face_cell, port, collar);
+      inf.port_deviation.push_back(section.max_deviation);
+      if (section.max_deviation > options.max_port_deviation)
+        throw core::MeshingError("port " + std::to_string(port.port_id) + ": the skin's section at the port plane is " +
+                                 std::to_string(section.max_deviation) +
+                                 " port radii away from the port circle (limit " +
+                                 std::to_string(options.max_port_deviation) +
+                                 "); the balls around the port need more room (ball placement)");
+      collars.emplace_back(port, section, collar);
+    }
+    zones = detail::collar_zones(reference, adjacency, ports, collars);
+  } catch (const core::MeshingError& e) {
+    throw core::MeshingError(who + ": " + e.what());
+  }
+  detail::SizeFieldOptions size_options;
+  size_options.gradation = options.size_gradation;
+  size_options.max_edge_ratio = options.max_edge_ratio;
+  size_options.curvature_ratio = options.curvature_ratio;
+  const std::vector<double> sizes = detail::compute_size_field(reference, skin.complex, face_cell, ports, size_options);
+  const detail::SkinProjector surface(reference, skin.complex, face_cell, zones, collars, sizes);
+
+  // The band behind each ring (see kBandDepth): a row of N points at depth a behind the ring,
+  // at the ring points' angles, radially on the skin but kept within kBandTilt of the ring's
+  // radius. The remesher never sees the band: its boundary is the rows, and the band's
+  // triangles join each row to its exact ring at the end.
+  std::vector<std::vector<Eigen::Vector3d>> rows(ports.size());
+  for (std::size_t i = 0; i < ports.size(); ++i) {
+    const PortFrame& p = ports[i];
+    const double a = kBandDepth * p.edge;
+    const double slack = a * std::tan(kBandTilt);
+    for (const Eigen::Vector3d& x : p.ring) {
+      const Eigen::Vector3d e = p.radial(x).normalized();
+      const Eigen::Vector3d base = p.centre - a * p.axis;
+      const double rho = p.radial(surface.project(base + p.radius * e).point).norm();
+      rows[i].push_back(base + std::clamp(rho, p.radius - slack, p.radius + slack) * e);
+    }
+  }
+
+  inf.seconds_opening += seconds_since(t0);
+
+  // Face budget of the remesher: a multiple of what the size field asks for, so that a
+  // diverging run (vertices projected across a thin gap and split again and again) stops.
+  double wanted = 0.0;
+  for (const auto& t : reference.triangles) {
+    const double h = (sizes[at(t[0])] + sizes[at(t[1])] + sizes[at(t[2])]) / 3.0;
+    const Eigen::Vector3d& a = reference.positions[at(t[0])];
+    wanted += 0.5 * (reference.positions[at(t[1])] - a).cross(reference.positions[at(t[2])] - a).norm() /
+              (0.433 * h * h);
+  }
+  const std::size_t max_faces = static_cast<std::size_t>(8.0 * wanted) + 4 * initial.triangles.size() + 2000;
+
+  std::vector<core::Port> model_ports;
+  for (const PortFrame& p : ports) model_ports.push_back(model.ports[at(p.port_id)]);
+  // Two routes: (0) open CGAL's mesh and remesh it; (1) remesh the closed skin first, then open
+  // it and remesh again. CGAL's marching-tetrahedra triangles fold locally, so a plane may cut
+  // them in a loop that winds back about the port axis (no opening), and a bad start can leave
+  // bad triangles behind; route 1 costs about twice as much and is tried only when route 0
+  // fails or its result fails check_joint_surface. The better result is kept.
+  core::SurfaceMesh best;
+  int best_score = -1;
+  std::string failure, best_problems;
+  for (int route = 0; route < 2 && best_score != 0; ++route) {
+    try {
+      core::SurfaceMesh out = open_and_remesh(initial, route == 1, ports, rows, surface, options, max_faces, frame,
+                                              model, inf);
+      const SurfaceCheck check = check_joint_surface(out, model_ports);
+      // 0: valid; then topological problems (worst) above quality problems.
+      int score = 0;
+      if (!check.valid()) score += 4;
+      if (check.fraction_below_20deg > 0.01) score += 1;
+      if (check.max_ring_normal_deg > 10.0) score += 2;
+      if (best_score < 0 || score < best_score) {
+        best = std::move(out);
+        best_score = score;
+        best_problems.clear();
+        for (const std::string& problem : check.problems) best_problems += "; " + problem;
+        if (check.fraction_below_20deg > 0.01)
+          best_problems += "; " + std::to_string(100.0 * check.fraction_below_20deg) + "% of triangles below 20 degrees";
+        if (check.max_ring_normal_deg > 10.0)
+          best_problems += "; normals at a ring " + std::to_string(check.max_ring_normal_deg) + " degrees off the tube";
+      }
+    } catch (const core::MeshingError& e) {
+      failure = e.what();
+    }
+  }
+  if (best_score < 0) throw core::MeshingError(who + ": " + failure);
+  return {std::move(best), best_score, best_problems};
+}
+
 
 }  // namespace
 
@@ -282,120 +420,23 @@ core::SurfaceMesh build_joint_surface(const skeleton::TreeModel& model, int join
     ports.push_back(std::move(f));
   }
 
-  // --- skin
-  auto t0 = Clock::now();
-  detail::SkinMeshes skin;
-  try {
-    skin = detail::mesh_skin_surface(balls, options.shrink, options.subdivisions);
-  } catch (const core::ExternalToolError& e) {
-    throw core::ExternalToolError(who + ": " + e.what());
-  }
-  inf.skin_attempts = skin.attempts;
-  inf.seconds_skin = seconds_since(t0);
-
-  // --- openings
-  t0 = Clock::now();
-  core::SurfaceMesh& reference = skin.fine;
-  core::SurfaceMesh& initial = skin.coarse;
-  std::vector<int>& face_cell = skin.fine_cell;
-  std::vector<detail::Collar> collars;
-  std::vector<int> zones;
-  try {
-    keep_component_of_ports(reference, ports, who, &face_cell);
-    keep_component_of_ports(initial, ports, who);
-    inf.skin_triangles = static_cast<int>(reference.triangles.size());
-    const detail::FaceAdjacency adjacency(reference);
-    for (const PortFrame& port : ports) {
-      const double collar = options.collar_length * port.radius;
-      const detail::PortSection section =
-          detail::measure_section(reference, adjacency, skin.complex, face_cell, port, collar);
-      inf.port_deviation.push_back(section.max_deviation);
-      if (section.max_deviation > options.max_port_deviation)
-        throw core::MeshingError("port " + std::to_string(port.port_id) + ": the skin's section at the port plane is " +
-                                 std::to_string(section.max_deviation) +
-                                 " port radii away from the port circle (limit " +
-                                 std::to_string(options.max_port_deviation) +
-                                 "); the balls around the port need more room (ball placement)");
-      collars.emplace_back(port, section, collar);
-    }
-    zones = detail::collar_zones(reference, adjacency, ports, collars);
-  } catch (const core::MeshingError& e) {
-    throw core::MeshingError(who + ": " + e.what());
-  }
-  detail::SizeFieldOptions size_options;
-  size_options.gradation = options.size_gradation;
-  size_options.max_edge_ratio = options.max_edge_ratio;
-  size_options.curvature_ratio = options.curvature_ratio;
-  const std::vector<double> sizes = detail::compute_size_field(reference, skin.complex, face_cell, ports, size_options);
-  const detail::SkinProjector surface(reference, skin.complex, face_cell, zones, collars, sizes);
-
-  // The band behind each ring (see kBandDepth): a row of N points at depth a behind the ring,
-  // at the ring points' angles, radially on the skin but kept within kBandTilt of the ring's
-  // radius. The remesher never sees the band: its boundary is the rows, and the band's
-  // triangles join each row to its exact ring at the end.
-  std::vector<std::vector<Eigen::Vector3d>> rows(ports.size());
-  for (std::size_t i = 0; i < ports.size(); ++i) {
-    const PortFrame& p = ports[i];
-    const double a = kBandDepth * p.edge;
-    const double slack = a * std::tan(kBandTilt);
-    for (const Eigen::Vector3d& x : p.ring) {
-      const Eigen::Vector3d e = p.radial(x).normalized();
-      const Eigen::Vector3d base = p.centre - a * p.axis;
-      const double rho = p.radial(surface.project(base + p.radius * e).point).norm();
-      rows[i].push_back(base + std::clamp(rho, p.radius - slack, p.radius + slack) * e);
-    }
-  }
-
-  inf.seconds_opening = seconds_since(t0);
-
-  // Face budget of the remesher: a multiple of what the size field asks for, so that a
-  // diverging run (vertices projected across a thin gap and split again and again) stops.
-  double wanted = 0.0;
-  for (const auto& t : reference.triangles) {
-    const double h = (sizes[at(t[0])] + sizes[at(t[1])] + sizes[at(t[2])]) / 3.0;
-    const Eigen::Vector3d& a = reference.positions[at(t[0])];
-    wanted += 0.5 * (reference.positions[at(t[1])] - a).cross(reference.positions[at(t[2])] - a).norm() /
-              (0.433 * h * h);
-  }
-  const std::size_t max_faces = static_cast<std::size_t>(8.0 * wanted) + 4 * initial.triangles.size() + 2000;
-
-  std::vector<core::Port> model_ports;
-  for (const PortFrame& p : ports) model_ports.push_back(model.ports[at(p.port_id)]);
-  // Two routes: (0) open CGAL's mesh and remesh it; (1) remesh the closed skin first, then open
-  // it and remesh again. CGAL's marching-tetrahedra triangles fold locally, so a plane may cut
-  // them in a loop that winds back about the port axis (no opening), and a bad start can leave
-  // bad triangles behind; route 1 costs about twice as much and is tried only when route 0
-  // fails or its result fails check_joint_surface. The better result is kept.
-  core::SurfaceMesh best;
-  int best_score = -1;
-  std::string failure, best_problems;
-  for (int route = 0; route < 2 && best_score != 0; ++route) {
+  // A finer reference skin (one more subdivision step) is tried when the first gives no
+  // valid surface: remeshing projects onto it, and CGAL's coarse marching-tetrahedra mesh can
+  // let projections jump across thin gaps (runaway splitting) or fold in tight creases.
+  Attempt best;
+  std::string failure;
+  const int last = std::min(4, options.subdivisions + 1);
+  for (int subdivisions = options.subdivisions; subdivisions <= last && best.score != 0; ++subdivisions) {
     try {
-      core::SurfaceMesh out = open_and_remesh(initial, route == 1, ports, rows, surface, options, max_faces, frame,
-                                              model, inf);
-      const SurfaceCheck check = check_joint_surface(out, model_ports);
-      // 0: valid; then topological problems (worst) above quality problems.
-      int score = 0;
-      if (!check.valid()) score += 4;
-      if (check.fraction_below_20deg > 0.01) score += 1;
-      if (check.max_ring_normal_deg > 10.0) score += 2;
-      if (best_score < 0 || score < best_score) {
-        best = std::move(out);
-        best_score = score;
-        best_problems.clear();
-        for (const std::string& problem : check.problems) best_problems += "; " + problem;
-        if (check.fraction_below_20deg > 0.01)
-          best_problems += "; " + std::to_string(100.0 * check.fraction_below_20deg) + "% of triangles below 20 degrees";
-        if (check.max_ring_normal_deg > 10.0)
-          best_problems += "; normals at a ring " + std::to_string(check.max_ring_normal_deg) + " degrees off the tube";
-      }
+      Attempt a = build_from_skin(balls, ports, frame, model, options, subdivisions, who, inf);
+      if (best.score < 0 || a.score < best.score) best = std::move(a);
     } catch (const core::MeshingError& e) {
-      failure = e.what();
+      if (failure.empty()) failure = e.what();
     }
   }
-  if (best_score < 0) throw core::MeshingError(who + ": " + failure);
-  if (best_score > 0) core::log_warning("joints", who + ": best surface found still fails its check" + best_problems);
-  core::SurfaceMesh out = std::move(best);
+  if (best.score < 0) throw core::MeshingError(failure);
+  if (best.score > 0) core::log_warning("joints", who + ": best surface found still fails its check" + best.problems);
+  core::SurfaceMesh out = std::move(best.mesh);
   out.face_tags.assign(out.triangles.size(), joint_id);
   return out;
 }

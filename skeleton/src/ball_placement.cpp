@@ -283,6 +283,26 @@ class Placer {
     return chord.dot(a.axis) < std::cos(options_.max_port_bend * 3.14159265358979323846 / 180.0) * length;
   }
 
+  /// A corner of the branch just ahead of the port (PlacementOptions::corner_room): a tube
+  /// leaving the port ring cannot turn by theta within less than r tan(theta / 2) without its
+  /// rings crossing on the inner side, so the port moves on (past the corner, into the skin).
+  bool corner_ahead(const Active& a) const {
+    if (!(options_.corner_room > 0.0)) return false;
+    const BranchCurve& c = curve(a.end.branch);
+    const std::vector<Eigen::Vector3d>& p = c.points();
+    const std::vector<double>& arc = c.arc();
+    const double s = ball_arc(c, a.end.side, a.k);
+    for (std::size_t v = 1; v + 1 < p.size(); ++v) {
+      const double ahead = a.end.side == 0 ? arc[v] - s : s - arc[v];
+      if (ahead <= c.zero_length() || ahead > 2.0 * options_.corner_room * a.radius) continue;
+      const Eigen::Vector3d in = p[v] - p[v - 1], out = p[v + 1] - p[v];
+      if (in.norm() <= c.zero_length() || out.norm() <= c.zero_length()) continue;
+      const double turn = std::acos(std::clamp(in.normalized().dot(out.normalized()), -1.0, 1.0));
+      if (ahead < options_.corner_room * a.radius * std::tan(std::min(0.5 * turn, 1.5))) return true;
+    }
+    return false;
+  }
+
   static PlacedBall as_dormant(const Active& a) { return PlacedBall{a.centre, a.radius, a.end.branch}; }
 
   /// Dormant balls covering (s_from, s_to) of branch b at the placement's spacing, so that a
@@ -392,7 +412,7 @@ class Placer {
       bool any = false;
       for (std::size_t i = 0; i < gg.active.size(); ++i) {
         Active& a = gg.active[i];
-        hit[i] = bends_at_port(a);
+        hit[i] = bends_at_port(a) || corner_ahead(a);
         for (std::size_t j = 0; j < gg.active.size() && !hit[i]; ++j) {
           if (j == i) continue;
           ++gg.tests;

@@ -165,6 +165,10 @@ struct PlacementOptions {
   /// the cylinder; past a bend (or a taper steeper than this per radius) the trail sticks
   /// through the port plane and the skin's section there is no longer the port circle.
   double trail_margin = 0.1;
+  /// Room a port needs before a corner of its branch ahead of it, x r tan(turn / 2) (the
+  /// distance at which the tube's rings on both sides of a mitred corner meet on the inner
+  /// side); corners up to twice this far are looked at. 0 disables.
+  double corner_room = 1.25;
 };
 
 /// A ball left behind (B_dormant) or an active ball, by position.

@@ -23,7 +23,9 @@
 ///   the skin); ball i's own trail (the tube it continues) only obstructs it when it reaches
 ///   more than 0.1 r_i into the half-cylinder (it does past a bend); (3) the branch must not
 ///   turn by more than options.max_port_bend at the port (the chord from the ball's previous
-///   position against the port axis), so the port plane does not cut that trail obliquely.
+///   position against the port axis), so the port plane does not cut that trail obliquely;
+///   (4) a corner of the branch ahead of the port (turning by theta) must be at least
+///   1.25 r tan(theta / 2) away, or the tube's rings would cross on its inner side.
 ///   All obstructed balls advance
 ///   together (k_i += step r_i, along the polyline), so the result does not depend on order.
 /// - Termination: each advance moves a ball at least step x (smallest radius) towards the end

@@ -9,6 +9,10 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
 #include <nlohmann/json.hpp>
 
 #include "arbormesh/skeleton/read_tree.h"
@@ -222,4 +226,86 @@ TEST(Cli, MeshIsTheSameForAnyThreadCountAndSizeFactorRefines) {
   ASSERT_EQ(run("mesh " + small + " -o " + c + " -q --report " + rep).status, 0);
   const auto coarse = nlohmann::json::parse(std::ifstream(rep))["trees"][0]["volume"]["tetrahedra"].get<long>();
   EXPECT_GT(fine, coarse * 3 / 2);
+}
+
+namespace {
+
+/// Vertex and triangle lists of an ASCII OFF file.
+struct Off {
+  std::vector<std::array<double, 3>> points;
+  std::vector<std::array<int, 3>> triangles;
+};
+
+Off read_off(const std::string& path) {
+  std::ifstream in(path);
+  std::string magic;
+  std::size_t nv = 0, nf = 0, ne = 0;
+  in >> magic >> nv >> nf >> ne;
+  Off o;
+  o.points.resize(nv);
+  for (auto& p : o.points) in >> p[0] >> p[1] >> p[2];
+  o.triangles.resize(nf);
+  for (auto& t : o.triangles) {
+    int three = 0;
+    in >> three >> t[0] >> t[1] >> t[2];
+  }
+  if (magic != "OFF" || !in) o = Off();
+  return o;
+}
+
+/// Edges used by one face only (0 for a closed surface).
+std::size_t open_edges(const Off& o) {
+  std::map<std::pair<int, int>, int> count;
+  for (const auto& t : o.triangles)
+    for (int k = 0; k < 3; ++k) ++count[std::minmax(t[static_cast<std::size_t>(k)], t[static_cast<std::size_t>((k + 1) % 3)])];
+  std::size_t n = 0;
+  for (const auto& [e, c] : count) n += c == 1;
+  return n;
+}
+
+}  // namespace
+
+TEST(Cli, DebugDirShowsEveryJointStage) {
+  const auto dir = arbormesh::test::scratch_dir("CliDebugDir");
+  const auto tree = write_file("CliDebugDir", "y.swc", kYTree);
+  const auto debug = dir / "debug";
+  std::filesystem::create_directories(debug);
+  const auto ply = (dir / "joints.ply").string();
+  const auto r = run("mesh " + tree + " -o " + ply + " --parts joints -q --debug-dir " + debug.string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  const std::string stem = (debug / "joint_0").string();
+  // Balls: a header, then the three active balls (ports of the Y) first, then dormant ones.
+  std::ifstream csv(stem + ".balls.csv");
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line, "ball,kind,x,y,z,radius,branch,port");
+  std::size_t balls = 0, active = 0;
+  while (std::getline(csv, line)) {
+    ++balls;
+    if (line.find(",active,") != std::string::npos) {
+      ++active;
+      EXPECT_EQ(balls, active) << "active balls come first: " << line;
+    }
+  }
+  EXPECT_EQ(active, 3u);
+  EXPECT_GE(balls, 3u);
+  const Off spheres = read_off(stem + ".balls.off");
+  EXPECT_EQ(spheres.points.size(), 162 * balls);
+  EXPECT_EQ(open_edges(spheres), 0u);
+  // The skin is closed; cutting opens it (three openings); the final surface is open too and
+  // is exactly the joint piece of the .ply.
+  const Off skin = read_off(stem + ".skin.off");
+  ASSERT_GT(skin.triangles.size(), 100u);
+  EXPECT_EQ(open_edges(skin), 0u);
+  const Off cut = read_off(stem + ".cut.off");
+  ASSERT_GT(cut.triangles.size(), 100u);
+  EXPECT_GT(open_edges(cut), 0u);
+  const Off surface = read_off(stem + ".surface.off");
+  ASSERT_GT(surface.triangles.size(), 100u);
+  EXPECT_GT(open_edges(surface), 0u);
+  std::ifstream in(ply);
+  std::size_t faces = 0;
+  while (std::getline(in, line) && line != "end_header")
+    if (line.rfind("element face ", 0) == 0) faces = std::stoul(line.substr(13));
+  EXPECT_EQ(faces, surface.triangles.size());
 }

@@ -436,10 +436,11 @@ TEST(TreeModel, YJoint) {
 
 /// A child that turns sharply a little past its joint (QSM and measured skeletons zig-zag):
 /// its port must sit past the bend, where neither the chord from its previous ball position
-/// nor its own trail cuts the port plane obliquely.
+/// nor its own trail cuts the port plane obliquely, or far enough before it for the tube to
+/// turn without its rings crossing.
 TEST(TreeModel, PortsSitPastSharpBends) {
-  for (double leg : {0.1, 0.3})
-    for (double bend : {30.0, 60.0, 85.0}) {
+  for (double leg : {0.1, 0.3, 0.4, 0.45, 0.5})
+    for (double bend : {30.0, 60.0, 85.0, 93.0}) {
       SCOPED_TRACE("leg " + std::to_string(leg) + ", bend " + std::to_string(bend));
       Sketch s;
       const int j = trunk(s);
@@ -448,7 +449,8 @@ TEST(TreeModel, PortsSitPastSharpBends) {
       const Vector3d d0 = dir(0, 45);
       const Vector3d corner = Vector3d(0, 0, 2) + leg * d0;
       const int c = s.chain(j, corner, 1, 0.12);
-      const Vector3d d1 = Eigen::AngleAxisd(bend * kPi / 180, Vector3d::UnitY()) * d0;
+      // Sideways, away from the trunk and the other child.
+      const Vector3d d1 = Eigen::AngleAxisd(bend * kPi / 180, d0.cross(Vector3d::UnitY()).normalized()) * d0;
       s.chain(c, corner + 2.0 * d1, 4, 0.12);
       const TreeModel m = build_checked(s.tree);
       ASSERT_EQ(m.joints.size(), 1u);
@@ -466,6 +468,10 @@ TEST(TreeModel, PortsSitPastSharpBends) {
         EXPECT_NEAR(p.axis.dot(d1), 1.0, 1e-9);
         EXPECT_GE(past, 0.12 - 1e-9);
       }
+      // Before the corner, the tube must have room to turn: 1.25 r tan(bend / 2) at least.
+      const double before = (corner - p.centre).dot(d0);
+      if (p.axis.dot(d0) > 1.0 - 1e-9 && before > 0.0)
+        EXPECT_GE(before, 1.25 * 0.12 * std::tan(0.5 * bend * kPi / 180) - 1e-9);
       // Whichever leg it sits on, the port plane does not cut into its own trail.
       for (const skeleton::Ball& b : m.joints[0].balls)
         if (b.branch == branch && !b.active)

@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <map>
-#include <fstream>
 #include <optional>
 
 #include "arbormesh/core/error.h"
@@ -163,12 +162,7 @@ core::TetMesh mesh_volume(const std::vector<core::Piece>& pieces, const std::vec
       errors[pi] = e.what();
       if (!options.diagnostics_dir.empty()) {
         const std::string path = options.diagnostics_dir + "/" + piece.name + ".off";
-        std::ofstream off(path);
-        off << "OFF\n" << s.positions.size() << ' ' << s.triangles.size() << " 0\n";
-        off.precision(17);
-        for (const auto& q : s.positions) off << q.x() << ' ' << q.y() << ' ' << q.z() << '\n';
-        for (const auto& t : s.triangles) off << "3 " << t[0] << ' ' << t[1] << ' ' << t[2] << '\n';
-        if (off) errors[pi] += " (closed piece written to " + path + ")";
+        if (core::write_off(path, s)) errors[pi] += " (closed piece written to " + path + ")";
       }
     }
   };

@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <string>
 #include <vector>
 
 namespace arbormesh::core {
@@ -18,5 +19,9 @@ struct SurfaceMesh {
   std::size_t num_vertices() const { return positions.size(); }
   std::size_t num_faces() const { return triangles.size(); }
 };
+
+/// Writes `mesh` as an ASCII OFF file with 17 significant digits (diagnostics: --debug-dir).
+/// Returns false when the file cannot be written.
+bool write_off(const std::string& path, const SurfaceMesh& mesh);
 
 }  // namespace arbormesh::core

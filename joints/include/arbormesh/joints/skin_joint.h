@@ -40,6 +40,8 @@ struct JointOptions {
   /// x port radius, before the collar is applied; beyond it build_joint_surface throws (the ball
   /// placement left the port inside another ball's blend). [0, 2].
   double max_port_deviation = 0.5;
+  /// Keep the intermediate surfaces in JointSurfaceInfo (skin, cut) for --debug-dir.
+  bool keep_stages = false;
 };
 
 /// What happened while building one joint surface (for reports and tests).
@@ -54,6 +56,11 @@ struct JointSurfaceInfo {
   double seconds_skin = 0.0;      ///< CGAL skin surface and subdivision
   double seconds_opening = 0.0;   ///< sections, collars, clipping, strips, size field
   double seconds_remesh = 0.0;
+  /// With JointOptions::keep_stages, in model coordinates: the closed skin surface CGAL meshed
+  /// (the last one tried), and the surface after the openings were cut, before remeshing (the
+  /// last route tried). Filled as far as the build got, also when it throws.
+  core::SurfaceMesh skin;
+  core::SurfaceMesh cut;
 };
 
 /// Builds the open surface of joint `joint_id`.
