@@ -158,6 +158,9 @@ struct Active {
   /// Where the ball was before its last advance (the joint node before the first): the start
   /// of the chord the port bend rule measures.
   Eigen::Vector3d previous = Eigen::Vector3d::Zero();
+  /// Indices into the group's dormant balls of the last kTrailTested positions this ball left
+  /// behind (its own trail, newest last).
+  std::vector<std::size_t> trail;
   /// Dormant balls [0, checked) are known not to obstruct this ball at its current position.
   std::size_t checked = 0;
 };
@@ -292,9 +295,15 @@ class Placer {
     const std::vector<Eigen::Vector3d>& p = c.points();
     const std::vector<double>& arc = c.arc();
     const double s = ball_arc(c, a.end.side, a.k);
-    for (std::size_t v = 1; v + 1 < p.size(); ++v) {
+    const double reach = 2.0 * options_.corner_room * a.radius;
+    // Only the vertices within `reach` ahead (arc is sorted): long chains stay linear.
+    const auto lo = std::lower_bound(arc.begin(), arc.end(), a.end.side == 0 ? s : s - reach);
+    const auto hi = std::upper_bound(arc.begin(), arc.end(), a.end.side == 0 ? s + reach : s);
+    const std::size_t first = std::max<std::size_t>(1, static_cast<std::size_t>(lo - arc.begin()));
+    const std::size_t end = std::min(p.size() - 1, static_cast<std::size_t>(hi - arc.begin()));
+    for (std::size_t v = first; v < end; ++v) {
       const double ahead = a.end.side == 0 ? arc[v] - s : s - arc[v];
-      if (ahead <= c.zero_length() || ahead > 2.0 * options_.corner_room * a.radius) continue;
+      if (ahead <= c.zero_length() || ahead > reach) continue;
       const Eigen::Vector3d in = p[v] - p[v - 1], out = p[v + 1] - p[v];
       if (in.norm() <= c.zero_length() || out.norm() <= c.zero_length()) continue;
       const double turn = std::acos(std::clamp(in.normalized().dot(out.normalized()), -1.0, 1.0));
@@ -349,7 +358,12 @@ class Placer {
     // have not seen the kept group's dormant balls yet.
     const std::size_t first_new = k.active.size();
     k.active.insert(k.active.end(), x.active.begin(), x.active.end());
-    for (std::size_t i = first_new; i < k.active.size(); ++i) k.active[i].checked = 0;
+    // The newcomers' trails index x's dormant balls, which move behind k's.
+    const std::size_t shift = k.dormant.size();
+    for (std::size_t i = first_new; i < k.active.size(); ++i) {
+      k.active[i].checked = 0;
+      for (std::size_t& t : k.active[i].trail) t += shift;
+    }
     k.dormant.insert(k.dormant.end(), x.dormant.begin(), x.dormant.end());
     k.advances += x.advances;
     k.tests += x.tests;
@@ -420,13 +434,18 @@ class Placer {
         }
         for (std::size_t d = a.checked; d < gg.dormant.size() && !hit[i]; ++d) {
           const PlacedBall& b = gg.dormant[d];
+          if (b.branch == a.end.branch) continue;  // its own trail: tested below
           ++gg.tests;
-          if (b.branch == a.end.branch)  // its own trail: the tube it continues, unless bent
-            hit[i] = ball_meets_half_cylinder(a.centre, a.axis, a.radius, b.centre, b.radius,
-                                              options_.trail_margin * a.radius) ||
-                     trail_reaches_port_plane(a.centre, a.axis, a.radius, b.centre, b.radius);
-          else
-            hit[i] = obstructs(a, b.centre, b.radius);
+          hit[i] = obstructs(a, b.centre, b.radius);
+        }
+        // The own trail (the tube it continues) obstructs only past a bend; its last few
+        // positions are the ones that can (older ones lie further back along the branch).
+        for (std::size_t t = 0; t < a.trail.size() && !hit[i]; ++t) {
+          const PlacedBall& b = gg.dormant[a.trail[t]];
+          ++gg.tests;
+          hit[i] = ball_meets_half_cylinder(a.centre, a.axis, a.radius, b.centre, b.radius,
+                                            options_.trail_margin * a.radius) ||
+                   trail_reaches_port_plane(a.centre, a.axis, a.radius, b.centre, b.radius);
         }
         if (!hit[i]) a.checked = gg.dormant.size();
         any = any || hit[i];
@@ -440,6 +459,8 @@ class Placer {
         if (!hit[i]) continue;
         Active& a = gg.active[i];
         gg.dormant.push_back(as_dormant(a));  // B_i duplicated into B_dormant (§4.1.2)
+        a.trail.push_back(gg.dormant.size() - 1);
+        if (a.trail.size() > kTrailTested) a.trail.erase(a.trail.begin());
         a.previous = a.centre;
         a.k += options_.step * a.radius;      // k_i = k_i + r_i
         set_ball(a);

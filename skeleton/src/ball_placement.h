@@ -129,6 +129,9 @@ struct PlacementBranch {
 /// x the port radius; they must stay this far behind the port plane, x the port radius.
 constexpr double kTrailOffAxis = 0.5;
 constexpr double kTrailClearance = 0.4;
+/// Own-trail balls tested against a port: its last this many positions (a trail that comes
+/// back further along is a collision, skeleton/collisions.h).
+constexpr std::size_t kTrailTested = 8;
 
 /// Does a ball of the port's own trail lie beside the port axis (more than kTrailOffAxis r_i
 /// from it) and reach within kTrailClearance r_i of the port plane? Past a sharp corner the

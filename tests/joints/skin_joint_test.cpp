@@ -113,9 +113,9 @@ TEST(SkinJoint, GradedSizing) {
   EXPECT_GT(longest / shortest, 3.0) << "edge lengths are not graded";
 }
 
-// Open work (issue 3): the tests named DISABLED_ below state the issue's full requirements and
-// do not pass yet (measured: 94% of walnut joints valid, 66% of random joints). Run them with --gtest_also_run_disabled_tests.
-TEST(SkinJoint, DISABLED_DegenerateSymmetricLayouts) {
+// Open work (issue 3): RandomJointsAreValid is disabled (236/240 valid, 4 self-intersect;
+// 190 s on 2 cores). Run it with --gtest_also_run_disabled_tests.
+TEST(SkinJoint, DegenerateSymmetricLayouts) {
   // Equal balls evenly spaced on a line (straight continuation), co-spherical symmetric
   // crosses and stars: CGAL asserts on some of these unperturbed (CGAL issue 6147).
   std::vector<std::vector<Eigen::Vector3d>> layouts = {
@@ -233,7 +233,7 @@ void check_every_joint(const std::string& path) {
   }
 }
 
-TEST(SkinJointRealFiles, DISABLED_Walnut) {
+TEST(SkinJointRealFiles, Walnut) {
   AM_REQUIRE_DATA(path, "mtg/walnut.mtg");
   check_every_joint(path);
 }
