@@ -1,6 +1,8 @@
 // Joints per second: builds every joint surface of a tree file (default: walnut.mtg) at default
-// sizing, once on one thread and once with oneTBB on all threads, and prints joints per second
-// and triangle counts. Usage: arbormesh_bench_joints [FILE] [MAX_JOINTS]
+// sizing, with the model `arbormesh mesh` builds by default (regularized skeleton, colliding
+// branches pruned), once on one thread and once with oneTBB on all threads, and prints joints
+// per second, triangle counts and where the time goes (CGAL skin, openings, remeshing).
+// Usage: arbormesh_bench_joints [FILE] [MAX_JOINTS]
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -12,7 +14,9 @@
 #include <vector>
 
 #include "arbormesh/joints/skin_joint.h"
+#include "arbormesh/skeleton/collisions.h"
 #include "arbormesh/skeleton/read_tree.h"
+#include "arbormesh/skeleton/regularize.h"
 #include "arbormesh/skeleton/tree_model.h"
 
 namespace {
@@ -23,14 +27,17 @@ struct Run {
   double seconds = 0.0;
   std::size_t triangles = 0, largest = 0;
   int failed = 0;
+  double skin = 0.0, opening = 0.0, remesh = 0.0;  ///< summed over joints (thread seconds)
 };
 
 Run run(const arbormesh::skeleton::TreeModel& model, int count, bool parallel) {
   std::vector<std::size_t> faces(static_cast<std::size_t>(count), 0);
   std::vector<char> failed(static_cast<std::size_t>(count), 0);
+  std::vector<arbormesh::joints::JointSurfaceInfo> info(static_cast<std::size_t>(count));
   auto one = [&](int j) {
     try {
-      faces[static_cast<std::size_t>(j)] = arbormesh::joints::build_joint_surface(model, j).triangles.size();
+      faces[static_cast<std::size_t>(j)] =
+          arbormesh::joints::build_joint_surface(model, j, {}, &info[static_cast<std::size_t>(j)]).triangles.size();
     } catch (const std::exception&) {
       failed[static_cast<std::size_t>(j)] = 1;
     }
@@ -46,6 +53,9 @@ Run run(const arbormesh::skeleton::TreeModel& model, int count, bool parallel) {
     r.triangles += faces[static_cast<std::size_t>(j)];
     r.largest = std::max(r.largest, faces[static_cast<std::size_t>(j)]);
     r.failed += failed[static_cast<std::size_t>(j)];
+    r.skin += info[static_cast<std::size_t>(j)].seconds_skin;
+    r.opening += info[static_cast<std::size_t>(j)].seconds_opening;
+    r.remesh += info[static_cast<std::size_t>(j)].seconds_remesh;
   }
   return r;
 }
@@ -56,7 +66,10 @@ int main(int argc, char** argv) {
   const std::string path = argc > 1 ? argv[1] : std::string(ARBORMESH_SHARED_DATA_DIR) + "/mtg/walnut.mtg";
   try {
     const auto trees = arbormesh::skeleton::read_trees(path);
-    const auto model = arbormesh::skeleton::build_tree_model(trees.at(0));
+    arbormesh::skeleton::Tree tree = arbormesh::skeleton::regularize_tree(trees.at(0), {});
+    const arbormesh::skeleton::TreeModelOptions options;
+    arbormesh::skeleton::TreeModel model = arbormesh::skeleton::build_tree_model(tree, options);
+    arbormesh::skeleton::resolve_collisions(tree, model, options, arbormesh::skeleton::CollisionPolicy::prune);
     int count = static_cast<int>(model.joints.size());
     if (argc > 2) count = std::min(count, std::stoi(argv[2]));
     std::printf("%s: %d joints (of %zu)\n", path.c_str(), count, model.joints.size());
@@ -64,6 +77,8 @@ int main(int argc, char** argv) {
     std::printf("1 thread : %.2f s, %.1f joints/s, %zu triangles (%.0f per joint, largest %zu), %d failed\n",
                 serial.seconds, count / serial.seconds, serial.triangles,
                 static_cast<double>(serial.triangles) / std::max(count, 1), serial.largest, serial.failed);
+    std::printf("  stages (1 thread): skin %.2f s, openings %.2f s, remeshing %.2f s, other %.2f s\n", serial.skin,
+                serial.opening, serial.remesh, serial.seconds - serial.skin - serial.opening - serial.remesh);
     const int threads = tbb::this_task_arena::max_concurrency();
     const Run par = run(model, count, true);
     std::printf("%d threads: %.2f s, %.1f joints/s, %zu triangles, %d failed%s\n", threads, par.seconds,

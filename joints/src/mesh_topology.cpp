@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <unordered_map>
 
 namespace arbormesh::joints::detail {
 
@@ -53,34 +52,31 @@ FaceAdjacency::FaceAdjacency(const core::SurfaceMesh& mesh) {
 }
 
 std::vector<std::vector<int>> boundary_loops(const core::SurfaceMesh& mesh) {
-  std::unordered_map<std::uint64_t, int> directed;
+  // Directed edges, sorted: a -> b is on the boundary when b -> a is not there.
+  std::vector<std::uint64_t> directed;
   directed.reserve(3 * mesh.triangles.size());
   for (const auto& t : mesh.triangles)
-    for (int k = 0; k < 3; ++k) directed.emplace(directed_key(t[static_cast<std::size_t>(k)], t[static_cast<std::size_t>((k + 1) % 3)]), 1);
-  // Boundary edge a -> b (no b -> a): next_of[a] = b.
-  std::unordered_map<int, int> next_of;
-  for (const auto& t : mesh.triangles)
-    for (int k = 0; k < 3; ++k) {
-      const int a = t[static_cast<std::size_t>(k)];
-      const int b = t[static_cast<std::size_t>((k + 1) % 3)];
-      if (directed.find(directed_key(b, a)) == directed.end()) next_of.emplace(a, b);
-    }
-  std::vector<int> starts;
-  starts.reserve(next_of.size());
-  for (const auto& [a, b] : next_of) starts.push_back(a);
-  std::sort(starts.begin(), starts.end());  // deterministic loop order
-  std::unordered_map<int, char> done;
+    for (int k = 0; k < 3; ++k)
+      directed.push_back(directed_key(t[static_cast<std::size_t>(k)], t[static_cast<std::size_t>((k + 1) % 3)]));
+  std::sort(directed.begin(), directed.end());
+  // Boundary edge a -> b: next_of[a] = b (the first one, in key order, when a vertex has several).
+  std::vector<int> next_of(mesh.positions.size(), -1);
+  for (const std::uint64_t key : directed) {
+    const int a = static_cast<int>(key >> 32), b = static_cast<int>(key & 0xFFFFFFFFu);
+    if (next_of[at(a)] < 0 && !std::binary_search(directed.begin(), directed.end(), directed_key(b, a)))
+      next_of[at(a)] = b;
+  }
+  std::vector<char> done(mesh.positions.size(), 0);
   std::vector<std::vector<int>> loops;
-  for (const int s : starts) {
-    if (done.count(s)) continue;
+  for (std::size_t s = 0; s < next_of.size(); ++s) {  // deterministic loop order: by first vertex
+    if (next_of[s] < 0 || done[s]) continue;
     std::vector<int> loop;
-    int v = s;
-    while (!done.count(v)) {
-      done.emplace(v, 1);
+    int v = static_cast<int>(s);
+    while (!done[at(v)]) {
+      done[at(v)] = 1;
       loop.push_back(v);
-      const auto it = next_of.find(v);
-      if (it == next_of.end()) break;
-      v = it->second;
+      if (next_of[at(v)] < 0) break;
+      v = next_of[at(v)];
     }
     loops.push_back(std::move(loop));
   }

@@ -171,19 +171,36 @@ class Remesher {
                     double* min_after) const {
     *min_before = *min_after = 3.0;
     const Vec pv = pos(v);
+    bool safe = true;
+    for_star(v, other, [&](VertexIndex a, VertexIndex b) {
+      if (!safe) return;
+      const Vec pa = pos(a), pb = pos(b);
+      if (!face_ok(pa, p, pb, normal_[a], np, normal_[b])) {
+        safe = false;
+        return;
+      }
+      const double l_new = (pa - p).norm();
+      if (l_new > 4.0 / 3.0 * 0.5 * (h + size_[a]) && l_new > (pa - pv).norm()) {
+        safe = false;
+        return;
+      }
+      *min_before = std::min(*min_before, min_angle(pa, pv, pb));
+      *min_after = std::min(*min_after, min_angle(pa, p, pb));
+    });
+    return safe;
+  }
+
+  /// Calls f(a, b) for every face (a, v, b) around v (in mesh orientation) that does not hold
+  /// `other` (Mesh::null_vertex() for none).
+  template <class F>
+  void for_star(VertexIndex v, VertexIndex other, F&& f) const {
     for (const HalfedgeIndex hh : CGAL::halfedges_around_target(mesh_.halfedge(v), mesh_)) {
       if (mesh_.is_border(hh)) continue;
       const VertexIndex a = mesh_.source(hh);
       const VertexIndex b = mesh_.target(mesh_.next(hh));
       if (a == other || b == other) continue;
-      const Vec pa = pos(a), pb = pos(b);
-      if (!face_ok(pa, p, pb, normal_[a], np, normal_[b])) return false;
-      const double l_new = (pa - p).norm();
-      if (l_new > 4.0 / 3.0 * 0.5 * (h + size_[a]) && l_new > (pa - pv).norm()) return false;
-      *min_before = std::min(*min_before, min_angle(pa, pv, pb));
-      *min_after = std::min(*min_after, min_angle(pa, p, pb));
+      f(a, b);
     }
-    return true;
   }
 
   void split_long_edges() {
@@ -340,15 +357,11 @@ class Remesher {
   };
   StarQuality star_quality(VertexIndex v, VertexIndex other, const Vec& p, const Vec& np) const {
     StarQuality q;
-    for (const HalfedgeIndex hh : CGAL::halfedges_around_target(mesh_.halfedge(v), mesh_)) {
-      if (mesh_.is_border(hh)) continue;
-      const VertexIndex a = mesh_.source(hh);
-      const VertexIndex b = mesh_.target(mesh_.next(hh));
-      if (a == other || b == other) continue;
+    for_star(v, other, [&](VertexIndex a, VertexIndex b) {
       const Vec pa = pos(a), pb = pos(b);
       q.bad += face_ok(pa, p, pb, normal_[a], np, normal_[b]) ? 0 : 1;
       q.min = std::min(q.min, min_angle(pa, p, pb));
-    }
+    });
     return q;
   }
 
