@@ -3,6 +3,7 @@
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
 #include <CGAL/AABB_triangle_primitive.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Simple_cartesian.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/boost/graph/Euler_operations.h>
@@ -106,6 +107,7 @@ class Remesher {
     }
     flip_for_angles();
     remove_slivers();
+    repair_folds();
   }
 
   core::SurfaceMesh result(std::vector<int>* origin) const {
@@ -412,6 +414,36 @@ class Remesher {
     CGAL::Euler::flip_edge(h, mesh_);
     ++stats.flips;
     return true;
+  }
+
+  /// Folds the local tests let through (two faces crossing each other in a tight crease of a
+  /// large joint): the vertices of the crossing faces and their neighbours are moved to the
+  /// centroid of their neighbours and projected back onto the surface (three Gauss-Seidel
+  /// sweeps), then the sliver pass runs again; up to three rounds while crossings remain.
+  void repair_folds() {
+    for (int round = 0; round < 3; ++round) {
+      std::vector<std::pair<FaceIndex, FaceIndex>> pairs;
+      CGAL::Polygon_mesh_processing::self_intersections(mesh_, std::back_inserter(pairs));
+      if (pairs.empty()) return;
+      std::vector<char> mark(mesh_.number_of_vertices() + mesh_.number_of_removed_vertices(), 0);
+      for (const auto& [f, g] : pairs)
+        for (const FaceIndex face : {f, g})
+          for (const VertexIndex v : CGAL::vertices_around_face(mesh_.halfedge(face), mesh_)) {
+            mark[static_cast<std::size_t>(v.idx())] = 1;
+            for (const VertexIndex w : CGAL::vertices_around_target(mesh_.halfedge(v), mesh_))
+              mark[static_cast<std::size_t>(w.idx())] = 1;
+          }
+      for (int sweep = 0; sweep < 3; ++sweep)
+        for (const VertexIndex v : mesh_.vertices()) {
+          if (!mark[static_cast<std::size_t>(v.idx())] || fixed_[v]) continue;
+          Vec centroid = Vec::Zero();
+          int n = 0;
+          for (const VertexIndex w : CGAL::vertices_around_target(mesh_.halfedge(v), mesh_)) centroid += pos(w), ++n;
+          if (n == 0) continue;
+          place(v, surface_.project(centroid / n, hint_[v]), true);
+        }
+      remove_slivers();
+    }
   }
 
   /// Last pass against slivers (a triangle under kSliver): the remesher's own rules (sizes,

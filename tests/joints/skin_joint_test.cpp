@@ -113,8 +113,6 @@ TEST(SkinJoint, GradedSizing) {
   EXPECT_GT(longest / shortest, 3.0) << "edge lengths are not graded";
 }
 
-// Open work (issue 3): RandomJointsAreValid is disabled (236/240 valid, 4 self-intersect;
-// 190 s on 2 cores). Run it with --gtest_also_run_disabled_tests.
 TEST(SkinJoint, DegenerateSymmetricLayouts) {
   // Equal balls evenly spaced on a line (straight continuation), co-spherical symmetric
   // crosses and stars: CGAL asserts on some of these unperturbed (CGAL issue 6147).
@@ -182,7 +180,7 @@ TEST(SkinJoint, Deterministic) {
 
 /// 240 random joints (fixed seeds): 2 to 8 children, child-child angles down to 10 degrees,
 /// radius ratios up to 1:10, merged neighbours on short internodes, degenerate layouts.
-TEST(SkinJoint, DISABLED_RandomJointsAreValid) {
+TEST(SkinJoint, RandomJointsAreValid) {
   constexpr int kJoints = 240;
   std::vector<std::string> result(kJoints);
   std::vector<std::size_t> faces(kJoints, 0);
