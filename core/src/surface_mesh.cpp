@@ -1,15 +1,24 @@
 #include "arbormesh/core/surface_mesh.h"
 
 #include <fstream>
-#include <iomanip>
+#include <ios>
+#include <ostream>
 
 namespace arbormesh::core {
 
-bool write_off(const std::string& path, const SurfaceMesh& mesh) {
-  std::ofstream out(path);
-  out << "OFF\n" << mesh.positions.size() << ' ' << mesh.triangles.size() << " 0\n" << std::setprecision(17);
+void write_off(std::ostream& out, const SurfaceMesh& mesh, const std::string& comment) {
+  const std::streamsize precision = out.precision(17);
+  out << "OFF\n";
+  if (!comment.empty()) out << "# " << comment << '\n';
+  out << mesh.positions.size() << ' ' << mesh.triangles.size() << " 0\n";
   for (const Eigen::Vector3d& p : mesh.positions) out << p.x() << ' ' << p.y() << ' ' << p.z() << '\n';
   for (const auto& t : mesh.triangles) out << "3 " << t[0] << ' ' << t[1] << ' ' << t[2] << '\n';
+  out.precision(precision);
+}
+
+bool write_off(const std::string& path, const SurfaceMesh& mesh) {
+  std::ofstream out(path);
+  write_off(out, mesh);
   out.close();
   return static_cast<bool>(out);
 }

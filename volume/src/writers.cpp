@@ -118,10 +118,7 @@ void write_stl(std::ostream& out, const AssembledSurface& s, const ExportOptions
 }
 
 void write_off(std::ostream& out, const AssembledSurface& s, const ExportOptions& o) {
-  out << "OFF\n# arbormesh tree surface, unit: " << unit_text(o.unit) << "\n"
-      << s.mesh.positions.size() << ' ' << s.mesh.triangles.size() << " 0\n";
-  for (const auto& p : s.mesh.positions) out << num(p.x()) << ' ' << num(p.y()) << ' ' << num(p.z()) << '\n';
-  for (const auto& t : s.mesh.triangles) out << "3 " << t[0] << ' ' << t[1] << ' ' << t[2] << '\n';
+  core::write_off(out, s.mesh, "arbormesh tree surface, unit: " + unit_text(o.unit));
 }
 
 // ---- volumes ----------------------------------------------------------------------------------

@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <iosfwd>
 #include <string>
 #include <vector>
 
@@ -20,8 +21,11 @@ struct SurfaceMesh {
   std::size_t num_faces() const { return triangles.size(); }
 };
 
-/// Writes `mesh` as an ASCII OFF file with 17 significant digits (diagnostics: --debug-dir).
-/// Returns false when the file cannot be written.
+/// Writes `mesh` as ASCII OFF with 17 significant digits, with `comment` (when not empty) as a
+/// `#` line after the header keyword. The one OFF writer: surface output (volume/writers.h)
+/// and diagnostics (--debug-dir) both use it.
+void write_off(std::ostream& out, const SurfaceMesh& mesh, const std::string& comment = "");
+/// The same into a file; false when the file cannot be written.
 bool write_off(const std::string& path, const SurfaceMesh& mesh);
 
 }  // namespace arbormesh::core
