@@ -231,13 +231,29 @@ core::SurfaceMesh open_and_remesh(core::SurfaceMesh initial, bool remesh_closed_
   return out;
 }
 
-/// A surface built from the skin meshed at one subdivision level, scored as in
-/// build_joint_surface (0: passes check_joint_surface).
+/// A candidate joint surface with its check_joint_surface score: 0 passes; topological
+/// problems (4) weigh more than ring normals (2) and more than the 20 degree rule (1); -1 for
+/// no surface yet.
 struct Attempt {
   core::SurfaceMesh mesh;
   int score = -1;
-  std::string problems;
+  std::string problems;  ///< "; "-separated, for the warning when the best one still fails
+  bool better_than(const Attempt& other) const { return score >= 0 && (other.score < 0 || score < other.score); }
 };
+
+Attempt scored(core::SurfaceMesh mesh, const std::vector<core::Port>& ports) {
+  const SurfaceCheck check = check_joint_surface(mesh, ports);
+  Attempt a;
+  a.mesh = std::move(mesh);
+  a.score = (check.valid() ? 0 : 4) + (check.fraction_below_20deg > 0.01 ? 1 : 0) +
+            (check.max_ring_normal_deg > 10.0 ? 2 : 0);
+  for (const std::string& problem : check.problems) a.problems += "; " + problem;
+  if (check.fraction_below_20deg > 0.01)
+    a.problems += "; " + std::to_string(100.0 * check.fraction_below_20deg) + "% of triangles below 20 degrees";
+  if (check.max_ring_normal_deg > 10.0)
+    a.problems += "; normals at a ring " + std::to_string(check.max_ring_normal_deg) + " degrees off the tube";
+  return a;
+}
 
 /// Skin -> openings -> the two remeshing routes, from one CGAL skin mesh with `subdivisions`
 /// steps. @throws core::MeshingError when no route gives a surface
@@ -333,37 +349,20 @@ Attempt build_from_skin(const std::vector<detail::SkinBall>& balls, const std::v
   // them in a loop that winds back about the port axis (no opening), and a bad start can leave
   // bad triangles behind; route 1 costs about twice as much and is tried only when route 0
   // fails or its result fails check_joint_surface. The better result is kept.
-  core::SurfaceMesh best;
-  int best_score = -1;
-  std::string failure, best_problems;
-  for (int route = 0; route < 2 && best_score != 0; ++route) {
+  Attempt best;
+  std::string failure;
+  for (int route = 0; route < 2 && best.score != 0; ++route) {
     try {
-      core::SurfaceMesh out = open_and_remesh(initial, route == 1, ports, rows, surface, options, max_faces, frame,
-                                              model, inf);
-      const SurfaceCheck check = check_joint_surface(out, model_ports);
-      // 0: valid; then topological problems (worst) above quality problems.
-      int score = 0;
-      if (!check.valid()) score += 4;
-      if (check.fraction_below_20deg > 0.01) score += 1;
-      if (check.max_ring_normal_deg > 10.0) score += 2;
-      if (best_score < 0 || score < best_score) {
-        best = std::move(out);
-        best_score = score;
-        best_problems.clear();
-        for (const std::string& problem : check.problems) best_problems += "; " + problem;
-        if (check.fraction_below_20deg > 0.01)
-          best_problems += "; " + std::to_string(100.0 * check.fraction_below_20deg) + "% of triangles below 20 degrees";
-        if (check.max_ring_normal_deg > 10.0)
-          best_problems += "; normals at a ring " + std::to_string(check.max_ring_normal_deg) + " degrees off the tube";
-      }
+      Attempt a = scored(open_and_remesh(initial, route == 1, ports, rows, surface, options, max_faces, frame, model, inf),
+                         model_ports);
+      if (a.better_than(best)) best = std::move(a);
     } catch (const core::MeshingError& e) {
       failure = e.what();
     }
   }
-  if (best_score < 0) throw core::MeshingError(who + ": " + failure);
-  return {std::move(best), best_score, best_problems};
+  if (best.score < 0) throw core::MeshingError(who + ": " + failure);
+  return best;
 }
-
 
 }  // namespace
 
@@ -429,7 +428,7 @@ core::SurfaceMesh build_joint_surface(const skeleton::TreeModel& model, int join
   for (int subdivisions = options.subdivisions; subdivisions <= last && best.score != 0; ++subdivisions) {
     try {
       Attempt a = build_from_skin(balls, ports, frame, model, options, subdivisions, who, inf);
-      if (best.score < 0 || a.score < best.score) best = std::move(a);
+      if (a.better_than(best)) best = std::move(a);
     } catch (const core::MeshingError& e) {
       if (failure.empty()) failure = e.what();
     }
