@@ -155,9 +155,6 @@ struct Active {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
   double radius = 0.0;
-  /// Where the ball was before its last advance (the joint node before the first): the start
-  /// of the chord the port bend rule measures.
-  Eigen::Vector3d previous = Eigen::Vector3d::Zero();
   /// Indices into the group's dormant balls of the last kTrailTested positions this ball left
   /// behind (its own trail, newest last).
   std::vector<std::size_t> trail;
@@ -200,7 +197,6 @@ class Placer {
         a.end = e;
         // §4.1.2: P_i starts at P_TJ + r_i D_i, r_i the branch radius at the joint.
         a.k = e.side == 0 ? c.radius_at(0.0) : c.radius_at(c.length());
-        a.previous = e.side == 0 ? c.point_at(0.0) : c.point_at(c.length());
         set_ball(a);
         g.active.push_back(a);
       }
@@ -277,10 +273,15 @@ class Placer {
             ball_disturbs_port_circle(a.centre, a.axis, a.radius, centre, radius, options_.shrink));
   }
 
-  /// The port bend rule (PlacementOptions::max_port_bend).
-  bool bends_at_port(const Active& a) const {
+  /// The port bend rule (PlacementOptions::max_port_bend): the chord from where the ball was
+  /// before its last advance (its newest trail ball; the joint node before the first advance).
+  bool bends_at_port(const Active& a, const Group& g) const {
     if (options_.max_port_bend >= 180.0) return false;
-    const Eigen::Vector3d chord = a.centre - a.previous;
+    const BranchCurve& c = curve(a.end.branch);
+    const Eigen::Vector3d previous = !a.trail.empty() ? g.dormant[a.trail.back()].centre
+                                     : a.end.side == 0 ? c.point_at(0.0)
+                                                       : c.point_at(c.length());
+    const Eigen::Vector3d chord = a.centre - previous;
     const double length = chord.norm();
     if (length <= 1e-9 * a.radius) return false;
     return chord.dot(a.axis) < std::cos(options_.max_port_bend * 3.14159265358979323846 / 180.0) * length;
@@ -426,7 +427,7 @@ class Placer {
       bool any = false;
       for (std::size_t i = 0; i < gg.active.size(); ++i) {
         Active& a = gg.active[i];
-        hit[i] = bends_at_port(a) || corner_ahead(a);
+        hit[i] = bends_at_port(a, gg) || corner_ahead(a);
         for (std::size_t j = 0; j < gg.active.size() && !hit[i]; ++j) {
           if (j == i) continue;
           ++gg.tests;
@@ -461,7 +462,6 @@ class Placer {
         gg.dormant.push_back(as_dormant(a));  // B_i duplicated into B_dormant (§4.1.2)
         a.trail.push_back(gg.dormant.size() - 1);
         if (a.trail.size() > kTrailTested) a.trail.erase(a.trail.begin());
-        a.previous = a.centre;
         a.k += options_.step * a.radius;      // k_i = k_i + r_i
         set_ball(a);
         a.checked = 0;
