@@ -7,9 +7,9 @@
 #include <set>
 #include <sstream>
 
-#include "arbormesh/branches/branch_surface.h"
 #include "arbormesh/core/error.h"
 #include "sketch_tree.h"
+#include "trunk_piece.h"
 #include "arbormesh/skeleton/tree_model.h"
 #include "arbormesh/volume/assemble.h"
 #include "arbormesh/volume/inp.h"
@@ -34,13 +34,7 @@ struct Trunk {
 Trunk make_trunk() {
   Trunk t;
   t.model = skeleton::build_tree_model(test::chain_tree({{0, 0, 0}, {0, 0, kLength / 2}, {0, 0, kLength}}, kRadius));
-  auto s = branches::build_branch_surface(t.model, 0);
-  core::Piece p;
-  p.kind = core::PieceKind::trunk;
-  p.id = 0;
-  p.name = "trunk_0";
-  p.surface = std::move(s.mesh);
-  p.base_faces = std::move(s.base_faces);
+  core::Piece p = test::trunk_piece(t.model);
   p.radius = kRadius;
   t.pieces.push_back(std::move(p));
   t.infos = volume::piece_infos(t.pieces);

@@ -11,6 +11,7 @@
 #include "arbormesh/branches/branch_surface.h"
 #include "arbormesh/core/error.h"
 #include "sketch_tree.h"
+#include "trunk_piece.h"
 #include "arbormesh/skeleton/tree_model.h"
 #include "arbormesh/volume/assemble.h"
 #include "arbormesh/volume/quality.h"
@@ -25,16 +26,7 @@ skeleton::Tree straight_trunk(double length, double radius) {
   return test::chain_tree({{0, 0, 0}, {0.1, 0, length / 2}, {0.2, 0, length}}, radius);
 }
 
-core::Piece trunk_piece(const skeleton::TreeModel& model) {
-  auto s = branches::build_branch_surface(model, 0);
-  core::Piece p;
-  p.kind = core::PieceKind::trunk;
-  p.id = 0;
-  p.name = "trunk_0";
-  p.surface = std::move(s.mesh);
-  p.base_faces = std::move(s.base_faces);
-  return p;
-}
+using test::trunk_piece;
 
 /// A straight trunk cut in two pieces at a port half-way up: piece 0 from the ground to the
 /// cut, piece 1 from the cut to a rounded tip. Both sides use the same ring points; the cut's
