@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -27,17 +28,34 @@ struct Run {
   double seconds = 0.0;
   std::size_t triangles = 0, largest = 0;
   int failed = 0;
+  int retried = 0;  ///< joints that needed more than the first remeshing route
+  std::uint64_t checksum = 0;  ///< of every joint's positions (bits) and triangles, in joint order
   double skin = 0.0, opening = 0.0, remesh = 0.0;  ///< summed over joints (thread seconds)
 };
+
+/// FNV-1a over the bytes of a joint surface: equal checksums mean bit-identical surfaces.
+std::uint64_t fnv1a(const arbormesh::core::SurfaceMesh& m) {
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&h](const void* data, std::size_t bytes) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < bytes; ++i) h = (h ^ p[i]) * 1099511628211ull;
+  };
+  for (const auto& x : m.positions) mix(x.data(), 3 * sizeof(double));
+  for (const auto& t : m.triangles) mix(t.data(), sizeof(t));
+  return h;
+}
 
 Run run(const arbormesh::skeleton::TreeModel& model, int count, bool parallel) {
   std::vector<std::size_t> faces(static_cast<std::size_t>(count), 0);
   std::vector<char> failed(static_cast<std::size_t>(count), 0);
+  std::vector<std::uint64_t> sums(static_cast<std::size_t>(count), 0);
   std::vector<arbormesh::joints::JointSurfaceInfo> info(static_cast<std::size_t>(count));
   auto one = [&](int j) {
     try {
-      faces[static_cast<std::size_t>(j)] =
-          arbormesh::joints::build_joint_surface(model, j, {}, &info[static_cast<std::size_t>(j)]).triangles.size();
+      const arbormesh::core::SurfaceMesh m =
+          arbormesh::joints::build_joint_surface(model, j, {}, &info[static_cast<std::size_t>(j)]);
+      faces[static_cast<std::size_t>(j)] = m.triangles.size();
+      sums[static_cast<std::size_t>(j)] = fnv1a(m);
     } catch (const std::exception&) {
       failed[static_cast<std::size_t>(j)] = 1;
     }
@@ -53,6 +71,8 @@ Run run(const arbormesh::skeleton::TreeModel& model, int count, bool parallel) {
     r.triangles += faces[static_cast<std::size_t>(j)];
     r.largest = std::max(r.largest, faces[static_cast<std::size_t>(j)]);
     r.failed += failed[static_cast<std::size_t>(j)];
+    r.retried += info[static_cast<std::size_t>(j)].routes > 1 ? 1 : 0;
+    r.checksum = r.checksum * 1099511628211ull ^ sums[static_cast<std::size_t>(j)];
     r.skin += info[static_cast<std::size_t>(j)].seconds_skin;
     r.opening += info[static_cast<std::size_t>(j)].seconds_opening;
     r.remesh += info[static_cast<std::size_t>(j)].seconds_remesh;
@@ -74,16 +94,20 @@ int main(int argc, char** argv) {
     if (argc > 2) count = std::min(count, std::stoi(argv[2]));
     std::printf("%s: %d joints (of %zu)\n", path.c_str(), count, model.joints.size());
     const Run serial = run(model, count, false);
-    std::printf("1 thread : %.2f s, %.1f joints/s, %zu triangles (%.0f per joint, largest %zu), %d failed\n",
+    std::printf("1 thread : %.2f s, %.1f joints/s, %zu triangles (%.0f per joint, largest %zu), %d failed, "
+                "checksum %016llx\n",
                 serial.seconds, count / serial.seconds, serial.triangles,
-                static_cast<double>(serial.triangles) / std::max(count, 1), serial.largest, serial.failed);
-    std::printf("  stages (1 thread): skin %.2f s, openings %.2f s, remeshing %.2f s, other %.2f s\n", serial.skin,
-                serial.opening, serial.remesh, serial.seconds - serial.skin - serial.opening - serial.remesh);
+                static_cast<double>(serial.triangles) / std::max(count, 1), serial.largest, serial.failed,
+                static_cast<unsigned long long>(serial.checksum));
+    std::printf("  stages (1 thread): skin %.2f s, openings %.2f s, remeshing %.2f s, other %.2f s; "
+                "%d joints needed a second route or a finer skin\n",
+                serial.skin, serial.opening, serial.remesh, serial.seconds - serial.skin - serial.opening - serial.remesh,
+                serial.retried);
     const int threads = tbb::this_task_arena::max_concurrency();
     const Run par = run(model, count, true);
     std::printf("%d threads: %.2f s, %.1f joints/s, %zu triangles, %d failed%s\n", threads, par.seconds,
                 count / par.seconds, par.triangles, par.failed,
-                par.triangles == serial.triangles ? " (same as 1 thread)" : " (DIFFERS from 1 thread)");
+                par.checksum == serial.checksum ? " (bit-identical to 1 thread)" : " (DIFFERS from 1 thread)");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_joints: %s\n", e.what());
     return 1;

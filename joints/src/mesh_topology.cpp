@@ -1,7 +1,6 @@
 #include "mesh_topology.h"
 
 #include <algorithm>
-#include <cstdint>
 
 namespace arbormesh::joints::detail {
 
@@ -9,62 +8,67 @@ namespace {
 
 std::size_t at(int i) { return static_cast<std::size_t>(i); }
 
-std::uint64_t directed_key(int a, int b) {
-  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
-}
-
 }  // namespace
 
-FaceAdjacency::FaceAdjacency(const core::SurfaceMesh& mesh) {
-  const std::size_t nf = mesh.triangles.size();
-  across_.assign(nf, {-1, -1, -1});
-  // Faces around each vertex (CSR), then each edge a->b looks for faces around a holding b.
-  std::vector<int> offset(mesh.positions.size() + 1, 0);
+DirectedEdges::DirectedEdges(const core::SurfaceMesh& mesh) : offset_(mesh.positions.size() + 1, 0) {
   for (const auto& t : mesh.triangles)
-    for (const int v : t) ++offset[at(v) + 1];
-  for (std::size_t v = 0; v < mesh.positions.size(); ++v) offset[v + 1] += offset[v];
-  std::vector<int> faces(at(offset.back()));
-  std::vector<int> fill(offset.begin(), offset.end() - 1);
-  for (std::size_t f = 0; f < nf; ++f)
-    for (const int v : mesh.triangles[f]) faces[at(fill[at(v)]++)] = static_cast<int>(f);
-  for (std::size_t f = 0; f < nf; ++f) {
+    for (const int v : t) ++offset_[at(v) + 1];
+  for (std::size_t v = 0; v + 1 < offset_.size(); ++v) offset_[v + 1] += offset_[v];
+  to_.resize(at(offset_.back()));
+  face_.resize(to_.size());
+  std::vector<int> fill(offset_.begin(), offset_.end() - 1);
+  for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
     const auto& t = mesh.triangles[f];
-    for (int k = 0; k < 3; ++k) {
-      const int a = t[static_cast<std::size_t>(k)], b = t[static_cast<std::size_t>((k + 1) % 3)];
-      int opposite = -1, same = 0, uses = 0;
-      for (int i = offset[at(a)]; i < offset[at(a) + 1]; ++i) {
-        const int g = faces[at(i)];
-        if (g == static_cast<int>(f)) continue;
-        const auto& u = mesh.triangles[at(g)];
-        for (int j = 0; j < 3; ++j) {
-          const int c = u[static_cast<std::size_t>(j)], d = u[static_cast<std::size_t>((j + 1) % 3)];
-          if (c == b && d == a) opposite = g, ++uses;
-          if (c == a && d == b) ++same;
-        }
-      }
-      if (same > 0 || uses > 1) {
-        ++defects_;  // non-manifold or inconsistently oriented: treat as a boundary
-        continue;
-      }
-      across_[f][static_cast<std::size_t>(k)] = opposite;
+    for (std::size_t k = 0; k < 3; ++k) {
+      const std::size_t slot = at(fill[at(t[k])]++);
+      to_[slot] = t[(k + 1) % 3];
+      face_[slot] = static_cast<int>(f);
     }
   }
 }
 
+int FaceAdjacency::neighbour(int face, int k) const {
+  const auto& t = mesh_.triangles[at(face)];
+  const int a = t[at(k)], b = t[at((k + 1) % 3)];
+  int opposite = -1, uses = 0;
+  for (int i = edges_.begin(b); i < edges_.end(b); ++i)
+    if (edges_.to(i) == a && edges_.face(i) != face) opposite = edges_.face(i), ++uses;
+  if (uses > 1) return -1;  // non-manifold edge
+  for (int i = edges_.begin(a); i < edges_.end(a); ++i)
+    if (edges_.to(i) == b && edges_.face(i) != face) return -1;  // inconsistently oriented
+  return opposite;
+}
+
+int FaceAdjacency::defects() const {
+  int count = 0;
+  for (std::size_t f = 0; f < mesh_.triangles.size(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const auto& t = mesh_.triangles[f];
+      const int a = t[at(k)], b = t[at((k + 1) % 3)];
+      int same = 0, uses = 0;
+      for (int i = edges_.begin(b); i < edges_.end(b); ++i)
+        if (edges_.to(i) == a && edges_.face(i) != static_cast<int>(f)) ++uses;
+      for (int i = edges_.begin(a); i < edges_.end(a); ++i)
+        if (edges_.to(i) == b && edges_.face(i) != static_cast<int>(f)) ++same;
+      if (same > 0 || uses > 1) ++count;
+    }
+  return count;
+}
+
 std::vector<std::vector<int>> boundary_loops(const core::SurfaceMesh& mesh) {
-  // Directed edges, sorted: a -> b is on the boundary when b -> a is not there.
-  std::vector<std::uint64_t> directed;
-  directed.reserve(3 * mesh.triangles.size());
-  for (const auto& t : mesh.triangles)
-    for (int k = 0; k < 3; ++k)
-      directed.push_back(directed_key(t[static_cast<std::size_t>(k)], t[static_cast<std::size_t>((k + 1) % 3)]));
-  std::sort(directed.begin(), directed.end());
-  // Boundary edge a -> b: next_of[a] = b (the first one, in key order, when a vertex has several).
+  // a -> b is on the boundary when b -> a is not there. next_of[a] = b, the smallest such b
+  // when a vertex has several.
+  const DirectedEdges edges(mesh);
   std::vector<int> next_of(mesh.positions.size(), -1);
-  for (const std::uint64_t key : directed) {
-    const int a = static_cast<int>(key >> 32), b = static_cast<int>(key & 0xFFFFFFFFu);
-    if (next_of[at(a)] < 0 && !std::binary_search(directed.begin(), directed.end(), directed_key(b, a)))
-      next_of[at(a)] = b;
+  for (std::size_t va = 0; va < mesh.positions.size(); ++va) {
+    const int a = static_cast<int>(va);
+    for (int i = edges.begin(a); i < edges.end(a); ++i) {
+      const int b = edges.to(i);
+      if (next_of[va] >= 0 && next_of[va] <= b) continue;
+      bool paired = false;
+      for (int j = edges.begin(b); j < edges.end(b) && !paired; ++j) paired = edges.to(j) == a;
+      if (!paired) next_of[va] = b;
+    }
   }
   std::vector<char> done(mesh.positions.size(), 0);
   std::vector<std::vector<int>> loops;

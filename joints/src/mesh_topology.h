@@ -9,20 +9,36 @@
 
 namespace arbormesh::joints::detail {
 
+/// The directed edges of a triangle mesh grouped by their first vertex (CSR): edge i of vertex a
+/// runs a -> to(i) in face(i), for begin(a) <= i < end(a). Building it is linear in the mesh.
+class DirectedEdges {
+ public:
+  explicit DirectedEdges(const core::SurfaceMesh& mesh);
+  int begin(int a) const { return offset_[static_cast<std::size_t>(a)]; }
+  int end(int a) const { return offset_[static_cast<std::size_t>(a) + 1]; }
+  int to(int i) const { return to_[static_cast<std::size_t>(i)]; }
+  int face(int i) const { return face_[static_cast<std::size_t>(i)]; }
+
+ private:
+  std::vector<int> offset_, to_, face_;
+};
+
 /// For every face and each of its edges (k: from corner k to corner k+1), the face across that
 /// edge, or -1 on a boundary. An edge used by more than two faces (non-manifold) or twice in
 /// the same direction (inconsistent orientation) counts as a boundary on every use and is
-/// reported by `defects`.
+/// reported by `defects`. Construction is linear and cheap; each query looks at the edges of
+/// two vertices, so a flood fill over part of a mesh costs only that part. The mesh must stay
+/// alive and unchanged while the adjacency is used.
 class FaceAdjacency {
  public:
-  explicit FaceAdjacency(const core::SurfaceMesh& mesh);
-  int neighbour(int face, int k) const { return across_[static_cast<std::size_t>(face)][static_cast<std::size_t>(k)]; }
-  /// Number of edge uses that are non-manifold or inconsistently oriented.
-  int defects() const { return defects_; }
+  explicit FaceAdjacency(const core::SurfaceMesh& mesh) : mesh_(mesh), edges_(mesh) {}
+  int neighbour(int face, int k) const;
+  /// Number of edge uses that are non-manifold or inconsistently oriented (a full pass).
+  int defects() const;
 
  private:
-  std::vector<std::array<int, 3>> across_;
-  int defects_ = 0;
+  const core::SurfaceMesh& mesh_;
+  DirectedEdges edges_;
 };
 
 /// Boundary loops (directed edges without an opposite edge), each as vertex indices in the

@@ -580,12 +580,10 @@ struct SkinProjector::Impl {
   const std::vector<double>& sizes;
   std::vector<Triangle> triangles;
   Tree tree;
-  FaceAdjacency adjacency;
-  std::vector<int> vertex_face_offset, vertex_faces;  // faces around each vertex (CSR)
 
   Impl(const core::SurfaceMesh& r, const MixedComplex& k, const std::vector<int>& fc, const std::vector<int>& fz,
        const std::vector<Collar>& c, const std::vector<double>& s)
-      : reference(r), skin(k), face_cell(fc), face_zone(fz), collars(c), sizes(s), adjacency(r) {
+      : reference(r), skin(k), face_cell(fc), face_zone(fz), collars(c), sizes(s) {
     triangles.reserve(r.triangles.size());
     for (const auto& t : r.triangles)
       triangles.emplace_back(to_point(r.positions[static_cast<std::size_t>(t[0])]),
@@ -593,14 +591,6 @@ struct SkinProjector::Impl {
                              to_point(r.positions[static_cast<std::size_t>(t[2])]));
     tree.insert(triangles.begin(), triangles.end());
     tree.accelerate_distance_queries();
-    vertex_face_offset.assign(r.positions.size() + 1, 0);
-    for (const auto& t : r.triangles)
-      for (const int v : t) ++vertex_face_offset[static_cast<std::size_t>(v) + 1];
-    for (std::size_t v = 0; v < r.positions.size(); ++v) vertex_face_offset[v + 1] += vertex_face_offset[v];
-    vertex_faces.resize(static_cast<std::size_t>(vertex_face_offset.back()));
-    std::vector<int> fill(vertex_face_offset.begin(), vertex_face_offset.end() - 1);
-    for (std::size_t f = 0; f < r.triangles.size(); ++f)
-      for (const int v : r.triangles[f]) vertex_faces[static_cast<std::size_t>(fill[static_cast<std::size_t>(v)]++)] = static_cast<int>(f);
   }
 
   Vec corner(std::size_t f, int k) const {

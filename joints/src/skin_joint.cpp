@@ -352,6 +352,7 @@ Attempt build_from_skin(const std::vector<detail::SkinBall>& balls, const std::v
   Attempt best;
   std::string failure;
   for (int route = 0; route < 2 && best.score != 0; ++route) {
+    ++inf.routes;
     try {
       Attempt a = scored(open_and_remesh(initial, route == 1, ports, rows, surface, options, max_faces, frame, model, inf),
                          model_ports);

@@ -49,6 +49,9 @@ struct JointSurfaceInfo {
   int balls = 0;
   int skin_attempts = 0;          ///< CGAL runs needed (perturbation retries + 1)
   int skin_triangles = 0;         ///< triangles of the reference skin mesh
+  /// Surfaces built and checked: 1 when the first remeshing route passes; more when the
+  /// closed-first route or a finer skin had to be tried (each costs about a whole joint).
+  int routes = 0;
   /// Per port (in ModelJoint::ports order): max |rho - r| / r of the skin's section at the port
   /// plane before the collar (0 when the ring lies on the skin).
   std::vector<double> port_deviation;
