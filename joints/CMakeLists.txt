@@ -1,10 +1,11 @@
 # arbormesh::joints: skin-surface joint pieces (see README.md). CGAL stays private: only
-# skin_surface.cpp (Skin_surface_3), remesh.cpp (Surface_mesh, AABB tree) and
+# skin_surface.cpp (Skin_surface_3), remesh.cpp (Surface_mesh) and
 # surface_checks.cpp (self-intersections) include it, so those three compile in parallel with
 # the plain C++ sources.
 find_package(CGAL REQUIRED)
 
 add_library(arbormesh_joints
+  src/closest_point.cpp
   src/mesh_topology.cpp
   src/mixed_complex.cpp
   src/opening.cpp

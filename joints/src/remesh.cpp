@@ -1,8 +1,5 @@
 #include "remesh.h"
 
-#include <CGAL/AABB_traits.h>
-#include <CGAL/AABB_tree.h>
-#include <CGAL/AABB_triangle_primitive.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Simple_cartesian.h>
 #include <CGAL/Surface_mesh.h>
@@ -16,6 +13,8 @@
 #include <utility>
 
 #include "arbormesh/core/error.h"
+#include "closest_point.h"
+#include "mesh_topology.h"
 
 namespace arbormesh::joints::detail {
 
@@ -28,10 +27,6 @@ using VertexIndex = Mesh::Vertex_index;
 using HalfedgeIndex = Mesh::Halfedge_index;
 using EdgeIndex = Mesh::Edge_index;
 using FaceIndex = Mesh::Face_index;
-using Triangle = Kernel::Triangle_3;
-using TriangleIterator = std::vector<Triangle>::const_iterator;
-using Primitive = CGAL::AABB_triangle_primitive<Kernel, TriangleIterator>;
-using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
 
 using Vec = Eigen::Vector3d;
 
@@ -254,14 +249,26 @@ class Remesher {
       if (fixed_[a] && fixed_[b]) continue;
       if (fixed_[a]) std::swap(a, b);
       if (!CGAL::Euler::does_satisfy_link_condition(e, mesh_)) continue;
+      // The merged vertex goes to the middle of the edge, projected onto the surface (b's place
+      // when b is fixed). No unacceptable faces, and no angle below ~6 degrees unless one was
+      // already there (collapsing is how needles go away). Most candidates fail these tests,
+      // so they are tried first on the unprojected middle (which lies within ~h^2/R of the
+      // surface): only the candidates that pass there pay for the projection.
+      auto acceptable = [&](const SkinProjector::Hit& at) {
+        double before_a = 0.0, after_a = 0.0, before_b = 3.0, after_b = 3.0;
+        if (!move_is_safe(a, b, at.point, at.normal, at.size, &before_a, &after_a)) return false;
+        if (!fixed_[b] && !move_is_safe(b, a, at.point, at.normal, at.size, &before_b, &after_b)) return false;
+        return std::min(after_a, after_b) >= std::min({0.1, before_a, before_b});
+      };
       SkinProjector::Hit hit{pos(b), size_[b], normal_[b], hint_[b]};
-      if (!fixed_[b]) hit = surface_.project(0.5 * (pos(a) + pos(b)), hint_[b]);
-      // No unacceptable faces, and no angle below ~6 degrees unless one was already there
-      // (collapsing is how needles go away).
-      double before_a = 0.0, after_a = 0.0, before_b = 3.0, after_b = 3.0;
-      if (!move_is_safe(a, b, hit.point, hit.normal, hit.size, &before_a, &after_a)) continue;
-      if (!fixed_[b] && !move_is_safe(b, a, hit.point, hit.normal, hit.size, &before_b, &after_b)) continue;
-      if (std::min(after_a, after_b) < std::min({0.1, before_a, before_b})) continue;
+      if (!fixed_[b]) {
+        const Vec n = normal_[a] + normal_[b];
+        const SkinProjector::Hit guess{0.5 * (pos(a) + pos(b)), 0.5 * (size_[a] + size_[b]),
+                                       n.squaredNorm() > 0.0 ? Vec(n.normalized()) : normal_[b], hint_[b]};
+        if (!acceptable(guess)) continue;
+        hit = surface_.project(guess.point, hint_[b]);
+      }
+      if (!acceptable(hit)) continue;
       const char keep_fixed = fixed_[b];
       const int keep_origin = origin_[b];
       // collapse_edge keeps one of the two vertex handles; give it b's identity.
@@ -543,34 +550,6 @@ class Remesher {
 
 }  // namespace
 
-namespace {
-
-/// Closest point to p on triangle (a, b, c) [Ericson, Real-Time Collision Detection, 5.1.5].
-/// `feature` receives 0..2 for a vertex (a, b, c), 3..5 for an edge (ab, bc, ca), 6 inside.
-Vec closest_on_triangle(const Vec& p, const Vec& a, const Vec& b, const Vec& c, int* feature) {
-  const Vec ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0.0 && d2 <= 0.0) return *feature = 0, a;
-  const Vec bp = p - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0.0 && d4 <= d3) return *feature = 1, b;
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) return *feature = 3, a + (d1 / (d1 - d3)) * ab;
-  const Vec cp = p - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0.0 && d5 <= d6) return *feature = 2, c;
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) return *feature = 5, a + (d2 / (d2 - d6)) * ac;
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0)
-    return *feature = 4, b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b);
-  const double denom = 1.0 / (va + vb + vc);
-  *feature = 6;
-  return a + ab * (vb * denom) + ac * (vc * denom);
-}
-
-}  // namespace
-
 struct SkinProjector::Impl {
   const core::SurfaceMesh& reference;
   const MixedComplex& skin;
@@ -578,41 +557,58 @@ struct SkinProjector::Impl {
   const std::vector<int>& face_zone;
   const std::vector<Collar>& collars;
   const std::vector<double>& sizes;
-  std::vector<Triangle> triangles;
-  Tree tree;
+  TriangleBvh tree;
+  DirectedEdges around;  ///< faces around each reference vertex (the face of each out-edge)
 
   Impl(const core::SurfaceMesh& r, const MixedComplex& k, const std::vector<int>& fc, const std::vector<int>& fz,
        const std::vector<Collar>& c, const std::vector<double>& s)
-      : reference(r), skin(k), face_cell(fc), face_zone(fz), collars(c), sizes(s) {
-    triangles.reserve(r.triangles.size());
-    for (const auto& t : r.triangles)
-      triangles.emplace_back(to_point(r.positions[static_cast<std::size_t>(t[0])]),
-                             to_point(r.positions[static_cast<std::size_t>(t[1])]),
-                             to_point(r.positions[static_cast<std::size_t>(t[2])]));
-    tree.insert(triangles.begin(), triangles.end());
-    tree.accelerate_distance_queries();
-  }
+      : reference(r), skin(k), face_cell(fc), face_zone(fz), collars(c), sizes(s), tree(r), around(r) {}
 
   Vec corner(std::size_t f, int k) const {
     return reference.positions[static_cast<std::size_t>(reference.triangles[f][static_cast<std::size_t>(k)])];
   }
 
-  /// The closest point on the reference mesh (exact, AABB tree); the closest point on face
-  /// `hint` (when valid) only bounds the search, which makes nearby queries fast.
-  void closest_global(const Vec& x, int hint, Vec* q, std::size_t* face) const {
-    if (hint >= 0 && static_cast<std::size_t>(hint) < reference.triangles.size()) {
-      const std::size_t f = static_cast<std::size_t>(hint);
-      int feature = 6;
-      const Vec h = closest_on_triangle(x, corner(f, 0), corner(f, 1), corner(f, 2), &feature);
-      const auto hit = tree.closest_point_and_primitive(
-          to_point(x), Tree::Point_and_primitive_id(to_point(h), triangles.begin() + static_cast<std::ptrdiff_t>(f)));
-      *face = static_cast<std::size_t>(hit.second - triangles.begin());
-      *q = to_vec(hit.first);
-      return;
+  /// Walks from face f towards x: while the closest point of f is on a vertex or an edge, moves
+  /// to the face around that feature that is closer to x. Ends in a local minimum (or after a
+  /// bounded number of steps) with its closest point in *q.
+  std::size_t descend(const Vec& x, std::size_t f, Vec* q) const {
+    int feature = 6;
+    *q = closest_on_triangle(x, corner(f, 0), corner(f, 1), corner(f, 2), &feature);
+    double best = (x - *q).squaredNorm();
+    for (int step = 0; step < 32 && feature != 6; ++step) {
+      const auto& t = reference.triangles[f];
+      const int k = feature < 3 ? feature : feature - 3;
+      const int ends[2] = {t[static_cast<std::size_t>(k)], feature < 3 ? -1 : t[static_cast<std::size_t>((k + 1) % 3)]};
+      std::size_t next = f;
+      Vec next_q = *q;
+      int next_feature = feature;
+      for (const int v : ends) {
+        if (v < 0) continue;
+        for (int i = around.begin(v); i < around.end(v); ++i) {
+          const std::size_t g = static_cast<std::size_t>(around.face(i));
+          if (g == f) continue;
+          int feature_g = 6;
+          const Vec p = closest_on_triangle(x, corner(g, 0), corner(g, 1), corner(g, 2), &feature_g);
+          const double d = (x - p).squaredNorm();
+          if (d < best) best = d, next = g, next_q = p, next_feature = feature_g;
+        }
+      }
+      if (next == f) break;
+      f = next, *q = next_q, feature = next_feature;
     }
-    const auto hit = tree.closest_point_and_primitive(to_point(x));
-    *face = static_cast<std::size_t>(hit.second - triangles.begin());
-    *q = to_vec(hit.first);
+    return f;
+  }
+
+  /// The closest point on the reference mesh (exact, TriangleBvh). A local descent from face
+  /// `hint` (when valid) gives the search a tight bound, which makes nearby queries fast; the
+  /// tree still finds the global closest point when the descent stops in a local minimum.
+  void closest_global(const Vec& x, int hint, Vec* q, std::size_t* face) const {
+    TriangleBvh::Hit bound;
+    if (hint >= 0 && static_cast<std::size_t>(hint) < reference.triangles.size())
+      bound.face = static_cast<int>(descend(x, static_cast<std::size_t>(hint), &bound.point));
+    const TriangleBvh::Hit hit = tree.closest(x, bound);
+    *face = static_cast<std::size_t>(hit.face);
+    *q = hit.point;
   }
 
   /// The size field at q in face f (barycentric interpolation).
@@ -643,7 +639,7 @@ SkinProjector::Hit SkinProjector::project(const Vec& x, int hint) const {
   const Impl& m = *impl_;
   Vec q;
   std::size_t face = 0;
-  // The closest point on the reference mesh, searched globally (AABB tree). The neighbour
+  // The closest point on the reference mesh, searched globally (TriangleBvh). The neighbour
   // descent from `hint` and the Newton snap onto the exact skin were faster but not robust:
   // the descent stops in local minima and the snap can land on another sheet of a cell's
   // quadric, which folds the mesh (self-intersections, runaway splitting). With the ports

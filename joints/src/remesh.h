@@ -21,10 +21,11 @@
 
 namespace arbormesh::joints::detail {
 
-/// Projection onto the collared skin: the closest point on the reference mesh (AABB tree),
-/// snapped onto the exact skin with Newton steps on the mixed cells' quadrics, then moved
-/// by the collar of the port whose zone it lies in (collar points are first pulled back
-/// through the collar, so the closest point is searched on the plain skin).
+/// Projection onto the collared skin: the exact closest point on the reference mesh (a
+/// TriangleBvh, closest_point.h), with the normal of the exact skin there (the mixed cell's
+/// quadric gradient), then moved by the collar of the port whose zone it lies in (collar
+/// points are first pulled back through the collar, so the closest point is searched on the
+/// plain skin).
 class SkinProjector {
  public:
   /// All arguments must outlive the projector. `face_cell` and `face_zone` have one entry per

@@ -284,7 +284,10 @@ Attempt build_from_skin(const std::vector<detail::SkinBall>& balls, const std::v
   std::vector<int> zones;
   try {
     keep_component_of_ports(reference, ports, who, &face_cell);
-    keep_component_of_ports(initial, ports, who);
+    if (skin.fine_is_coarse)
+      initial = reference;
+    else
+      keep_component_of_ports(initial, ports, who);
     inf.skin_triangles = static_cast<int>(reference.triangles.size());
     inf.port_deviation.clear();
     const detail::FaceAdjacency adjacency(reference);

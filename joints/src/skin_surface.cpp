@@ -155,6 +155,8 @@ std::unordered_map<const void*, int> read_complex(Skin& skin, MixedComplex& out)
   auto& tmc = skin.triangulated_mixed_complex();
   std::unordered_map<const void*, int> cell_index;
   std::unordered_map<const void*, int> quadric_index;
+  cell_index.reserve(tmc.number_of_cells());  // an upper bound: no rehashing
+  quadric_index.reserve(tmc.number_of_cells());
   for (auto c = tmc.finite_cells_begin(); c != tmc.finite_cells_end(); ++c)
     cell_index.emplace(&*c, static_cast<int>(cell_index.size()));
   out.cells.resize(cell_index.size());
@@ -292,9 +294,11 @@ SkinMeshes mesh_skin_surface(const std::vector<SkinBall>& balls, double shrink, 
       CGAL::mesh_skin_surface_3(skin, p);
       if (p.empty() || !p.is_closed() || !p.is_valid()) continue;
       SkinMeshes out;
-      out.coarse = to_surface_mesh(p);
-      CGAL::subdivide_skin_surface_mesh_3(skin, p, subdivisions);
-      if (!p.is_closed() || !p.is_valid()) continue;
+      if (subdivisions > 0) {
+        out.coarse = to_surface_mesh(p);
+        CGAL::subdivide_skin_surface_mesh_3(skin, p, subdivisions);
+        if (!p.is_closed() || !p.is_valid()) continue;
+      }
       out.fine = to_surface_mesh(p);
       const auto cell_index = read_complex(skin, out.complex);
       out.fine_cell.reserve(p.size_of_facets());
@@ -303,10 +307,15 @@ SkinMeshes mesh_skin_surface(const std::vector<SkinBall>& balls, double shrink, 
         out.fine_cell.push_back(it == cell_index.end() ? 0 : it->second);
       }
       // Marching tetrahedra orients facets consistently; make them face outwards.
-      if (signed_volume6(out.coarse) < 0.0) flip_all(out.coarse);
       if (signed_volume6(out.fine) < 0.0) flip_all(out.fine);
-      canonicalize(out.coarse, nullptr);
       canonicalize(out.fine, &out.fine_cell);
+      if (subdivisions > 0) {
+        if (signed_volume6(out.coarse) < 0.0) flip_all(out.coarse);
+        canonicalize(out.coarse, nullptr);
+      } else {
+        out.coarse = out.fine;  // no subdivision: the same mesh
+        out.fine_is_coarse = true;
+      }
       out.attempts = attempt;
       return out;
     } catch (const CGAL::Failure_exception& e) {

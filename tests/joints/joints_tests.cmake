@@ -1,8 +1,11 @@
 # Joint surface tests (CGAL's self-intersection test runs inside arbormesh::joints'
 # check_joint_surface, so the tests need no CGAL themselves). Included from tests/CMakeLists.txt.
+# closest_point_test.cpp is a white-box test of a plain-C++ helper in joints/src.
 find_package(TBB REQUIRED)
 arbormesh_add_test_executable(arbormesh_joints_tests
   SOURCES
+    joints/closest_point_test.cpp
     joints/joint_factory.cpp
     joints/skin_joint_test.cpp
   LIBS arbormesh::joints arbormesh::skeleton TBB::tbb)
+target_include_directories(arbormesh_joints_tests PRIVATE ${PROJECT_SOURCE_DIR}/joints/src)
