@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Joints per second on walnut.mtg at default sizing, with triangle counts: builds every joint
-# surface once on one thread and once on all threads (oneTBB) and checks both give the same
-# triangles. Builds only its own target.
+# surface once on one thread and once on all threads (oneTBB) and checks, by a checksum of every
+# coordinate and triangle, that both give bit-identical surfaces. Also prints the time per stage
+# and how many joints needed a second remeshing route. Builds only its own target.
 #
 # usage: bench/bench_joints.sh [BUILD_DIR] [FILE] [MAX_JOINTS]
 #   BUILD_DIR   a configured tree that includes bench/joints.cmake (default: build/)

@@ -98,7 +98,7 @@ struct SkinArenaAllocator {
 #include <cmath>
 #include <cstdint>
 #include <string>
-#include <unordered_map>
+#include <utility>
 
 #include "arbormesh/core/error.h"
 
@@ -150,31 +150,78 @@ Quadric read_quadric(Skin::Quadratic_surface& q) {
 
 /// Flattens the triangulated mixed complex and reads one quadric per mixed cell. Returns the
 /// cell index of every TMC cell handle (for the facets' start cells).
-std::unordered_map<const void*, int> read_complex(Skin& skin, MixedComplex& out) {
+/// Addresses -> dense indices 0, 1, 2, ... in insertion order: an open-addressing table
+/// (linear probing, power-of-two size, kept at most half full), one allocation for all
+/// entries where a node-based map makes one per entry.
+class AddressIndex {
+ public:
+  explicit AddressIndex(std::size_t expected) { rehash(expected); }
+  /// The index of p, given the next one when p is new.
+  int insert(const void* p) {
+    if (2 * (static_cast<std::size_t>(size_) + 1) > slots_.size()) rehash(static_cast<std::size_t>(size_) + 1);
+    std::size_t i = slot(p);
+    for (; slots_[i].first; i = (i + 1) & mask_)
+      if (slots_[i].first == p) return slots_[i].second;
+    slots_[i] = {p, size_};
+    return size_++;
+  }
+  /// The index of p, or -1.
+  int find(const void* p) const {
+    for (std::size_t i = slot(p); slots_[i].first; i = (i + 1) & mask_)
+      if (slots_[i].first == p) return slots_[i].second;
+    return -1;
+  }
+  int size() const { return size_; }
+
+ private:
+  std::size_t slot(const void* p) const {
+    std::uint64_t x = static_cast<std::uint64_t>(reinterpret_cast<std::uintptr_t>(p));
+    x ^= x >> 31;
+    x *= 0x9E3779B97F4A7C15ull;
+    return static_cast<std::size_t>(x >> 20) & mask_;
+  }
+  void rehash(std::size_t expected) {
+    std::size_t n = 16;
+    while (n < 2 * expected) n *= 2;
+    std::vector<std::pair<const void*, int>> old(n, {nullptr, -1});
+    old.swap(slots_);
+    mask_ = n - 1;
+    for (const auto& [p, index] : old) {
+      if (!p) continue;
+      std::size_t i = slot(p);
+      while (slots_[i].first) i = (i + 1) & mask_;
+      slots_[i] = {p, index};
+    }
+  }
+  std::vector<std::pair<const void*, int>> slots_;
+  std::size_t mask_ = 0;
+  int size_ = 0;
+};
+
+AddressIndex read_complex(Skin& skin, MixedComplex& out) {
   std::vector<Quadric>& quadrics = out.quadrics;
   auto& tmc = skin.triangulated_mixed_complex();
-  std::unordered_map<const void*, int> cell_index;
-  std::unordered_map<const void*, int> quadric_index;
-  cell_index.reserve(tmc.number_of_cells());  // an upper bound: no rehashing
-  quadric_index.reserve(tmc.number_of_cells());
-  for (auto c = tmc.finite_cells_begin(); c != tmc.finite_cells_end(); ++c)
-    cell_index.emplace(&*c, static_cast<int>(cell_index.size()));
-  out.cells.resize(cell_index.size());
-  out.neighbours.resize(cell_index.size());
-  out.quadric.resize(cell_index.size());
-  for (auto c = tmc.finite_cells_begin(); c != tmc.finite_cells_end(); ++c) {
-    const std::size_t i = static_cast<std::size_t>(cell_index.at(&*c));
+  AddressIndex cell_index(tmc.number_of_cells());  // an upper bound: no rehashing
+  AddressIndex quadric_index(64);
+  for (auto c = tmc.finite_cells_begin(); c != tmc.finite_cells_end(); ++c) cell_index.insert(&*c);
+  const std::size_t n = static_cast<std::size_t>(cell_index.size());
+  out.cells.resize(n);
+  out.neighbours.resize(n);
+  out.quadric.resize(n);
+  std::size_t i = 0;  // finite cells come in the order they were numbered
+  for (auto c = tmc.finite_cells_begin(); c != tmc.finite_cells_end(); ++c, ++i) {
     for (int k = 0; k < 4; ++k) {
       const auto& p = c->vertex(k)->point();
       out.cells[i][static_cast<std::size_t>(k)] =
           Eigen::Vector3d(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z()));
-      const auto n = c->neighbor(k);
-      out.neighbours[i][static_cast<std::size_t>(k)] = tmc.is_infinite(n) ? -1 : cell_index.at(&*n);
+      const auto nb = c->neighbor(k);
+      out.neighbours[i][static_cast<std::size_t>(k)] = tmc.is_infinite(nb) ? -1 : cell_index.find(&*nb);
     }
     Skin::Quadratic_surface* q = c->info().second.get();
-    const auto [it, inserted] = quadric_index.emplace(q, static_cast<int>(quadrics.size()));
-    if (inserted) quadrics.push_back(read_quadric(*q));
-    out.quadric[i] = it->second;
+    const int before = quadric_index.size();
+    const int index = quadric_index.insert(q);
+    if (index == before) quadrics.push_back(read_quadric(*q));
+    out.quadric[i] = index;
   }
   return cell_index;
 }
@@ -183,10 +230,9 @@ core::SurfaceMesh to_surface_mesh(const Polyhedron& p) {
   core::SurfaceMesh m;
   m.positions.reserve(p.size_of_vertices());
   m.triangles.reserve(p.size_of_facets());
-  std::unordered_map<const void*, int> index;
-  index.reserve(p.size_of_vertices());
+  AddressIndex index(p.size_of_vertices());
   for (auto v = p.vertices_begin(); v != p.vertices_end(); ++v) {
-    index.emplace(&*v, static_cast<int>(m.positions.size()));
+    index.insert(&*v);  // the index of m.positions
     const auto& q = v->point();
     m.positions.emplace_back(q.x(), q.y(), q.z());
   }
@@ -195,7 +241,7 @@ core::SurfaceMesh to_surface_mesh(const Polyhedron& p) {
     std::array<int, 3> t{};
     int n = 0;
     do {
-      if (n < 3) t[static_cast<std::size_t>(n)] = index.at(&*h->vertex());
+      if (n < 3) t[static_cast<std::size_t>(n)] = index.find(&*h->vertex());
       ++n;
     } while (++h != f->facet_begin());
     if (n != 3) throw core::ExternalToolError("CGAL skin surface returned a non-triangular facet");
@@ -303,8 +349,7 @@ SkinMeshes mesh_skin_surface(const std::vector<SkinBall>& balls, double shrink, 
       const auto cell_index = read_complex(skin, out.complex);
       out.fine_cell.reserve(p.size_of_facets());
       for (auto f = p.facets_begin(); f != p.facets_end(); ++f) {
-        const auto it = cell_index.find(&*f->tmc_ch);
-        out.fine_cell.push_back(it == cell_index.end() ? 0 : it->second);
+        out.fine_cell.push_back(std::max(0, cell_index.find(&*f->tmc_ch)));
       }
       // Marching tetrahedra orients facets consistently; make them face outwards.
       if (signed_volume6(out.fine) < 0.0) flip_all(out.fine);
