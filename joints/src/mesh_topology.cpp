@@ -27,30 +27,30 @@ DirectedEdges::DirectedEdges(const core::SurfaceMesh& mesh) : offset_(mesh.posit
   }
 }
 
-int FaceAdjacency::neighbour(int face, int k) const {
+int FaceAdjacency::across(int face, int k, bool* defect) const {
   const auto& t = mesh_.triangles[at(face)];
   const int a = t[at(k)], b = t[at((k + 1) % 3)];
   int opposite = -1, uses = 0;
   for (int i = edges_.begin(b); i < edges_.end(b); ++i)
     if (edges_.to(i) == a && edges_.face(i) != face) opposite = edges_.face(i), ++uses;
-  if (uses > 1) return -1;  // non-manifold edge
-  for (int i = edges_.begin(a); i < edges_.end(a); ++i)
-    if (edges_.to(i) == b && edges_.face(i) != face) return -1;  // inconsistently oriented
-  return opposite;
+  bool same = false;  // another face with a -> b: inconsistently oriented
+  for (int i = edges_.begin(a); i < edges_.end(a) && !same; ++i) same = edges_.to(i) == b && edges_.face(i) != face;
+  *defect = same || uses > 1;
+  return *defect ? -1 : opposite;
+}
+
+int FaceAdjacency::neighbour(int face, int k) const {
+  bool defect = false;
+  return across(face, k, &defect);
 }
 
 int FaceAdjacency::defects() const {
   int count = 0;
   for (std::size_t f = 0; f < mesh_.triangles.size(); ++f)
     for (int k = 0; k < 3; ++k) {
-      const auto& t = mesh_.triangles[f];
-      const int a = t[at(k)], b = t[at((k + 1) % 3)];
-      int same = 0, uses = 0;
-      for (int i = edges_.begin(b); i < edges_.end(b); ++i)
-        if (edges_.to(i) == a && edges_.face(i) != static_cast<int>(f)) ++uses;
-      for (int i = edges_.begin(a); i < edges_.end(a); ++i)
-        if (edges_.to(i) == b && edges_.face(i) != static_cast<int>(f)) ++same;
-      if (same > 0 || uses > 1) ++count;
+      bool defect = false;
+      across(static_cast<int>(f), k, &defect);
+      count += defect ? 1 : 0;
     }
   return count;
 }

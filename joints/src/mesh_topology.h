@@ -37,6 +37,9 @@ class FaceAdjacency {
   int defects() const;
 
  private:
+  /// The face across edge k of `face`, or -1; *defect tells whether the edge is non-manifold
+  /// or inconsistently oriented.
+  int across(int face, int k, bool* defect) const;
   const core::SurfaceMesh& mesh_;
   DirectedEdges edges_;
 };

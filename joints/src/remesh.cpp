@@ -639,11 +639,12 @@ SkinProjector::Hit SkinProjector::project(const Vec& x, int hint) const {
   const Impl& m = *impl_;
   Vec q;
   std::size_t face = 0;
-  // The closest point on the reference mesh, searched globally (TriangleBvh). The neighbour
-  // descent from `hint` and the Newton snap onto the exact skin were faster but not robust:
-  // the descent stops in local minima and the snap can land on another sheet of a cell's
-  // quadric, which folds the mesh (self-intersections, runaway splitting). With the ports
-  // placed clear of other balls (TreeModel::skin_shrink), the collars are identities.
+  // The closest point on the reference mesh, searched globally (TriangleBvh); the neighbour
+  // descent from `hint` only bounds that search. The descent alone, or a Newton snap onto the
+  // exact skin, would be faster but not robust: the descent stops in local minima and the snap
+  // can land on another sheet of a cell's quadric, which folds the mesh (self-intersections,
+  // runaway splitting). With the ports placed clear of other balls (TreeModel::skin_shrink),
+  // the collars are identities.
   m.closest_global(x, hint, &q, &face);
   Vec normal = (m.corner(face, 1) - m.corner(face, 0)).cross(m.corner(face, 2) - m.corner(face, 0));
   const int zone = m.face_zone[face];

@@ -284,8 +284,8 @@ Attempt build_from_skin(const std::vector<detail::SkinBall>& balls, const std::v
   std::vector<int> zones;
   try {
     keep_component_of_ports(reference, ports, who, &face_cell);
-    if (skin.fine_is_coarse)
-      initial = reference;
+    if (subdivisions == 0)
+      initial = reference;  // the same mesh (mesh_skin_surface): one component pass is enough
     else
       keep_component_of_ports(initial, ports, who);
     inf.skin_triangles = static_cast<int>(reference.triangles.size());

@@ -148,8 +148,6 @@ Quadric read_quadric(Skin::Quadratic_surface& q) {
   return out;
 }
 
-/// Flattens the triangulated mixed complex and reads one quadric per mixed cell. Returns the
-/// cell index of every TMC cell handle (for the facets' start cells).
 /// Addresses -> dense indices 0, 1, 2, ... in insertion order: an open-addressing table
 /// (linear probing, power-of-two size, kept at most half full), one allocation for all
 /// entries where a node-based map makes one per entry.
@@ -198,6 +196,8 @@ class AddressIndex {
   int size_ = 0;
 };
 
+/// Flattens the triangulated mixed complex and reads one quadric per mixed cell. Returns the
+/// cell index of every TMC cell handle (for the facets' start cells).
 AddressIndex read_complex(Skin& skin, MixedComplex& out) {
   std::vector<Quadric>& quadrics = out.quadrics;
   auto& tmc = skin.triangulated_mixed_complex();
@@ -359,7 +359,6 @@ SkinMeshes mesh_skin_surface(const std::vector<SkinBall>& balls, double shrink, 
         canonicalize(out.coarse, nullptr);
       } else {
         out.coarse = out.fine;  // no subdivision: the same mesh
-        out.fine_is_coarse = true;
       }
       out.attempts = attempt;
       return out;

@@ -26,7 +26,6 @@ struct SkinMeshes {
   /// For every face of `fine`, a cell of `complex` next to it (a start for MixedComplex::locate).
   std::vector<int> fine_cell;
   int attempts = 0;  ///< perturbation rounds used (1 when the first one worked)
-  bool fine_is_coarse = false;  ///< no subdivision: the two meshes are the same
 };
 
 /// Meshes the skin surface of `balls` with shrink factor `shrink` in (0, 1).
