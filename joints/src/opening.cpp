@@ -48,8 +48,25 @@ int axis_exit_face(const core::SurfaceMesh& m, const PortFrame& p) {
   double best_t = std::numeric_limits<double>::infinity();
   const Eigen::Vector3d& o = p.centre;
   const Eigen::Vector3d& d = p.axis;
+  // The axis can only meet a triangle whose shadow on the port plane covers the centre: a sign
+  // test on the vertices' plane coordinates (read once per vertex) rejects almost every
+  // triangle before the ray test, with a margin far wider than the ray test's own tolerance.
+  std::vector<Eigen::Vector2d> plane(m.positions.size());
+  for (std::size_t v = 0; v < plane.size(); ++v) {
+    const Eigen::Vector3d w = m.positions[v] - o;
+    plane[v] = Eigen::Vector2d(w.dot(p.u), w.dot(p.v));
+  }
+  const double margin = 1e-6 * p.radius;
   for (std::size_t f = 0; f < m.triangles.size(); ++f) {
     const auto& t = m.triangles[f];
+    const Eigen::Vector2d& q0 = plane[at(t[0])];
+    const Eigen::Vector2d& q1 = plane[at(t[1])];
+    const Eigen::Vector2d& q2 = plane[at(t[2])];
+    if ((q0.x() > margin && q1.x() > margin && q2.x() > margin) ||
+        (q0.x() < -margin && q1.x() < -margin && q2.x() < -margin) ||
+        (q0.y() > margin && q1.y() > margin && q2.y() > margin) ||
+        (q0.y() < -margin && q1.y() < -margin && q2.y() < -margin))
+      continue;
     const Eigen::Vector3d& a = m.positions[at(t[0])];
     const Eigen::Vector3d e1 = m.positions[at(t[1])] - a;
     const Eigen::Vector3d e2 = m.positions[at(t[2])] - a;
@@ -197,6 +214,7 @@ PortSection measure_section(const core::SurfaceMesh& mesh, const FaceAdjacency& 
   const auto at_plane = section_segments(mesh, port, region, 0.0);
   const auto behind = section_segments(mesh, port, region, -eta);
   PortSection s;
+  s.exit_face = seed;
   s.rho.resize(kSections);
   s.slope.resize(kSections);
   for (int k = 0; k < kSections; ++k) {
@@ -254,8 +272,9 @@ std::vector<int> collar_zones(const core::SurfaceMesh& mesh, const FaceAdjacency
                               const std::vector<PortFrame>& ports, const std::vector<Collar>& collars) {
   std::vector<int> zone(mesh.triangles.size(), -1);
   for (std::size_t i = 0; i < ports.size(); ++i) {
-    const int seed = axis_exit_face(mesh, ports[i]);
-    AM_ASSERT(seed >= 0, "collar zone of a port whose section was not measured");
+    const int seed = collars[i].section().exit_face;
+    AM_ASSERT(seed >= 0 && static_cast<std::size_t>(seed) < mesh.triangles.size(),
+              "collar zone of a port whose section was not measured");
     const std::vector<char> region = port_region(mesh, adj, ports[i], seed, -collars[i].length(),
                                                  collars[i].rho_none(), 3.0 * ports[i].radius, nullptr);
     for (std::size_t f = 0; f < region.size(); ++f)

@@ -57,6 +57,7 @@ struct PortSection {
   double max_deviation = 0.0;  ///< max |rho - r| / r
   double max_slope = 0.0;      ///< max |slope|
   double outer_radius = 0.0;   ///< max rho
+  int exit_face = -1;          ///< the face of the measured mesh where the axis leaves it
   /// Interpolated (periodic, linear) value of `values` at angle phi.
   static double at(const std::vector<double>& values, double phi);
 };
@@ -82,6 +83,7 @@ class Collar {
   Eigen::Vector3d invert(const Eigen::Vector3d& x) const;
   double length() const { return length_; }
   double rho_none() const { return rho_none_; }
+  const PortSection& section() const { return section_; }
 
  private:
   PortFrame port_;
@@ -92,6 +94,7 @@ class Collar {
 
 /// For every face of `mesh`, the index of the port whose collar it lies in (connected to the
 /// port's cap through faces reaching beyond t = -L within the collar's reach), else -1.
+/// `mesh` is the one the collars' sections were measured on.
 std::vector<int> collar_zones(const core::SurfaceMesh& mesh, const FaceAdjacency& adjacency,
                               const std::vector<PortFrame>& ports, const std::vector<Collar>& collars);
 

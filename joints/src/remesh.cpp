@@ -33,25 +33,28 @@ using Vec = Eigen::Vector3d;
 Vec to_vec(const Point& p) { return Vec(p.x(), p.y(), p.z()); }
 Point to_point(const Vec& v) { return Point(v.x(), v.y(), v.z()); }
 
-/// Smallest angle (radians) of triangle (a, b, c); 0 for a degenerate one.
-double min_angle(const Vec& a, const Vec& b, const Vec& c) {
+/// A measure of the smallest angle of triangle (a, b, c) that orders triangles the same way the
+/// angle does: its squared sine (the smallest angle is at most 60 degrees, where the sine
+/// increases); 0 for a degenerate triangle. The remesher compares angles far more often than it
+/// adds or scales them, so it compares measures and converts only where it calculates.
+double min_angle_measure(const Vec& a, const Vec& b, const Vec& c) {
   const double la = (b - c).squaredNorm(), lb = (c - a).squaredNorm(), lc = (a - b).squaredNorm();
-  const double area2 = (b - a).cross(c - a).norm();
-  if (!(area2 > 0.0)) return 0.0;
-  // The smallest angle is opposite the shortest side: sin = area2 / (product of the other two).
-  double s = 0.0, o1 = 0.0, o2 = 0.0;
-  if (la <= lb && la <= lc) {
-    s = la, o1 = lb, o2 = lc;
-  } else if (lb <= lc) {
-    s = lb, o1 = la, o2 = lc;
-  } else {
-    s = lc, o1 = la, o2 = lb;
-  }
-  const double sin_a = std::min(1.0, area2 / std::sqrt(o1 * o2));
-  // The shortest side's opposite angle is <= 60 degrees, so asin is the right branch.
-  (void)s;
-  return std::asin(sin_a);
+  const double area2_sq = (b - a).cross(c - a).squaredNorm();
+  if (!(area2_sq > 0.0)) return 0.0;
+  // The smallest angle is opposite the shortest side: sin = twice the area / the other two sides.
+  const double others = la <= lb && la <= lc ? lb * lc : (lb <= lc ? la * lc : la * lb);
+  return std::min(1.0, area2_sq / others);
 }
+
+/// The measure of an angle (radians, at most 90 degrees) and back.
+double angle_measure(double radians) {
+  const double s = std::sin(radians);
+  return s * s;
+}
+double radians_of(double measure) { return std::asin(std::sqrt(measure)); }
+
+/// Above every measure: the starting value of a running minimum.
+constexpr double kNoFace = 3.0;
 
 Vec tri_normal(const Vec& a, const Vec& b, const Vec& c) { return (b - a).cross(c - a); }
 
@@ -163,10 +166,10 @@ class Remesher {
 
   /// Moving vertex v to p (normal np), after removing the faces holding both v and `other`:
   /// false when a remaining face around v would be unacceptable or get a new edge longer than
-  /// 4/3 h. `min_before` / `min_after` receive the smallest angle of those faces.
+  /// 4/3 h. `min_before` / `min_after` receive the smallest angle of those faces (as min_angle_measure).
   bool move_is_safe(VertexIndex v, VertexIndex other, const Vec& p, const Vec& np, double h, double* min_before,
                     double* min_after) const {
-    *min_before = *min_after = 3.0;
+    *min_before = *min_after = kNoFace;
     const Vec pv = pos(v);
     bool safe = true;
     for_star(v, other, [&](VertexIndex a, VertexIndex b) {
@@ -181,8 +184,8 @@ class Remesher {
         safe = false;
         return;
       }
-      *min_before = std::min(*min_before, min_angle(pa, pv, pb));
-      *min_after = std::min(*min_after, min_angle(pa, p, pb));
+      *min_before = std::min(*min_before, min_angle_measure(pa, pv, pb));
+      *min_after = std::min(*min_after, min_angle_measure(pa, p, pb));
     });
     return safe;
   }
@@ -255,10 +258,10 @@ class Remesher {
       // so they are tried first on the unprojected middle (which lies within ~h^2/R of the
       // surface): only the candidates that pass there pay for the projection.
       auto acceptable = [&](const SkinProjector::Hit& at) {
-        double before_a = 0.0, after_a = 0.0, before_b = 3.0, after_b = 3.0;
+        double before_a = 0.0, after_a = 0.0, before_b = kNoFace, after_b = kNoFace;
         if (!move_is_safe(a, b, at.point, at.normal, at.size, &before_a, &after_a)) return false;
         if (!fixed_[b] && !move_is_safe(b, a, at.point, at.normal, at.size, &before_b, &after_b)) return false;
-        return std::min(after_a, after_b) >= std::min({0.1, before_a, before_b});
+        return std::min(after_a, after_b) >= std::min({angle_measure(0.1), before_a, before_b});
       };
       SkinProjector::Hit hit{pos(b), size_[b], normal_[b], hint_[b]};
       if (!fixed_[b]) {
@@ -298,8 +301,8 @@ class Remesher {
     // faces may not bend against each other by more than 60 degrees).
     const Vec m0 = tri_normal(pa, pd, pc), m1 = tri_normal(pd, pb, pc);
     if (m0.dot(m1) < 0.5 * m0.norm() * m1.norm()) return false;
-    *min_before = std::min(min_angle(pa, pb, pc), min_angle(pb, pa, pd));
-    *min_after = std::min(min_angle(pa, pd, pc), min_angle(pd, pb, pc));
+    *min_before = std::min(min_angle_measure(pa, pb, pc), min_angle_measure(pb, pa, pd));
+    *min_after = std::min(min_angle_measure(pa, pd, pc), min_angle_measure(pd, pb, pc));
     return true;
   }
 
@@ -321,7 +324,7 @@ class Remesher {
       double q0 = 0.0, q1 = 0.0;
       if (!flip_is_valid(h, &q0, &q1)) continue;
       // Valence alone may trade a good triangle pair for a bad one on a graded mesh.
-      if (q1 < 0.5 * q0 || q1 < 0.2) continue;
+      if (radians_of(q1) < 0.5 * radians_of(q0) || q1 < angle_measure(0.2)) continue;
       CGAL::Euler::flip_edge(h, mesh_);
       ++stats.flips;
     }
@@ -336,7 +339,7 @@ class Remesher {
         if (valence(mesh_.source(h)) <= 3 || valence(mesh_.target(h)) <= 3) continue;
         double q0 = 0.0, q1 = 0.0;
         if (!flip_is_valid(h, &q0, &q1)) continue;
-        if (q1 <= q0 + 1e-3) continue;
+        if (radians_of(q1) <= radians_of(q0) + 1e-3) continue;
         CGAL::Euler::flip_edge(h, mesh_);
         ++stats.flips;
         ++flips;
@@ -360,7 +363,7 @@ class Remesher {
   /// first, then the larger smallest angle.
   struct StarQuality {
     int bad = 0;
-    double min = 3.0;
+    double min = kNoFace;
     void add(const StarQuality& o) { bad += o.bad, min = std::min(min, o.min); }
     bool better_than(const StarQuality& o) const { return bad != o.bad ? bad < o.bad : min > o.min; }
   };
@@ -369,7 +372,7 @@ class Remesher {
     for_star(v, other, [&](VertexIndex a, VertexIndex b) {
       const Vec pa = pos(a), pb = pos(b);
       q.bad += face_ok(pa, p, pb, normal_[a], np, normal_[b]) ? 0 : 1;
-      q.min = std::min(q.min, min_angle(pa, p, pb));
+      q.min = std::min(q.min, min_angle_measure(pa, p, pb));
     });
     return q;
   }
@@ -409,7 +412,7 @@ class Remesher {
       StarQuality q;
       q.bad = (face_ok(x0, x1, x2, normal_[v0], normal_[v1], normal_[v2]) ? 0 : 1) +
               (face_ok(y0, y1, y2, normal_[w0], normal_[w1], normal_[w2]) ? 0 : 1);
-      q.min = std::min(min_angle(x0, x1, x2), min_angle(y0, y1, y2));
+      q.min = std::min(min_angle_measure(x0, x1, x2), min_angle_measure(y0, y1, y2));
       return q;
     };
     const StarQuality before = pair(pa, pb, pc, a, b, c, pb, pa, pd, b, a, d);
@@ -459,12 +462,12 @@ class Remesher {
   /// edge is collapsed onto whichever end gives the better faces; a cap's longest edge is
   /// flipped; a sliver next to an interior vertex of valence 3 loses that vertex.
   void remove_slivers() {
-    constexpr double kSliver = 12.0 * 3.14159265358979323846 / 180.0;
+    const double kSliver = angle_measure(12.0 * 3.14159265358979323846 / 180.0);
     for (int pass = 0; pass < 6; ++pass) {
       std::vector<std::pair<double, FaceIndex>> bad;
       for (const FaceIndex f : mesh_.faces()) {
         const HalfedgeIndex h = mesh_.halfedge(f);
-        const double q = min_angle(pos(mesh_.source(h)), pos(mesh_.target(h)), pos(mesh_.target(mesh_.next(h))));
+        const double q = min_angle_measure(pos(mesh_.source(h)), pos(mesh_.target(h)), pos(mesh_.target(mesh_.next(h))));
         if (q < kSliver) bad.emplace_back(q, f);
       }
       if (bad.empty()) return;
@@ -474,7 +477,7 @@ class Remesher {
         if (mesh_.is_removed(f)) continue;
         const HalfedgeIndex h0 = mesh_.halfedge(f);
         const VertexIndex corner[3] = {mesh_.source(h0), mesh_.target(h0), mesh_.target(mesh_.next(h0))};
-        const double q = min_angle(pos(corner[0]), pos(corner[1]), pos(corner[2]));
+        const double q = min_angle_measure(pos(corner[0]), pos(corner[1]), pos(corner[2]));
         if (!(q < kSliver)) continue;
         // Valence-3 interior vertices: their three faces can only be fixed by removing them.
         bool done = false;
@@ -541,7 +544,7 @@ class Remesher {
         if (!move_is_safe(v, Mesh::null_vertex(), hit.point, hit.normal, std::numeric_limits<double>::infinity(),
                           &before, &after))
           continue;
-        if (after < std::min(0.1, before)) continue;
+        if (after < std::min(angle_measure(0.1), before)) continue;
         place(v, hit, true);
       }
     }

@@ -204,6 +204,16 @@ AddressIndex read_complex(Skin& skin, MixedComplex& out) {
   AddressIndex cell_index(tmc.number_of_cells());  // an upper bound: no rehashing
   AddressIndex quadric_index(64);
   for (auto c = tmc.finite_cells_begin(); c != tmc.finite_cells_end(); ++c) cell_index.insert(&*c);
+  // Each vertex is shared by many cells; reading an exact-kernel point allocates, so every
+  // vertex is read once.
+  AddressIndex vertex_index(tmc.number_of_vertices());
+  std::vector<Eigen::Vector3d> vertex_position;
+  vertex_position.reserve(tmc.number_of_vertices());
+  for (auto v = tmc.finite_vertices_begin(); v != tmc.finite_vertices_end(); ++v) {
+    vertex_index.insert(&*v);
+    const auto& p = v->point();
+    vertex_position.emplace_back(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z()));
+  }
   const std::size_t n = static_cast<std::size_t>(cell_index.size());
   out.cells.resize(n);
   out.neighbours.resize(n);
@@ -211,9 +221,8 @@ AddressIndex read_complex(Skin& skin, MixedComplex& out) {
   std::size_t i = 0;  // finite cells come in the order they were numbered
   for (auto c = tmc.finite_cells_begin(); c != tmc.finite_cells_end(); ++c, ++i) {
     for (int k = 0; k < 4; ++k) {
-      const auto& p = c->vertex(k)->point();
       out.cells[i][static_cast<std::size_t>(k)] =
-          Eigen::Vector3d(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z()));
+          vertex_position[static_cast<std::size_t>(vertex_index.find(&*c->vertex(k)))];
       const auto nb = c->neighbor(k);
       out.neighbours[i][static_cast<std::size_t>(k)] = tmc.is_infinite(nb) ? -1 : cell_index.find(&*nb);
     }
