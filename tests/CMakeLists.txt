@@ -91,7 +91,13 @@ elseif(arbormesh_no_meshio EQUAL 0)
   add_test(NAME ReadBack.SyntheticTrees
            COMMAND ${ARBORMESH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/volume/synthetic_trees.py $<TARGET_FILE:arbormesh>
                    $<TARGET_FILE:arbormesh-lsystem> ${CMAKE_CURRENT_BINARY_DIR}/scratch/synthetic_trees 2 --volume)
-  set_tests_properties(ReadBack.StraightTrunk ReadBack.StraightTrunkGmsh ReadBack.SyntheticTrees PROPERTIES
+  # Seed 17 (60 joints) has a joint whose skin nearly touches itself: remeshing it must stop
+  # (a fan multiplying under splitting) and another route give the surface; it used to hang.
+  add_test(NAME ReadBack.SyntheticTreesFoldedJoints
+           COMMAND ${ARBORMESH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/volume/synthetic_trees.py $<TARGET_FILE:arbormesh>
+                   $<TARGET_FILE:arbormesh-lsystem> ${CMAKE_CURRENT_BINARY_DIR}/scratch/synthetic_folded seeds:17)
+  set_tests_properties(ReadBack.StraightTrunk ReadBack.StraightTrunkGmsh ReadBack.SyntheticTrees
+                       ReadBack.SyntheticTreesFoldedJoints PROPERTIES
                        PASS_REGULAR_EXPRESSION " 0 failed" TIMEOUT 600)
   # A real tree end to end with default options: the TreeQSM cylinder model of aRchi's tree 1
   # (160 joints, ~1M tetrahedra).

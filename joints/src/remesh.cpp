@@ -56,6 +56,10 @@ double radians_of(double measure) { return std::asin(std::sqrt(measure)); }
 /// Above every measure: the starting value of a running minimum.
 constexpr double kNoFace = 3.0;
 
+/// No vertex of a sound remeshed surface comes near this valence (CGAL's skin meshes reach
+/// about 30; remeshing aims at 6).
+constexpr std::size_t kMaxValence = 100;
+
 Vec tri_normal(const Vec& a, const Vec& b, const Vec& c) { return (b - a).cross(c - a); }
 
 class Remesher {
@@ -231,7 +235,18 @@ class Remesher {
         if (!mesh_.is_border(o)) CGAL::Euler::split_face(o, mesh_.next(mesh_.opposite(hnew)), mesh_);
         ++stats.splits;
       }
+      check_valences();
     }
+  }
+
+  /// Splitting multiplies a fan that wraps around its vertex more than once (a fold where the
+  /// surface nearly touches itself): each split adds a spoke, and every later link-condition
+  /// test at that vertex costs its valence squared. Such a run cannot end well; stop it.
+  void check_valences() const {
+    for (const VertexIndex v : mesh_.vertices())
+      if (mesh_.degree(v) > kMaxValence)
+        throw core::MeshingError("remeshing diverged (a vertex of valence " + std::to_string(mesh_.degree(v)) +
+                                 ", where the surface folds onto itself)");
   }
 
   void collapse_short_edges() {

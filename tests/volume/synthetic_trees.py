@@ -1,9 +1,9 @@
 #!/usr/bin/python3
 """Whole-tree surfaces (and volumes) of synthetic L-system trees, checked from the written files.
 
-usage: synthetic_trees.py ARBORMESH LSYSTEM WORKDIR COUNT [--volume] [extra arbormesh options...]
+usage: synthetic_trees.py ARBORMESH LSYSTEM WORKDIR COUNT|seeds:S1,S2,... [--volume] [extra arbormesh options...]
 
-For COUNT seeds, grows a tree with 1 to 60 joints (2-5 children, curved internodes, short
+For COUNT seeds (0 to COUNT-1, or the listed ones), grows a tree with 1 to 60 joints (2-5 children, curved internodes, short
 internodes that force joint merging) with the project's generator, meshes it to .ply (and .msh
 with --volume) and checks with meshio, not with arbormesh's own code: the surface is closed and
 orientable (every edge in exactly two faces, used once in each direction), one connected piece of
@@ -41,13 +41,17 @@ def check_surface(tag, pts, tris, kind):
 
 
 def main():
-    exe, lsys, work, count = sys.argv[1], sys.argv[2], sys.argv[3], int(sys.argv[4])
+    exe, lsys, work, which = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4]
+    if which.startswith("seeds:"):
+        seeds = [int(x) for x in which[len("seeds:"):].split(",")]
+    else:
+        seeds = list(range(int(which)))
     rest = sys.argv[5:]
     volume = "--volume" in rest
     extra = [a for a in rest if a != "--volume"]
     os.makedirs(work, exist_ok=True)
     import meshio
-    for seed in range(count):
+    for seed in seeds:
         joints = 1 + (seed * 7) % 60
         tag = "seed %d (%d joints)" % (seed, joints)
         mtg = os.path.join(work, "tree_%d.mtg" % seed)
