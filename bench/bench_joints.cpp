@@ -29,6 +29,7 @@ struct Run {
   std::size_t triangles = 0, largest = 0;
   int failed = 0;
   int retried = 0;  ///< joints that needed more than the first remeshing route
+  int handles = 0;  ///< joints whose surface has genus > 0
   std::uint64_t checksum = 0;  ///< of every joint's positions (bits) and triangles, in joint order
   double skin = 0.0, opening = 0.0, remesh = 0.0;  ///< summed over joints (thread seconds)
 };
@@ -72,6 +73,7 @@ Run run(const arbormesh::skeleton::TreeModel& model, int count, bool parallel) {
     r.largest = std::max(r.largest, faces[static_cast<std::size_t>(j)]);
     r.failed += failed[static_cast<std::size_t>(j)];
     r.retried += info[static_cast<std::size_t>(j)].routes > 1 ? 1 : 0;
+    r.handles += info[static_cast<std::size_t>(j)].genus > 0 ? 1 : 0;
     r.checksum = r.checksum * 1099511628211ull ^ sums[static_cast<std::size_t>(j)];
     r.skin += info[static_cast<std::size_t>(j)].seconds_skin;
     r.opening += info[static_cast<std::size_t>(j)].seconds_opening;
@@ -100,9 +102,9 @@ int main(int argc, char** argv) {
                 static_cast<double>(serial.triangles) / std::max(count, 1), serial.largest, serial.failed,
                 static_cast<unsigned long long>(serial.checksum));
     std::printf("  stages (1 thread): skin %.2f s, openings %.2f s, remeshing %.2f s, other %.2f s; "
-                "%d joints needed a second route or a finer skin\n",
+                "%d joints needed a second route or a finer skin; %d have handles (genus > 0)\n",
                 serial.skin, serial.opening, serial.remesh, serial.seconds - serial.skin - serial.opening - serial.remesh,
-                serial.retried);
+                serial.retried, serial.handles);
     const int threads = tbb::this_task_arena::max_concurrency();
     const Run par = run(model, count, true);
     std::printf("%d threads: %.2f s, %.1f joints/s, %zu triangles, %d failed%s\n", threads, par.seconds,

@@ -238,6 +238,7 @@ struct Attempt {
   core::SurfaceMesh mesh;
   int score = -1;
   std::string problems;  ///< "; "-separated, for the warning when the best one still fails
+  int genus = 0;         ///< check_joint_surface's genus
   bool better_than(const Attempt& other) const { return score >= 0 && (other.score < 0 || score < other.score); }
 };
 
@@ -245,6 +246,7 @@ Attempt scored(core::SurfaceMesh mesh, const std::vector<core::Port>& ports) {
   const SurfaceCheck check = check_joint_surface(mesh, ports);
   Attempt a;
   a.mesh = std::move(mesh);
+  a.genus = check.genus;
   a.score = (check.valid() ? 0 : 4) + (check.fraction_below_20deg > 0.01 ? 1 : 0) +
             (check.max_ring_normal_deg > 10.0 ? 2 : 0);
   for (const std::string& problem : check.problems) a.problems += "; " + problem;
@@ -439,6 +441,10 @@ core::SurfaceMesh build_joint_surface(const skeleton::TreeModel& model, int join
   }
   if (best.score < 0) throw core::MeshingError(failure);
   if (best.score > 0) core::log_warning("joints", who + ": best surface found still fails its check" + best.problems);
+  if (best.genus > 0)
+    core::log_warning("joints", who + ": the surface has " + std::to_string(best.genus) +
+                                    " handle(s): balls of two of its branches meet again away from the joint");
+  inf.genus = best.genus;
   core::SurfaceMesh out = std::move(best.mesh);
   out.face_tags.assign(out.triangles.size(), joint_id);
   return out;

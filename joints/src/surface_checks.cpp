@@ -96,6 +96,25 @@ SurfaceCheck check_joint_surface(const core::SurfaceMesh& mesh, const std::vecto
   if (c.oriented && !c.manifold) c.problems.push_back("non-manifold vertices");
   const auto loops = detail::boundary_loops(mesh);
   c.boundary_loops = static_cast<int>(loops.size());
+  if (c.manifold) {
+    // One piece with b boundary loops has Euler characteristic V - E + F = 2 - 2g - b: a
+    // joint should be a sphere with one hole per port (g = 0). A handle (g > 0) is the skin
+    // of the balls faithfully: balls of two branches meet again away from the joint centre
+    // and their union encloses a tunnel. It is reported, not counted as a problem: the surface
+    // is still a sound manifold that closes and tetrahedralizes.
+    detail::face_components(mesh, &c.pieces);
+    std::vector<char> used(P.size(), 0);
+    for (const auto& t : mesh.triangles)
+      for (const int v : t) used[at(v)] = 1;
+    const long vertices = static_cast<long>(std::count(used.begin(), used.end(), 1));
+    const long faces = static_cast<long>(mesh.triangles.size());
+    long boundary_edges = 0;
+    for (const auto& loop : loops) boundary_edges += static_cast<long>(loop.size());
+    const long edges = (3 * faces + boundary_edges) / 2;
+    const long chi = vertices - edges + faces;
+    if (c.pieces == 1) c.genus = static_cast<int>((2 - static_cast<long>(loops.size()) - chi) / 2);
+    if (c.pieces != 1) c.problems.push_back(std::to_string(c.pieces) + " separate pieces");
+  }
 
   // Outward: close every loop with a fan to its centroid; the enclosed volume must be positive.
   double volume6 = 0.0;

@@ -83,6 +83,51 @@ TEST(SkinJoint, FacesAreTaggedAndRingsAreExact) {
       for (const Eigen::Vector3d& y : m.positions) found += x == y;
       EXPECT_EQ(found, 1);
     }
+  EXPECT_EQ(info.genus, 0);  // a sphere with three holes
+}
+
+/// A torus of n x m quads split into triangles (outward), or with face `hole` removed.
+core::SurfaceMesh torus(int n, int m, int hole = -1) {
+  core::SurfaceMesh t;
+  const double kTwoPi = 6.283185307179586;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < m; ++j) {
+      const double a = kTwoPi * i / n, b = kTwoPi * j / m;
+      t.positions.emplace_back((3.0 + std::cos(b)) * std::cos(a), (3.0 + std::cos(b)) * std::sin(a), std::sin(b));
+    }
+  auto id = [&](int i, int j) { return ((i + n) % n) * m + (j + m) % m; };
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < m; ++j) {
+      t.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      t.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  if (hole >= 0) t.triangles.erase(t.triangles.begin() + hole);
+  return t;
+}
+
+TEST(SurfaceCheck, GenusFromEulerCharacteristic) {
+  core::SurfaceMesh octahedron;
+  octahedron.positions = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  octahedron.triangles = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4}, {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
+  EXPECT_EQ(joints::check_joint_surface(octahedron, {}).genus, 0);
+  octahedron.triangles.pop_back();  // a sphere with one hole
+  const joints::SurfaceCheck open = joints::check_joint_surface(octahedron, {});
+  EXPECT_EQ(open.boundary_loops, 1);
+  EXPECT_EQ(open.genus, 0);
+  EXPECT_EQ(joints::check_joint_surface(torus(12, 8), {}).genus, 1);
+  const joints::SurfaceCheck holed = joints::check_joint_surface(torus(12, 8, 5), {});
+  EXPECT_EQ(holed.boundary_loops, 1);
+  EXPECT_EQ(holed.pieces, 1);
+  EXPECT_EQ(holed.genus, 1);
+  // Two separate pieces: no single genus.
+  core::SurfaceMesh two = torus(12, 8);
+  const int offset = static_cast<int>(two.positions.size());
+  for (const auto& x : torus(12, 8).positions) two.positions.push_back(x + Eigen::Vector3d(20, 0, 0));
+  for (const auto& t : torus(12, 8).triangles) two.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+  const joints::SurfaceCheck c2 = joints::check_joint_surface(two, {});
+  EXPECT_EQ(c2.pieces, 2);
+  EXPECT_EQ(c2.genus, -1);
+  EXPECT_FALSE(c2.valid());
 }
 
 TEST(SkinJoint, GradedSizing) {

@@ -56,6 +56,7 @@ struct JointSurfaceInfo {
   /// plane before the collar (0 when the ring lies on the skin).
   std::vector<double> port_deviation;
   int splits = 0, collapses = 0, flips = 0;
+  int genus = 0;                  ///< handles of the surface (see SurfaceCheck::genus)
   double seconds_skin = 0.0;      ///< CGAL skin surface and subdivision
   double seconds_opening = 0.0;   ///< sections, collars, clipping, strips, size field
   double seconds_remesh = 0.0;

@@ -20,6 +20,10 @@ struct SurfaceCheck {
   bool outward = false;         ///< enclosed volume > 0 after closing every boundary loop
   int degenerate_faces = 0;     ///< zero-area faces or repeated vertices
   int boundary_loops = 0;
+  int pieces = 0;               ///< edge-connected components (when manifold)
+  /// Handles of the one piece (0: a sphere with one hole per loop; -1: not one manifold
+  /// piece). Not a verdict: a handle is the union of the balls enclosing a tunnel.
+  int genus = -1;
   /// Each port ring is one boundary loop: same points, same coordinates bit for bit, in ring
   /// order (the loop runs counter-clockwise about the port axis); loops share no vertex.
   bool rings_exact = false;
