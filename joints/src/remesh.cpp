@@ -53,6 +53,13 @@ double angle_measure(double radians) {
 }
 double radians_of(double measure) { return std::asin(std::sqrt(measure)); }
 
+/// The angle rules' thresholds as measures, computed once: collapses and smoothing moves keep
+/// every angle above ~6 degrees (unless one was smaller already), valence flips keep them above
+/// ~11 degrees, and the sliver pass works on triangles under 12 degrees.
+const double kMinMoveAngle = angle_measure(0.1);
+const double kMinValenceFlipAngle = angle_measure(0.2);
+const double kSliverAngle = angle_measure(12.0 * 3.14159265358979323846 / 180.0);
+
 /// Above every measure: the starting value of a running minimum.
 constexpr double kNoFace = 3.0;
 
@@ -170,7 +177,8 @@ class Remesher {
 
   /// Moving vertex v to p (normal np), after removing the faces holding both v and `other`:
   /// false when a remaining face around v would be unacceptable or get a new edge longer than
-  /// 4/3 h. `min_before` / `min_after` receive the smallest angle of those faces (as min_angle_measure).
+  /// 4/3 h. `min_before` / `min_after` receive the smallest angle of those faces (as
+  /// min_angle_measure).
   bool move_is_safe(VertexIndex v, VertexIndex other, const Vec& p, const Vec& np, double h, double* min_before,
                     double* min_after) const {
     *min_before = *min_after = kNoFace;
@@ -276,7 +284,7 @@ class Remesher {
         double before_a = 0.0, after_a = 0.0, before_b = kNoFace, after_b = kNoFace;
         if (!move_is_safe(a, b, at.point, at.normal, at.size, &before_a, &after_a)) return false;
         if (!fixed_[b] && !move_is_safe(b, a, at.point, at.normal, at.size, &before_b, &after_b)) return false;
-        return std::min(after_a, after_b) >= std::min({angle_measure(0.1), before_a, before_b});
+        return std::min(after_a, after_b) >= std::min({kMinMoveAngle, before_a, before_b});
       };
       SkinProjector::Hit hit{pos(b), size_[b], normal_[b], hint_[b]};
       if (!fixed_[b]) {
@@ -339,7 +347,7 @@ class Remesher {
       double q0 = 0.0, q1 = 0.0;
       if (!flip_is_valid(h, &q0, &q1)) continue;
       // Valence alone may trade a good triangle pair for a bad one on a graded mesh.
-      if (radians_of(q1) < 0.5 * radians_of(q0) || q1 < angle_measure(0.2)) continue;
+      if (radians_of(q1) < 0.5 * radians_of(q0) || q1 < kMinValenceFlipAngle) continue;
       CGAL::Euler::flip_edge(h, mesh_);
       ++stats.flips;
     }
@@ -471,19 +479,18 @@ class Remesher {
     }
   }
 
-  /// Last pass against slivers (a triangle under kSliver): the remesher's own rules (sizes,
+  /// Last pass against slivers (a triangle under kSliverAngle): the remesher's own rules (sizes,
   /// valence, the flips' shape rule) can leave a needle or a cap in a tight crease, and one
   /// such triangle is enough to make TetGen fail on the closed piece. A needle's shortest
   /// edge is collapsed onto whichever end gives the better faces; a cap's longest edge is
   /// flipped; a sliver next to an interior vertex of valence 3 loses that vertex.
   void remove_slivers() {
-    const double kSliver = angle_measure(12.0 * 3.14159265358979323846 / 180.0);
     for (int pass = 0; pass < 6; ++pass) {
       std::vector<std::pair<double, FaceIndex>> bad;
       for (const FaceIndex f : mesh_.faces()) {
         const HalfedgeIndex h = mesh_.halfedge(f);
         const double q = min_angle_measure(pos(mesh_.source(h)), pos(mesh_.target(h)), pos(mesh_.target(mesh_.next(h))));
-        if (q < kSliver) bad.emplace_back(q, f);
+        if (q < kSliverAngle) bad.emplace_back(q, f);
       }
       if (bad.empty()) return;
       std::sort(bad.begin(), bad.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
@@ -493,7 +500,7 @@ class Remesher {
         const HalfedgeIndex h0 = mesh_.halfedge(f);
         const VertexIndex corner[3] = {mesh_.source(h0), mesh_.target(h0), mesh_.target(mesh_.next(h0))};
         const double q = min_angle_measure(pos(corner[0]), pos(corner[1]), pos(corner[2]));
-        if (!(q < kSliver)) continue;
+        if (!(q < kSliverAngle)) continue;
         // Valence-3 interior vertices: their three faces can only be fixed by removing them.
         bool done = false;
         for (const VertexIndex v : corner) {
@@ -559,7 +566,7 @@ class Remesher {
         if (!move_is_safe(v, Mesh::null_vertex(), hit.point, hit.normal, std::numeric_limits<double>::infinity(),
                           &before, &after))
           continue;
-        if (after < std::min(angle_measure(0.1), before)) continue;
+        if (after < std::min(kMinMoveAngle, before)) continue;
         place(v, hit, true);
       }
     }

@@ -3,8 +3,8 @@
 
 usage: synthetic_trees.py ARBORMESH LSYSTEM WORKDIR COUNT|seeds:S1,S2,... [--volume] [extra arbormesh options...]
 
-For COUNT seeds (0 to COUNT-1, or the listed ones), grows a tree with 1 to 60 joints (2-5 children, curved internodes, short
-internodes that force joint merging) with the project's generator, meshes it to .ply (and .msh
+For COUNT seeds (0 to COUNT-1, or the listed ones), grows a tree with 1 to 60 joints (2-5
+children, curved internodes, short internodes that force joint merging) with the project's generator, meshes it to .ply (and .msh
 with --volume) and checks with meshio, not with arbormesh's own code: the surface is closed and
 orientable (every edge in exactly two faces, used once in each direction), one connected piece of
 genus 0 (Euler characteristic 2), outward (positive enclosed volume), every face tagged with a
