@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <functional>
@@ -17,6 +18,7 @@
 #include "arbormesh/volume/assemble.h"
 #include "arbormesh/volume/materials.h"
 #include "arbormesh/volume/quality.h"
+#include "arbormesh/volume/tetrahedralize.h"
 #include "arbormesh/volume/writers.h"
 #include "commands.h"
 #include "input_options.h"
@@ -329,7 +331,7 @@ CommandRunner add_mesh_command(CLI::App& app) {
   cmd->add_option("--threads", o->pipeline.threads, "Worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--msh-version", o->msh_version, "MSH format version: 41 (4.1) or 22 (2.2)")
       ->transform(CLI::Transformer(std::map<std::string, int>{{"4.1", 41}, {"2.2", 22}, {"41", 41}, {"22", 22}}));
-  cmd->add_flag("--binary", o->binary, "Binary .msh");
+  cmd->add_flag("--binary", o->binary, "Binary .msh (MSH 4.1 only; ASCII by default)");
   const char* solver = "Solver export";
   cmd->add_option("--order", o->order,
                   "Element order of volume outputs: 1 (4-node tetrahedra) or 2 (10-node, mid-edge nodes on the "
@@ -357,12 +359,17 @@ CommandRunner add_mesh_command(CLI::App& app) {
     for (const auto& out : o->outputs)
       if (!volume::is_surface_format(out) && !volume::is_volume_format(out))
         throw core::InputError(out, 0, "unknown output format (accepted: .msh, .vtu, .inp, .obj, .ply, .stl, .off)");
+    if (o->binary && o->msh_version == 22)
+      throw core::InputError("--binary is for MSH 4.1; MSH 2.2 is written as ASCII (omit --binary or --msh-version 2.2)");
     if (!o->materials.empty())
       o->rules = std::make_shared<const volume::MaterialRules>(volume::read_material_rules(o->materials));
     o->pipeline.parts = o->parts == "joints" ? Parts::joints : o->parts == "branches" ? Parts::branches : Parts::all;
     o->volume.threads = o->pipeline.threads;
     o->pipeline.debug_dir = o->volume.diagnostics_dir;
     o->volume.tet.mesher = o->mesher == "gmsh" ? volume::Mesher::gmsh : volume::Mesher::tetgen;
+    // Mesher workers are forked now, while this process is small (see start_mesher_workers).
+    if (std::any_of(o->outputs.begin(), o->outputs.end(), [](const std::string& out) { return volume::is_volume_format(out); }))
+      volume::start_mesher_workers(o->pipeline.threads);
     const auto t0 = std::chrono::steady_clock::now();
     const auto trees = load_trees(o->input);
     const double read_s = seconds_since(t0);
@@ -383,6 +390,9 @@ CommandRunner add_mesh_command(CLI::App& app) {
     report["seconds_export"] = seconds_since(tw);
     report["seconds_total"] = seconds_since(t0);
     report["peak_memory_mib"] = peak_memory_mib();
+    // TetGen and Gmsh run in processes of their own (one per worker at a time): their peak.
+    report["peak_memory_mesher_mib"] = volume::mesher_peak_memory_mib();
+    report["mesher_workers"] = volume::mesher_workers();
     if (!o->report.empty()) {
       std::ofstream out(o->report);
       if (!out) throw core::InputError(o->report, 0, "cannot write the report");

@@ -1,7 +1,12 @@
-# The joints benchmark (bench/bench_joints.sh runs it). Included from the top-level
+# The benchmark programs (bench/bench_joints.sh and bench_mesh.sh run them). Included from the top-level
 # CMakeLists.txt with `include(bench/joints.cmake)` after the modules.
 find_package(TBB REQUIRED)
 add_executable(arbormesh_bench_joints ${CMAKE_CURRENT_LIST_DIR}/bench_joints.cpp)
 target_link_libraries(arbormesh_bench_joints PRIVATE arbormesh::joints arbormesh::skeleton TBB::tbb)
 target_compile_definitions(arbormesh_bench_joints PRIVATE ARBORMESH_SHARED_DATA_DIR="${ARBORMESH_SHARED_DATA_DIR}")
 arbormesh_target_settings(arbormesh_bench_joints)
+
+# TetGen on a whole tree surface in one call (bench/bench_mesh.sh's reference figure).
+add_executable(arbormesh_bench_whole_surface ${CMAKE_CURRENT_LIST_DIR}/bench_whole_surface.cpp)
+target_link_libraries(arbormesh_bench_whole_surface PRIVATE arbormesh::volume)
+arbormesh_target_settings(arbormesh_bench_whole_surface)

@@ -81,7 +81,8 @@ if(ARBORMESH_SANITIZE)
 elseif(arbormesh_no_meshio EQUAL 0)
   add_test(NAME ReadBack.StraightTrunk
            COMMAND ${ARBORMESH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/volume/read_back.py $<TARGET_FILE:arbormesh>
-                   ${PROJECT_SOURCE_DIR}/examples/trees/straight_trunk.swc ${CMAKE_CURRENT_BINARY_DIR}/scratch/read_back_trunk)
+                   ${PROJECT_SOURCE_DIR}/examples/trees/straight_trunk.swc ${CMAKE_CURRENT_BINARY_DIR}/scratch/read_back_trunk
+                   --also-binary)
   add_test(NAME ReadBack.StraightTrunkGmsh
            COMMAND ${ARBORMESH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/volume/read_back.py $<TARGET_FILE:arbormesh>
                    ${PROJECT_SOURCE_DIR}/examples/trees/straight_trunk.swc

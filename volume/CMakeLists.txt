@@ -23,6 +23,7 @@ add_library(arbormesh_volume
   src/assemble.cpp
   src/inp_writer.cpp
   src/materials.cpp
+  src/mesher_process.cpp
   src/quality.cpp
   src/second_order.cpp
   src/gmsh_backend.cpp

@@ -470,13 +470,15 @@ TEST(TreeModel, PortsSitPastSharpBends) {
       }
       // Before the corner, the tube must have room to turn: 1.25 r tan(bend / 2) at least.
       const double before = (corner - p.centre).dot(d0);
-      if (p.axis.dot(d0) > 1.0 - 1e-9 && before > 0.0)
+      if (p.axis.dot(d0) > 1.0 - 1e-9 && before > 0.0) {
         EXPECT_GE(before, 1.25 * 0.12 * std::tan(0.5 * bend * kPi / 180) - 1e-9);
+      }
       // Whichever leg it sits on, the port plane does not cut into its own trail.
       for (const skeleton::Ball& b : m.joints[0].balls)
-        if (b.branch == branch && !b.active)
+        if (b.branch == branch && !b.active) {
           EXPECT_FALSE(skeleton::detail::ball_meets_half_cylinder(p.centre, p.axis, p.radius, b.centre, b.radius,
                                                                   0.1 * p.radius + 1e-9));
+        }
     }
 }
 

@@ -1,13 +1,16 @@
 #!/usr/bin/python3
 """Independent read-back of arbormesh outputs with meshio and the gmsh Python API.
 
-usage: read_back.py ARBORMESH INPUT WORKDIR [extra arbormesh options...]
+usage: read_back.py ARBORMESH INPUT WORKDIR [--also-binary] [extra arbormesh options...]
 
 Meshes INPUT to .msh, .vtu and .ply, then checks with readers that are not arbormesh's:
 the .msh and .vtu hold the same tetrahedra; every tetrahedron is tagged (part_id, a physical
 volume); physical names trunk_0 / bark / base exist; the mesh is conforming (each interior
 face in two tets, the boundary faces are exactly the bark + base triangles); the meshed volume
 equals the enclosed volume of the written surface to 1e-9.
+With --also-binary, the same input is meshed again to binary MSH 4.1, first and second order;
+meshio must read the same nodes, elements, physical tags and element data from the binary file
+as from the ASCII one, and gmsh must read it too.
 Prints 'N passed, N failed'.
 """
 import json
@@ -31,6 +34,8 @@ def tet_volumes(points, tets):
 def main():
     exe, inp, work = sys.argv[1:4]
     extra = sys.argv[4:]
+    also_binary = "--also-binary" in extra
+    extra = [a for a in extra if a != "--also-binary"]
     os.makedirs(work, exist_ok=True)
     stem = os.path.join(work, "mesh")
     cmd = [exe, "mesh", inp, "-o", stem + ".msh", "-o", stem + ".vtu", "-o", stem + ".ply",
@@ -98,6 +103,48 @@ def main():
     count = sum(len(t) for t in etags)
     check(count == nt, "gmsh reads %d tetrahedra (expected %d)" % (count, nt))
     gmsh.finalize()
+    if also_binary:
+        check_binary(exe, inp, stem, msh, nt, extra)
+
+
+def check_binary(exe, inp, stem, ascii_msh, nt, extra):
+    """The binary MSH 4.1 file holds what the ASCII one does, and gmsh reads it."""
+    import gmsh
+    import meshio
+    for order in (1, 2):
+        path = "%s_binary_order%d.msh" % (stem, order)
+        r = subprocess.run([exe, "mesh", inp, "-o", path, "--binary", "--order", str(order), "-q"] + extra,
+                           capture_output=True, text=True)
+        check(r.returncode == 0, "binary order %d: exit status %d: %s" % (order, r.returncode, r.stderr.strip()))
+        if r.returncode != 0:
+            continue
+        with open(path, "rb") as f:
+            f.readline()
+            check(f.readline().split()[:2] == [b"4.1", b"1"], "binary order %d: header says MSH 4.1 binary" % order)
+        b = meshio.read(path)
+        kind = "tetra" if order == 1 else "tetra10"
+        btets = np.concatenate([c.data for c in b.cells if c.type == kind])
+        check(len(btets) == nt, "binary order %d: %d %s elements (expected %d)" % (order, len(btets), kind, nt))
+        check({k: tuple(v) for k, v in b.field_data.items()} == {k: tuple(v) for k, v in ascii_msh.field_data.items()},
+              "binary order %d: same physical names" % order)
+        if order == 1:
+            check(np.array_equal(b.points, ascii_msh.points), "binary: the same node coordinates, bit for bit")
+            same_cells = len(b.cells) == len(ascii_msh.cells) and all(
+                x.type == y.type and np.array_equal(x.data, y.data) for x, y in zip(b.cells, ascii_msh.cells))
+            check(same_cells, "binary: the same element blocks and connectivity")
+            for key, blocks in ascii_msh.cell_data.items():
+                other = b.cell_data.get(key)
+                check(other is not None and len(other) == len(blocks) and all(
+                    np.array_equal(np.asarray(x), np.asarray(y)) for x, y in zip(blocks, other)),
+                      "binary: the same cell data '%s'" % key)
+        gmsh.initialize()
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.open(path)
+        _, etags, _ = gmsh.model.mesh.getElements(3)
+        check(sum(len(t) for t in etags) == nt, "binary order %d: gmsh reads %d volume elements" % (order, nt))
+        gnames = {gmsh.model.getPhysicalName(d, t) for d, t in gmsh.model.getPhysicalGroups()}
+        check({"bark", "base"} <= gnames, "binary order %d: gmsh sees bark and base" % order)
+        gmsh.finalize()
 
 
 if __name__ == "__main__":

@@ -239,3 +239,39 @@ TEST(Tetrahedralize, ASelfIntersectingPieceFailsWithBothBackendsAndNamesThePiece
     EXPECT_NE(std::string(e.what()).find("joint_7 (skeleton nodes 3 4)"), std::string::npos) << e.what();
   }
 }
+
+TEST(MesherWorkers, SameMeshesAsForkedChildrenAndAFailedRunLeavesThemWorking) {
+  // ctest runs each test in a process of its own, so the runs before start_mesher_workers fork
+  // this process, and the ones after go to the workers.
+  const auto model = skeleton::build_tree_model(straight_trunk(3.0, 0.2));
+  const core::Piece trunk = trunk_piece(model);
+  const SplitTrunk st = split_trunk(2.0, 0.1, 12);
+  volume::VolumeOptions o;
+  o.threads = 2;
+  const core::TetMesh forked = volume::mesh_volume({trunk}, model.ports, o);
+  const core::TetMesh forked_split = volume::mesh_volume(st.pieces, st.model.ports, o);
+
+  EXPECT_EQ(volume::mesher_workers(), 0);
+  volume::start_mesher_workers(2);
+  volume::start_mesher_workers(3);  // a second call does nothing
+  EXPECT_EQ(volume::mesher_workers(), 2);
+  const core::TetMesh pooled = volume::mesh_volume({trunk}, model.ports, o);
+  EXPECT_EQ(pooled.positions, forked.positions);
+  EXPECT_EQ(pooled.tets, forked.tets);
+  EXPECT_EQ(pooled.boundary, forked.boundary);
+  EXPECT_EQ(pooled.boundary_tags, forked.boundary_tags);
+  const core::TetMesh pooled_split = volume::mesh_volume(st.pieces, st.model.ports, o);
+  EXPECT_EQ(pooled_split.tets, forked_split.tets);
+  EXPECT_TRUE(volume::check_conformity(pooled_split).ok());
+
+  // A piece no mesher can take (TetGen may end its process over it) is an error naming it, and
+  // the workers still mesh the next pieces, several at once.
+  core::SurfaceMesh crossing;
+  crossing.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0.2, 0.2, -0.5}, {1.2, 0.2, 0.5}, {0.2, 1.2, 0.5}, {0.2, 0.2, 1.5}};
+  crossing.triangles = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}, {4, 6, 5}, {4, 5, 7}, {4, 7, 6}, {5, 6, 7}};
+  EXPECT_THROW(volume::tetrahedralize(crossing, {}, "joint_7"), core::MeshingError);
+  EXPECT_EQ(volume::mesher_workers(), 2);
+  const core::TetMesh again = volume::mesh_volume({trunk, trunk, trunk, trunk}, model.ports, o);
+  ASSERT_EQ(again.tets.size(), 4 * forked.tets.size());
+  EXPECT_TRUE(std::equal(forked.tets.begin(), forked.tets.end(), again.tets.begin()));
+}

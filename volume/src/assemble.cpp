@@ -4,7 +4,6 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <map>
 #include <optional>
 
 #include "arbormesh/core/error.h"
@@ -86,37 +85,37 @@ AssembledSurface assemble_surface(const std::vector<core::Piece>& pieces, const 
 ConformityReport check_conformity(const core::TetMesh& m) {
   using Face = std::array<int, 3>;
   ConformityReport r;
-  std::map<Face, int> count;
   std::vector<char> used(m.positions.size(), 0);
   for (std::size_t t = 0; t < m.tets.size(); ++t) {
-    const auto& e = m.tets[t];
     const double v = core::tet_volume(m, t);
     if (!(v > 0)) ++r.inverted;
     r.volume += v;
-    for (int i : e) used[static_cast<std::size_t>(i)] = 1;
-    const Face fs[4] = {{e[0], e[1], e[2]}, {e[0], e[1], e[3]}, {e[0], e[2], e[3]}, {e[1], e[2], e[3]}};
-    for (Face f : fs) {
-      std::sort(f.begin(), f.end());
-      ++count[f];
-    }
+    for (int i : m.tets[t]) used[static_cast<std::size_t>(i)] = 1;
   }
-  std::map<Face, int> boundary;
+  std::vector<Face> boundary;
+  boundary.reserve(m.boundary.size());
   for (Face f : m.boundary) {
     std::sort(f.begin(), f.end());
-    ++boundary[f];
+    boundary.push_back(f);
   }
-  for (const auto& [f, c] : count) {
+  std::sort(boundary.begin(), boundary.end());
+  const bool repeated = std::adjacent_find(boundary.begin(), boundary.end()) != boundary.end();
+  // Faces arrive in lexicographic order, as the boundary list is sorted: walk both together.
+  std::size_t j = 0;
+  core::visit_tet_faces(m.tets, m.positions.size(), [&](const Face& f, int c) {
+    while (j < boundary.size() && boundary[j] < f) ++j;
+    const bool on_boundary = j < boundary.size() && boundary[j] == f;
     if (c == 2) {
       ++r.interior_faces;
-      if (boundary.count(f)) ++r.nonconforming_faces;
+      if (on_boundary) ++r.nonconforming_faces;
     } else if (c == 1) {
       ++r.boundary_faces;
-      if (!boundary.count(f)) ++r.nonconforming_faces;
+      if (!on_boundary) ++r.nonconforming_faces;
     } else {
       ++r.nonconforming_faces;
     }
-  }
-  if (boundary.size() != m.boundary.size() || r.boundary_faces != boundary.size()) ++r.nonconforming_faces;
+  });
+  if (repeated || r.boundary_faces != boundary.size()) ++r.nonconforming_faces;
   for (char u : used) r.unused_nodes += u ? 0 : 1;
   return r;
 }

@@ -7,20 +7,10 @@
 
 #include <Eigen/Geometry>
 
-#include <sys/types.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <cerrno>
-#include <cstdint>
-#include <csignal>
-#include <cstring>
 #include <cmath>
 #include <cstdio>
-#include <functional>
-#include <map>
-#include <sstream>
+#include <vector>
 
 #include "arbormesh/core/error.h"
 #include "arbormesh/core/log.h"
@@ -103,33 +93,31 @@ std::optional<core::TetMesh> checked_tet_mesh(const core::SurfaceMesh& s, std::v
     }
   }
   // Boundary check: the tets' free faces must be exactly the input triangles.
-  std::map<Face, int> face_count;
-  for (const auto& e : m.tets) {
-    const Face fs[4] = {{e[0], e[1], e[2]}, {e[0], e[1], e[3]}, {e[0], e[2], e[3]}, {e[1], e[2], e[3]}};
-    for (const Face& f : fs) ++face_count[sorted(f)];
+  std::vector<Face> free_faces;  // in lexicographic order
+  bool over_shared = false, steiner = false;
+  core::visit_tet_faces(m.tets, m.positions.size(), [&](const Face& f, int count) {
+    if (count > 2) over_shared = true;
+    if (count != 1) return;
+    if (f[2] >= static_cast<int>(n_in)) steiner = true;
+    free_faces.push_back(f);
+  });
+  if (over_shared) {
+    why = mesher + " returned a face shared by more than two tetrahedra";
+    return std::nullopt;
   }
-  std::size_t free_faces = 0;
-  for (const auto& [f, c] : face_count) {
-    if (c > 2) {
-      why = mesher + " returned a face shared by more than two tetrahedra";
-      return std::nullopt;
-    }
-    if (c == 1) {
-      ++free_faces;
-      if (f[2] >= static_cast<int>(n_in)) {
-        why = mesher + " inserted a Steiner point on the boundary";
-        return std::nullopt;
-      }
-    }
+  if (steiner) {
+    why = mesher + " inserted a Steiner point on the boundary";
+    return std::nullopt;
   }
-  for (const Face& t : s.triangles) {
-    const auto it = face_count.find(sorted(t));
-    if (it == face_count.end() || it->second != 1) {
-      why = "a boundary triangle is missing from " + mesher + "'s tetrahedralization";
-      return std::nullopt;
-    }
+  std::vector<Face> input_faces;
+  input_faces.reserve(s.triangles.size());
+  for (const Face& t : s.triangles) input_faces.push_back(sorted(t));
+  std::sort(input_faces.begin(), input_faces.end());
+  if (!std::includes(free_faces.begin(), free_faces.end(), input_faces.begin(), input_faces.end())) {
+    why = "a boundary triangle is missing from " + mesher + "'s tetrahedralization";
+    return std::nullopt;
   }
-  if (free_faces != s.triangles.size()) {
+  if (free_faces.size() != input_faces.size()) {
     why = mesher + "'s tetrahedralization has boundary faces that are not input triangles";
     return std::nullopt;
   }
@@ -165,128 +153,6 @@ std::optional<core::TetMesh> run_tetgen(const core::SurfaceMesh& s, const std::s
   for (std::size_t t = 0; t < tets.size(); ++t)
     for (int k = 0; k < 4; ++k) tets[t][static_cast<std::size_t>(k)] = out.tetrahedronlist[4 * t + static_cast<std::size_t>(k)];
   return checked_tet_mesh(s, std::move(points), std::move(tets), "TetGen", why);
-}
-
-namespace {
-
-bool write_all(int fd, const void* data, std::size_t n) {
-  const char* p = static_cast<const char*>(data);
-  while (n > 0) {
-    const ssize_t w = ::write(fd, p, n);
-    if (w < 0 && errno == EINTR) continue;
-    if (w <= 0) return false;
-    p += w;
-    n -= static_cast<std::size_t>(w);
-  }
-  return true;
-}
-
-template <class T>
-bool write_vector(int fd, const std::vector<T>& v) {
-  const std::uint64_t n = v.size();
-  return write_all(fd, &n, sizeof n) && (n == 0 || write_all(fd, v.data(), n * sizeof(T)));
-}
-
-/// Reads a whole message: [u64 ok][u64 n, bytes: why] or [u64 ok][positions][tets][boundary][tags].
-struct Reader {
-  const std::string& buf;
-  std::size_t at = 0;
-  bool get(void* out, std::size_t n) {
-    if (at + n > buf.size()) return false;
-    std::memcpy(out, buf.data() + at, n);
-    at += n;
-    return true;
-  }
-  template <class T>
-  bool get_vector(std::vector<T>& v) {
-    std::uint64_t n = 0;
-    if (!get(&n, sizeof n) || n > (buf.size() - at) / sizeof(T)) return false;
-    v.resize(n);
-    return n == 0 || get(v.data(), n * sizeof(T));
-  }
-};
-
-}  // namespace
-
-std::optional<core::TetMesh> run_isolated(const std::function<std::optional<core::TetMesh>(std::string&)>& mesher,
-                                          const std::string& name, std::string& why) {
-  int fds[2];
-  if (::pipe(fds) != 0) {
-    why = std::string("cannot create a pipe for " + name + ": ") + std::strerror(errno);
-    return std::nullopt;
-  }
-  const pid_t pid = ::fork();
-  if (pid < 0) {
-    ::close(fds[0]);
-    ::close(fds[1]);
-    why = std::string("cannot start a process for " + name + ": ") + std::strerror(errno);
-    return std::nullopt;
-  }
-  if (pid == 0) {  // child: mesh, send, leave without running any exit handler
-    ::close(fds[0]);
-    std::string child_why;
-    std::optional<core::TetMesh> m;
-    try {
-      m = mesher(child_why);
-    } catch (const std::exception& e) {
-      child_why = e.what();
-    }
-    const std::uint64_t ok = m ? 1 : 0;
-    bool sent = write_all(fds[1], &ok, sizeof ok);
-    if (m) {
-      sent = sent && write_vector(fds[1], m->positions) && write_vector(fds[1], m->tets) &&
-             write_vector(fds[1], m->boundary) && write_vector(fds[1], m->boundary_tags);
-    } else {
-      sent = sent && write_vector(fds[1], std::vector<char>(child_why.begin(), child_why.end()));
-    }
-    ::close(fds[1]);
-    ::_exit(sent ? 0 : 3);
-  }
-  ::close(fds[1]);
-  std::string buf;
-  char chunk[1 << 16];
-  while (true) {
-    const ssize_t r = ::read(fds[0], chunk, sizeof chunk);
-    if (r < 0 && errno == EINTR) continue;
-    if (r <= 0) break;
-    buf.append(chunk, static_cast<std::size_t>(r));
-  }
-  ::close(fds[0]);
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  if (WIFSIGNALED(status)) {
-    why = name + " crashed (signal " + std::to_string(WTERMSIG(status)) + ")";
-    return std::nullopt;
-  }
-  Reader in{buf};
-  std::uint64_t ok = 0;
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || !in.get(&ok, sizeof ok)) {
-    why = name + "'s process ended without a result";
-    return std::nullopt;
-  }
-  if (ok == 0) {
-    std::vector<char> text;
-    in.get_vector(text);
-    why = std::string(text.begin(), text.end());
-    return std::nullopt;
-  }
-  core::TetMesh m;
-  if (!in.get_vector(m.positions) || !in.get_vector(m.tets) || !in.get_vector(m.boundary) ||
-      !in.get_vector(m.boundary_tags)) {
-    why = name + "'s result was cut short";
-    return std::nullopt;
-  }
-  return m;
-}
-
-}  // namespace arbormesh::volume::detail
-
-namespace arbormesh::volume::detail {
-
-std::optional<core::TetMesh> run_tetgen_isolated(const core::SurfaceMesh& surface, const std::string& switches,
-                                                 std::string& why) {
-  return run_isolated([&](std::string& w) { return run_tetgen(surface, switches, w); }, "TetGen", why);
 }
 
 }  // namespace arbormesh::volume::detail

@@ -4,7 +4,6 @@
 
 #include <Eigen/Core>
 #include <array>
-#include <functional>
 #include <optional>
 #include <vector>
 #include <string>
@@ -22,25 +21,13 @@ std::optional<core::TetMesh> checked_tet_mesh(const core::SurfaceMesh& surface, 
                                               std::vector<std::array<int, 4>> tets, const std::string& mesher,
                                               std::string& why);
 
-/// Runs `mesher` in a forked child process and brings its result back over a pipe; a child
-/// that crashes or aborts is reported in `why` (naming `name`) instead of ending this process.
-std::optional<core::TetMesh> run_isolated(const std::function<std::optional<core::TetMesh>(std::string&)>& mesher,
-                                          const std::string& name, std::string& why);
-
 /// Gmsh 4.8: the surface as a discrete entity, a built-in-kernel volume bounded by it, 3D Delaunay
 /// (algorithm 1) or HXT (10), checked with checked_tet_mesh. Gmsh's global state is created
-/// and destroyed inside the call; run it through run_isolated when running several at once.
+/// and destroyed inside the call; run it in a process of its own (run_job) when running several at once.
 std::optional<core::TetMesh> run_gmsh(const core::SurfaceMesh& surface, int algorithm, double size_factor,
                                       std::string& why);
 
 std::optional<core::TetMesh> run_tetgen(const core::SurfaceMesh& surface, const std::string& switches,
                                         std::string& why);
-
-/// run_tetgen in a child process. TetGen 1.5 frees its memory pools before it throws an error
-/// code and then again in tetgenmesh's destructor (a double free that brings the whole
-/// process down), and it may abort on internal assertions; a forked child confines both.
-/// The child's result comes back over a pipe; a child that dies is reported in `why`.
-std::optional<core::TetMesh> run_tetgen_isolated(const core::SurfaceMesh& surface, const std::string& switches,
-                                                 std::string& why);
 
 }  // namespace arbormesh::volume::detail

@@ -7,7 +7,7 @@
 
 #include "arbormesh/core/error.h"
 #include "arbormesh/core/log.h"
-#include "tetgen_backend.h"
+#include "mesher_process.h"
 
 namespace arbormesh::volume {
 namespace {
@@ -47,17 +47,16 @@ std::string tetgen_switches(const TetOptions& o, int attempt, double max_volume)
 
 core::TetMesh tetrahedralize(const core::SurfaceMesh& surface, const TetOptions& options, const std::string& what) {
   // The attempts, in order: the chosen backend with the asked quality, then relaxed; then the
-  // other backend. Every run happens in a child process (see run_isolated).
+  // other backend. Every run happens in a process of its own (see mesher_process.h).
   struct Attempt {
     Mesher mesher;
     int level;
   };
   const Mesher other = options.mesher == Mesher::tetgen ? Mesher::gmsh : Mesher::tetgen;
-  std::vector<Attempt> attempts;
-  if (options.mesher == Mesher::tetgen)
-    attempts = {{Mesher::tetgen, 0}, {Mesher::tetgen, 1}, {Mesher::tetgen, 2}, {other, 0}, {other, 1}};
-  else
-    attempts = {{Mesher::gmsh, 0}, {Mesher::gmsh, 1}, {other, 0}, {other, 1}, {other, 2}};
+  const std::vector<Attempt> attempts =
+      options.mesher == Mesher::tetgen
+          ? std::vector<Attempt>{{Mesher::tetgen, 0}, {Mesher::tetgen, 1}, {Mesher::tetgen, 2}, {other, 0}, {other, 1}}
+          : std::vector<Attempt>{{Mesher::gmsh, 0}, {Mesher::gmsh, 1}, {other, 0}, {other, 1}, {other, 2}};
   // Interior size: graded from the boundary by the meshers; a size factor below 1 bounds the
   // element volume by that of a regular tetrahedron with edge factor x the boundary's mean edge.
   double max_volume = 0.0;
@@ -68,18 +67,18 @@ core::TetMesh tetrahedralize(const core::SurfaceMesh& surface, const TetOptions&
   std::string why, first_why;
   for (std::size_t i = 0; i < attempts.size(); ++i) {
     const Attempt& a = attempts[i];
-    std::optional<core::TetMesh> m;
+    detail::MeshJob job;
+    job.mesher = a.mesher;
+    job.size_factor = options.size_factor;
     std::string label;
     if (a.mesher == Mesher::tetgen) {
-      const std::string sw = tetgen_switches(options, a.level, max_volume);
-      label = "TetGen -" + sw;
-      m = detail::run_tetgen_isolated(surface, sw, why);
+      job.tetgen_switches = tetgen_switches(options, a.level, max_volume);
+      label = "TetGen -" + job.tetgen_switches;
     } else {
-      const int algorithm = a.level == 0 ? 1 : 10;  // Delaunay, then HXT
-      label = std::string("Gmsh ") + (algorithm == 1 ? "Delaunay" : "HXT");
-      m = detail::run_isolated([&](std::string& w) { return detail::run_gmsh(surface, algorithm, options.size_factor, w); },
-                               "Gmsh", why);
+      job.gmsh_algorithm = a.level == 0 ? 1 : 10;  // Delaunay, then HXT
+      label = std::string("Gmsh ") + (job.gmsh_algorithm == 1 ? "Delaunay" : "HXT");
     }
+    std::optional<core::TetMesh> m = detail::run_job(job, surface, why);
     if (m) {
       if (i > 0) core::log_warning("volume", what + ": meshed by " + label + " after: " + first_why);
       return std::move(*m);

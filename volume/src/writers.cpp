@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <array>
-#include <map>
 #include <cctype>
 #include <cstdio>
 #include <cstring>
@@ -12,9 +11,11 @@
 
 #include "arbormesh/core/error.h"
 #include "arbormesh/volume/inp.h"
+#include "text_out.h"
 
 namespace arbormesh::volume {
 namespace fs = std::filesystem;
+using detail::TextOut;
 
 namespace {
 
@@ -49,12 +50,6 @@ void write_atomically(const std::string& path, const std::function<void(std::ost
   fs::rename(tmp, target);
 }
 
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
 template <typename T>
 void put(std::ostream& out, T v) {
   out.write(reinterpret_cast<const char*>(&v), sizeof(T));
@@ -64,9 +59,10 @@ std::string unit_text(const std::string& unit) { return unit.empty() ? "undeclar
 
 // ---- surfaces ---------------------------------------------------------------------------------
 
-void write_obj(std::ostream& out, const AssembledSurface& s, const std::vector<PieceInfo>& pieces, const ExportOptions& o) {
+void write_obj(std::ostream& stream, const AssembledSurface& s, const std::vector<PieceInfo>& pieces, const ExportOptions& o) {
+  TextOut out(stream);
   out << "# arbormesh tree surface\n# unit: " << unit_text(o.unit) << "\n";
-  for (const auto& p : s.mesh.positions) out << "v " << num(p.x()) << ' ' << num(p.y()) << ' ' << num(p.z()) << '\n';
+  for (const auto& p : s.mesh.positions) out << "v " << p.x() << ' ' << p.y() << ' ' << p.z() << '\n';
   // Faces grouped by piece (and base), in piece order.
   std::vector<std::size_t> order(s.mesh.triangles.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -84,15 +80,17 @@ void write_obj(std::ostream& out, const AssembledSurface& s, const std::vector<P
   }
 }
 
-/// ASCII PLY with 17 significant digits (round-trips doubles exactly). Binary PLY with a face
-/// list followed by scalar face properties is not read correctly by every reader (meshio 5).
-void write_ply(std::ostream& out, const AssembledSurface& s, const ExportOptions& o) {
+/// ASCII PLY, each coordinate with the digits that read back as the same double. Binary PLY
+/// with a face list followed by scalar face properties is not read correctly by every reader
+/// (meshio 5).
+void write_ply(std::ostream& stream, const AssembledSurface& s, const ExportOptions& o) {
+  TextOut out(stream);
   out << "ply\nformat ascii 1.0\ncomment arbormesh tree surface\ncomment unit: " << unit_text(o.unit)
       << "\ncomment face piece: index of the piece; kind: 1 bark, 2 base\n"
       << "element vertex " << s.mesh.positions.size() << "\nproperty double x\nproperty double y\nproperty double z\n"
       << "element face " << s.mesh.triangles.size()
       << "\nproperty list uchar int vertex_indices\nproperty int piece\nproperty int kind\nend_header\n";
-  for (const auto& p : s.mesh.positions) out << num(p.x()) << ' ' << num(p.y()) << ' ' << num(p.z()) << '\n';
+  for (const auto& p : s.mesh.positions) out << p.x() << ' ' << p.y() << ' ' << p.z() << '\n';
   for (std::size_t f = 0; f < s.mesh.triangles.size(); ++f) {
     const auto& t = s.mesh.triangles[f];
     out << "3 " << t[0] << ' ' << t[1] << ' ' << t[2] << ' ' << s.mesh.face_tags[f] << ' ' << s.face_kind[f] << '\n';
@@ -147,42 +145,62 @@ Layout layout(const core::TetMesh& m, std::size_t n_pieces) {
 
 std::string quoted(const std::string& s) { return "\"" + s + "\""; }
 
-/// For each boundary face, the piece (tet tag) of the tetrahedron it bounds.
+/// For each boundary face, the piece (tet tag) of the tetrahedron it bounds: the tetrahedra
+/// around the face's first vertex are searched for the one holding all three.
 std::vector<int> boundary_pieces(const core::TetMesh& m) {
-  auto key = [](std::array<int, 3> f) {
-    std::sort(f.begin(), f.end());
-    return f;
-  };
-  std::map<std::array<int, 3>, std::size_t> index;
-  for (std::size_t f = 0; f < m.boundary.size(); ++f) index.emplace(key(m.boundary[f]), f);
+  const std::size_t nv = m.positions.size();
+  std::vector<char> on_boundary(nv, 0);
+  for (const auto& f : m.boundary) on_boundary[static_cast<std::size_t>(f[0])] = 1;
+  std::vector<std::size_t> start(nv + 1, 0);  // tets around each marked vertex (CSR)
+  for (const auto& e : m.tets)
+    for (int v : e)
+      if (on_boundary[static_cast<std::size_t>(v)]) ++start[static_cast<std::size_t>(v) + 1];
+  for (std::size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+  std::vector<std::size_t> at(start.begin(), start.end() - 1);
+  std::vector<std::size_t> around(start[nv]);
+  for (std::size_t t = 0; t < m.tets.size(); ++t)
+    for (int v : m.tets[t])
+      if (on_boundary[static_cast<std::size_t>(v)]) around[at[static_cast<std::size_t>(v)]++] = t;
   std::vector<int> piece(m.boundary.size(), 0);
-  for (std::size_t t = 0; t < m.tets.size(); ++t) {
-    const auto& e = m.tets[t];
-    const std::array<std::array<int, 3>, 4> fs{{{e[0], e[1], e[2]}, {e[0], e[1], e[3]}, {e[0], e[2], e[3]}, {e[1], e[2], e[3]}}};
-    for (const auto& f : fs) {
-      const auto it = index.find(key(f));
-      if (it != index.end()) piece[it->second] = m.tet_tags[t];
+  for (std::size_t f = 0; f < m.boundary.size(); ++f) {
+    const auto& b = m.boundary[f];
+    const std::size_t v = static_cast<std::size_t>(b[0]);
+    for (std::size_t k = start[v]; k < start[v + 1]; ++k) {
+      const auto& e = m.tets[around[k]];
+      auto has = [&](int x) { return e[0] == x || e[1] == x || e[2] == x || e[3] == x; };
+      if (has(b[1]) && has(b[2])) {
+        piece[f] = m.tet_tags[around[k]];
+        break;
+      }
     }
   }
   return piece;
 }
 
-/// The node ids (0-based) of element t in writer order, first or second order; `gmsh` swaps the
-/// last two mid-edge nodes (Gmsh numbers edge (2,3) before (1,3)).
-std::vector<int> tet_nodes(const VolumeOutput& v, std::size_t t, bool gmsh) {
-  const auto& e = v.mesh.tets[t];
-  std::vector<int> n(e.begin(), e.end());
+/// The node ids (0-based) of one element in writer order.
+struct NodeList {
+  std::array<int, 10> id{};
+  std::size_t n = 0;
+  const int* begin() const { return id.data(); }
+  const int* end() const { return id.data() + n; }
+};
+
+/// Element t's nodes, first or second order; `gmsh` swaps the last two mid-edge nodes (Gmsh
+/// numbers edge (2,3) before (1,3)).
+NodeList tet_nodes(const VolumeOutput& v, std::size_t t, bool gmsh) {
+  NodeList n;
+  for (int k : v.mesh.tets[t]) n.id[n.n++] = k;
   if (!v.quadratic.empty()) {
-    const auto& q = v.quadratic.tet_edges[t];
-    n.insert(n.end(), q.begin(), q.end());
-    if (gmsh) std::swap(n[8], n[9]);
+    for (int k : v.quadratic.tet_edges[t]) n.id[n.n++] = k;
+    if (gmsh) std::swap(n.id[8], n.id[9]);
   }
   return n;
 }
-std::vector<int> face_nodes(const VolumeOutput& v, std::size_t f) {
-  const auto& t = v.mesh.boundary[f];
-  std::vector<int> n(t.begin(), t.end());
-  if (!v.quadratic.empty()) n.insert(n.end(), v.quadratic.face_edges[f].begin(), v.quadratic.face_edges[f].end());
+NodeList face_nodes(const VolumeOutput& v, std::size_t f) {
+  NodeList n;
+  for (int k : v.mesh.boundary[f]) n.id[n.n++] = k;
+  if (!v.quadratic.empty())
+    for (int k : v.quadratic.face_edges[f]) n.id[n.n++] = k;
   return n;
 }
 std::vector<const Eigen::Vector3d*> all_nodes(const VolumeOutput& v) {
@@ -201,7 +219,7 @@ int material_of(const VolumeOutput& v, std::size_t i) {
   return v.materials.piece_material.empty() ? 0 : v.materials.piece_material.at(i);
 }
 
-void write_physical_names(std::ostream& out, const VolumeOutput& v, const std::vector<PieceInfo>& pieces) {
+void write_physical_names(TextOut& out, const VolumeOutput& v, const std::vector<PieceInfo>& pieces) {
   const std::size_t nvol = v.materials.from_rules ? v.materials.materials.size() : pieces.size();
   out << "$PhysicalNames\n" << (2 + nvol) << "\n2 1 \"bark\"\n2 2 \"base\"\n";
   for (std::size_t i = 0; i < nvol; ++i)
@@ -209,12 +227,53 @@ void write_physical_names(std::ostream& out, const VolumeOutput& v, const std::v
   out << "$EndPhysicalNames\n";
 }
 
-void write_msh41(std::ostream& out, const VolumeOutput& v, const std::vector<PieceInfo>& pieces, const ExportOptions& o) {
+/// The numbers of an MSH 4.1 section, ASCII or binary, from one description: in ASCII each
+/// value is a token and line() ends the line; in binary the values are raw (sizes and tags of
+/// nodes and elements as size_t, entity tags and data indices as int, reals as double) and
+/// line() writes nothing.
+class MshNumbers {
+ public:
+  MshNumbers(TextOut& out, bool binary) : out_(out), binary_(binary) {}
+  MshNumbers& size(std::uint64_t v) { return put(v); }
+  MshNumbers& tag(int v) { return put(static_cast<std::int32_t>(v)); }
+  MshNumbers& real(double v) { return put(v); }
+  void line() {
+    if (!binary_) out_ << '\n';
+    first_ = true;
+  }
+  /// `$EndName`; binary data ends with a line break of its own before it.
+  void end(const char* name) { out_ << (binary_ ? "\n$End" : "$End") << name << '\n'; }
+
+ private:
+  template <class T>
+  MshNumbers& put(T v) {
+    if (binary_) {
+      out_.bytes(v);
+    } else {
+      if (!first_) out_ << ' ';
+      out_ << v;
+      first_ = false;
+    }
+    return *this;
+  }
+  TextOut& out_;
+  bool binary_;
+  bool first_ = true;
+};
+
+void write_msh41(std::ostream& stream, const VolumeOutput& v, const std::vector<PieceInfo>& pieces, const ExportOptions& o) {
   const core::TetMesh& m = v.mesh;
   const Layout l = layout(m, pieces.size());
   const std::size_t np = pieces.size();
   const bool quad = !v.quadratic.empty();
-  out << "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n";
+  TextOut out(stream);
+  MshNumbers num(out, o.binary);
+  out << "$MeshFormat\n4.1 " << (o.binary ? 1 : 0) << " 8\n";
+  if (o.binary) {
+    out.bytes(std::int32_t(1));  // lets a reader detect the byte order
+    out << '\n';
+  }
+  out << "$EndMeshFormat\n";
   out << "$Comments\narbormesh volume mesh; unit: " << unit_text(o.unit) << "; order " << (quad ? 2 : 1)
       << "\n$EndComments\n";
   // Physical groups: surfaces bark (1), base (2); volumes one per piece (tag = index + 1), or
@@ -230,91 +289,94 @@ void write_msh41(std::ostream& out, const VolumeOutput& v, const std::vector<Pie
   for (std::size_t i = 0; i < np; ++i)
     for (std::size_t t : l.tets_of_piece[i])
       for (int n : tet_nodes(v, t, false)) vb[i].add(*nodes[static_cast<std::size_t>(n)]);
-  auto bbox = [&](const Bounds& b) {
-    return num(b.lo.x()) + ' ' + num(b.lo.y()) + ' ' + num(b.lo.z()) + ' ' + num(b.hi.x()) + ' ' + num(b.hi.y()) + ' ' +
-           num(b.hi.z());
+  // An entity: tag, bounding box, one physical tag, no bounding entities.
+  auto entity = [&](int tag, const Bounds& b, int physical) {
+    num.tag(tag);
+    for (int k = 0; k < 3; ++k) num.real(b.lo[k]);
+    for (int k = 0; k < 3; ++k) num.real(b.hi[k]);
+    num.size(1).tag(physical).size(0).line();
   };
   const int n_surf = (l.bark.empty() ? 0 : 1) + (l.base.empty() ? 0 : 1);
-  out << "$Entities\n0 0 " << n_surf << ' ' << np << "\n";
-  if (!l.bark.empty()) out << "1 " << bbox(bark_b) << " 1 1 0\n";
-  if (!l.base.empty()) out << "2 " << bbox(base_b) << " 1 2 0\n";
-  for (std::size_t i = 0; i < np; ++i) out << i + 1 << ' ' << bbox(vb[i]) << " 1 " << physical_volume(v, i) << " 0\n";
-  out << "$EndEntities\n";
+  out << "$Entities\n";
+  num.size(0).size(0).size(static_cast<std::uint64_t>(n_surf)).size(np).line();
+  if (!l.bark.empty()) entity(1, bark_b, 1);
+  if (!l.base.empty()) entity(2, base_b, 2);
+  for (std::size_t i = 0; i < np; ++i) entity(static_cast<int>(i) + 1, vb[i], physical_volume(v, i));
+  num.end("Entities");
   // All nodes in one block on the first volume entity.
-  out << "$Nodes\n1 " << nodes.size() << " 1 " << nodes.size() << "\n3 1 0 " << nodes.size() << "\n";
-  for (std::size_t i = 0; i < nodes.size(); ++i) out << i + 1 << '\n';
-  for (const auto* p : nodes) out << num(p->x()) << ' ' << num(p->y()) << ' ' << num(p->z()) << '\n';
-  out << "$EndNodes\n";
-  std::size_t blocks = n_surf, nel = l.bark.size() + l.base.size() + m.tets.size();
+  out << "$Nodes\n";
+  num.size(1).size(nodes.size()).size(1).size(nodes.size()).line();
+  num.tag(3).tag(1).tag(0).size(nodes.size()).line();
+  for (std::size_t i = 0; i < nodes.size(); ++i) num.size(i + 1).line();
+  for (const auto* p : nodes) num.real(p->x()).real(p->y()).real(p->z()).line();
+  num.end("Nodes");
+  std::size_t blocks = static_cast<std::size_t>(n_surf), nel = l.bark.size() + l.base.size() + m.tets.size();
   for (std::size_t i = 0; i < np; ++i) blocks += l.tets_of_piece[i].empty() ? 0 : 1;
-  out << "$Elements\n" << blocks << ' ' << nel << " 1 " << nel << "\n";
+  out << "$Elements\n";
+  num.size(blocks).size(nel).size(1).size(nel).line();
   std::size_t tag = 1;
-  auto faces = [&](int entity, const std::vector<std::size_t>& list) {
+  auto element = [&](const NodeList& nl) {
+    num.size(tag++);
+    for (int n : nl) num.size(static_cast<std::uint64_t>(n) + 1);
+    num.line();
+  };
+  auto faces = [&](int entity_tag, const std::vector<std::size_t>& list) {
     if (list.empty()) return;
-    out << "2 " << entity << (quad ? " 9 " : " 2 ") << list.size() << "\n";
-    for (std::size_t f : list) {
-      out << tag++;
-      for (int n : face_nodes(v, f)) out << ' ' << n + 1;
-      out << '\n';
-    }
+    num.tag(2).tag(entity_tag).tag(quad ? 9 : 2).size(list.size()).line();
+    for (std::size_t f : list) element(face_nodes(v, f));
   };
   faces(1, l.bark);
   faces(2, l.base);
-  std::vector<std::size_t> tet_tag(m.tets.size());
   for (std::size_t i = 0; i < np; ++i) {
     if (l.tets_of_piece[i].empty()) continue;
-    out << "3 " << i + 1 << (quad ? " 11 " : " 4 ") << l.tets_of_piece[i].size() << "\n";
-    for (std::size_t t : l.tets_of_piece[i]) {
-      tet_tag[t] = tag;
-      out << tag++;
-      for (int n : tet_nodes(v, t, true)) out << ' ' << n + 1;
-      out << '\n';
-    }
+    num.tag(3).tag(static_cast<int>(i) + 1).tag(quad ? 11 : 4).size(l.tets_of_piece[i].size()).line();
+    for (std::size_t t : l.tets_of_piece[i]) element(tet_nodes(v, t, true));
   }
-  out << "$EndElements\n";
+  num.end("Elements");
   // Per-element data on every element, in element-tag order (readers such as meshio expect a
   // value for each element): a boundary face carries the data of the piece it bounds.
   const std::vector<int> face_piece = boundary_pieces(m);
-  auto element_data = [&](const std::string& name, int comps, const std::function<void(std::size_t)>& values) {
+  auto element_data = [&](const std::string& name, int comps, const auto& values) {
     out << "$ElementData\n1\n" << quoted(name) << "\n1\n0.0\n3\n0\n" << comps << '\n' << nel << '\n';
     std::size_t etag = 1;
+    auto item = [&](std::size_t piece) {
+      num.tag(static_cast<int>(etag++));
+      values(piece);
+      num.line();
+    };
     for (const auto* list : {&l.bark, &l.base})
-      for (std::size_t f : *list) {
-        out << etag++;
-        values(static_cast<std::size_t>(face_piece[f]));
-        out << '\n';
-      }
+      for (std::size_t f : *list) item(static_cast<std::size_t>(face_piece[f]));
     for (std::size_t i = 0; i < np; ++i)
-      for (std::size_t t : l.tets_of_piece[i]) {
-        out << tet_tag[t];
-        values(i);
-        out << '\n';
-      }
-    out << "$EndElementData\n";
+      for (std::size_t k = 0; k < l.tets_of_piece[i].size(); ++k) item(i);
+    num.end("ElementData");
   };
-  element_data("part_id", 1, [&](std::size_t i) { out << ' ' << i; });
-  element_data("part_kind", 1, [&](std::size_t i) { out << ' ' << static_cast<int>(pieces[i].kind); });
-  element_data("branch_order", 1, [&](std::size_t i) { out << ' ' << pieces[i].branch_order; });
-  element_data("radius", 1, [&](std::size_t i) { out << ' ' << num(pieces[i].radius); });
+  auto real = [&](double x) { num.real(x); };
+  element_data("part_id", 1, [&](std::size_t i) { real(static_cast<double>(i)); });
+  element_data("part_kind", 1, [&](std::size_t i) { real(static_cast<int>(pieces[i].kind)); });
+  element_data("branch_order", 1, [&](std::size_t i) { real(pieces[i].branch_order); });
+  element_data("radius", 1, [&](std::size_t i) { real(pieces[i].radius); });
   element_data("fibre", 3, [&](std::size_t i) {
     const auto& f = pieces[i].fibre;
-    out << ' ' << num(f.x()) << ' ' << num(f.y()) << ' ' << num(f.z());
+    real(f.x());
+    real(f.y());
+    real(f.z());
   });
-  element_data("material_id", 1, [&](std::size_t i) { out << ' ' << material_of(v, i); });
+  element_data("material_id", 1, [&](std::size_t i) { real(material_of(v, i)); });
 }
 
-void write_msh22(std::ostream& out, const VolumeOutput& v, const std::vector<PieceInfo>& pieces, const ExportOptions& o) {
+void write_msh22(std::ostream& stream, const VolumeOutput& v, const std::vector<PieceInfo>& pieces, const ExportOptions& o) {
   const core::TetMesh& m = v.mesh;
   const Layout l = layout(m, pieces.size());
   const std::size_t np = pieces.size();
   const bool quad = !v.quadratic.empty();
+  TextOut out(stream);
   out << "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n";
   write_physical_names(out, v, pieces);
   const auto nodes = all_nodes(v);
   out << "$Nodes\n" << nodes.size() << "\n";
   for (std::size_t i = 0; i < nodes.size(); ++i) {
     const auto& p = *nodes[i];
-    out << i + 1 << ' ' << num(p.x()) << ' ' << num(p.y()) << ' ' << num(p.z()) << '\n';
+    out << i + 1 << ' ' << p.x() << ' ' << p.y() << ' ' << p.z() << '\n';
   }
   const std::size_t nel = l.bark.size() + l.base.size() + m.tets.size();
   out << "$EndNodes\n$Elements\n" << nel << "\n";
@@ -338,7 +400,7 @@ void write_msh22(std::ostream& out, const VolumeOutput& v, const std::vector<Pie
 
 /// VTK XML unstructured grid, raw binary appended data (UInt64 headers), tetrahedra only
 /// (VTK_TETRA 10 or VTK_QUADRATIC_TETRA 24, whose node order is QuadraticNodes' own).
-void write_vtu(std::ostream& out, const VolumeOutput& v, const std::vector<PieceInfo>& pieces, const ExportOptions& o) {
+void write_vtu(std::ostream& stream, const VolumeOutput& v, const std::vector<PieceInfo>& pieces, const ExportOptions& o) {
   const core::TetMesh& m = v.mesh;
   const Layout l = layout(m, pieces.size());
   const bool quad = !v.quadratic.empty();
@@ -355,6 +417,7 @@ void write_vtu(std::ostream& out, const VolumeOutput& v, const std::vector<Piece
   std::vector<Array> cell_arrays = {{"Int32", "part_id", 1, nt * 4},      {"Int32", "part_kind", 1, nt * 4},
                                     {"Int32", "branch_order", 1, nt * 4}, {"Float64", "radius", 1, nt * 8},
                                     {"Float64", "fibre", 3, nt * 24},     {"Int32", "material_id", 1, nt * 4}};
+  TextOut out(stream);
   std::size_t offset = 0;
   auto header = [&](const std::string& type, const std::string& name, int comps, std::size_t bytes) {
     out << "        <DataArray type=\"" << type << "\"" << (name.empty() ? "" : " Name=\"" + name + "\"")
@@ -374,32 +437,32 @@ void write_vtu(std::ostream& out, const VolumeOutput& v, const std::vector<Piece
   out << "      </Cells>\n      <CellData Scalars=\"part_id\">\n";
   for (const auto& a : cell_arrays) header(a.type, a.name, a.comps, a.bytes);
   out << "      </CellData>\n    </Piece>\n  </UnstructuredGrid>\n  <AppendedData encoding=\"raw\">\n   _";
-  auto block = [&](std::size_t bytes) { put<std::uint64_t>(out, bytes); };
+  auto block = [&](std::size_t bytes) { out.bytes(static_cast<std::uint64_t>(bytes)); };
   block(nv * 24);
   for (const auto* p : nodes)
-    for (int k = 0; k < 3; ++k) put<double>(out, (*p)[k]);
+    for (int k = 0; k < 3; ++k) out.bytes((*p)[k]);
   block(nt * npe * 8);
   for (std::size_t t : order)
-    for (int n : tet_nodes(v, t, false)) put<std::int64_t>(out, n);
+    for (int n : tet_nodes(v, t, false)) out.bytes(static_cast<std::int64_t>(n));
   block(nt * 8);
-  for (std::size_t i = 0; i < nt; ++i) put<std::int64_t>(out, static_cast<std::int64_t>(npe * (i + 1)));
+  for (std::size_t i = 0; i < nt; ++i) out.bytes(static_cast<std::int64_t>(npe * (i + 1)));
   block(nt);
-  for (std::size_t i = 0; i < nt; ++i) put<std::uint8_t>(out, quad ? 24 : 10);  // VTK_QUADRATIC_TETRA / VTK_TETRA
+  for (std::size_t i = 0; i < nt; ++i) out.bytes(static_cast<std::uint8_t>(quad ? 24 : 10));  // VTK_QUADRATIC_TETRA / VTK_TETRA
   auto piece_of = [&](std::size_t t) { return static_cast<std::size_t>(m.tet_tags[t]); };
   auto info = [&](std::size_t t) -> const PieceInfo& { return pieces[piece_of(t)]; };
   block(nt * 4);
-  for (std::size_t t : order) put<std::int32_t>(out, m.tet_tags[t]);
+  for (std::size_t t : order) out.bytes(static_cast<std::int32_t>(m.tet_tags[t]));
   block(nt * 4);
-  for (std::size_t t : order) put<std::int32_t>(out, static_cast<int>(info(t).kind));
+  for (std::size_t t : order) out.bytes(static_cast<std::int32_t>(info(t).kind));
   block(nt * 4);
-  for (std::size_t t : order) put<std::int32_t>(out, info(t).branch_order);
+  for (std::size_t t : order) out.bytes(static_cast<std::int32_t>(info(t).branch_order));
   block(nt * 8);
-  for (std::size_t t : order) put<double>(out, info(t).radius);
+  for (std::size_t t : order) out.bytes(info(t).radius);
   block(nt * 24);
   for (std::size_t t : order)
-    for (int k = 0; k < 3; ++k) put<double>(out, info(t).fibre[k]);
+    for (int k = 0; k < 3; ++k) out.bytes(info(t).fibre[k]);
   block(nt * 4);
-  for (std::size_t t : order) put<std::int32_t>(out, material_of(v, piece_of(t)));
+  for (std::size_t t : order) out.bytes(static_cast<std::int32_t>(material_of(v, piece_of(t))));
   out << "\n  </AppendedData>\n</VTKFile>\n";
 }
 
@@ -445,8 +508,8 @@ void write_surface(const std::string& path, const AssembledSurface& s, const std
 void write_volume(const std::string& path, const VolumeOutput& v, const std::vector<PieceInfo>& pieces,
                   const ExportOptions& o) {
   const std::string e = lower_ext(path);
-  if (e == ".msh" && o.binary)
-    throw core::InputError(path, 0, "binary .msh output is not available yet; write ASCII (omit --binary)");
+  if (e == ".msh" && o.binary && o.msh_version == 22)
+    throw core::InputError(path, 0, "--binary is for MSH 4.1; MSH 2.2 is written as ASCII");
   if (!is_volume_format(path)) throw core::InputError(path, 0, "not a volume format (accepted: .msh, .vtu, .inp)");
   AM_ASSERT(v.materials.piece_material.empty() || v.materials.piece_material.size() == pieces.size(),
             "one material per piece");

@@ -3,7 +3,9 @@
 /// The exchange type for tetrahedral meshes.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
+#include <cstddef>
 #include <vector>
 
 namespace arbormesh::core {
@@ -25,6 +27,44 @@ inline double tet_volume(const TetMesh& m, std::size_t t) {
   const Eigen::Vector3d b = m.positions[e[2]] - m.positions[e[0]];
   const Eigen::Vector3d c = m.positions[e[3]] - m.positions[e[0]];
   return a.dot(b.cross(c)) / 6.0;
+}
+
+/// Calls visit(face, count) once for each distinct face of `tets`, with the face's vertices in
+/// increasing order and the number of tetrahedra that have it; faces come in lexicographic
+/// order. Faces are bucketed by their smallest vertex (linear time) and sorted within their
+/// bucket, so memory is 8 bytes per face, not a tree node per face. Vertex ids must be in
+/// [0, num_vertices).
+template <class Visit>
+void visit_tet_faces(const std::vector<std::array<int, 4>>& tets, std::size_t num_vertices, Visit&& visit) {
+  auto face = [](const std::array<int, 4>& e, int k) {
+    std::array<int, 3> f{};
+    for (int i = 0, n = 0; i < 4; ++i)
+      if (i != k) f[static_cast<std::size_t>(n++)] = e[static_cast<std::size_t>(i)];
+    std::sort(f.begin(), f.end());
+    return f;
+  };
+  std::vector<std::size_t> start(num_vertices + 1, 0);
+  for (const auto& e : tets)
+    for (int k = 0; k < 4; ++k) ++start[static_cast<std::size_t>(face(e, k)[0]) + 1];
+  for (std::size_t v = 0; v < num_vertices; ++v) start[v + 1] += start[v];
+  std::vector<std::size_t> at(start.begin(), start.end() - 1);
+  std::vector<std::array<int, 2>> rest(start[num_vertices]);
+  for (const auto& e : tets)
+    for (int k = 0; k < 4; ++k) {
+      const auto f = face(e, k);
+      rest[at[static_cast<std::size_t>(f[0])]++] = {f[1], f[2]};
+    }
+  for (std::size_t v = 0; v < num_vertices; ++v) {
+    const auto first = rest.begin() + static_cast<std::ptrdiff_t>(start[v]);
+    const auto last = rest.begin() + static_cast<std::ptrdiff_t>(start[v + 1]);
+    std::sort(first, last);
+    for (auto i = first; i != last;) {
+      auto j = i + 1;
+      while (j != last && *j == *i) ++j;
+      visit(std::array<int, 3>{static_cast<int>(v), (*i)[0], (*i)[1]}, static_cast<int>(j - i));
+      i = j;
+    }
+  }
 }
 
 }  // namespace arbormesh::core

@@ -34,4 +34,21 @@ struct TetOptions {
 /// @throws core::MeshingError naming `what` when the piece cannot be meshed as required
 core::TetMesh tetrahedralize(const core::SurfaceMesh& surface, const TetOptions& options, const std::string& what);
 
+/// Starts `count` mesher worker processes (0: one per core) to which tetrahedralize() hands
+/// its runs. Every run is in a process of its own (TetGen 1.5 can bring its process down after
+/// an error); without workers that process is a fork of this one, which on a large tree copies
+/// gigabytes of page tables per piece. A worker is forked once and forks itself, small, per run.
+/// Call it early, while this process is small and has no other threads (before reading the
+/// input). The meshes are the same with or without workers. Later calls do nothing; the
+/// workers end when this process does.
+void start_mesher_workers(int count = 0);
+
+/// The mesher workers in use: those started, less any that has died (its runs then fork this
+/// process again).
+int mesher_workers();
+
+/// The peak resident memory of the largest mesher process so far (MiB): what a run of TetGen
+/// or Gmsh took, which is not counted in this process's own peak.
+double mesher_peak_memory_mib();
+
 }  // namespace arbormesh::volume

@@ -1,0 +1,374 @@
+// Mesher runs in processes of their own: the message format, the forked child, and the pool of
+// mesher workers (see mesher_process.h for why).
+
+#include "mesher_process.h"
+
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/socket.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <condition_variable>
+#include <cstdint>
+#include <cstring>
+#include <exception>
+#include <mutex>
+#include <thread>
+#include <type_traits>
+#include <vector>
+
+#include "arbormesh/core/log.h"
+#include "tetgen_backend.h"
+
+namespace arbormesh::volume::detail {
+namespace {
+
+// ---- Messages: a u64 byte count, then the bytes, over a stream socket. -----------------------
+
+bool send_all(int fd, const void* data, std::size_t n) {
+  const char* p = static_cast<const char*>(data);
+  while (n > 0) {
+    const ssize_t w = ::send(fd, p, n, MSG_NOSIGNAL);  // a dead peer is an error, not SIGPIPE
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) return false;
+    p += w;
+    n -= static_cast<std::size_t>(w);
+  }
+  return true;
+}
+
+bool recv_all(int fd, void* data, std::size_t n) {
+  char* p = static_cast<char*>(data);
+  while (n > 0) {
+    const ssize_t r = ::read(fd, p, n);
+    if (r < 0 && errno == EINTR) continue;
+    if (r <= 0) return false;
+    p += r;
+    n -= static_cast<std::size_t>(r);
+  }
+  return true;
+}
+
+bool send_message(int fd, const std::string& message) {
+  const std::uint64_t n = message.size();
+  return send_all(fd, &n, sizeof n) && send_all(fd, message.data(), message.size());
+}
+
+bool recv_message(int fd, std::string& message) {
+  std::uint64_t n = 0;
+  if (!recv_all(fd, &n, sizeof n) || n > (std::uint64_t(1) << 40)) return false;
+  message.resize(n);
+  return recv_all(fd, message.data(), message.size());
+}
+
+/// Appends plain values and vectors of them to a message.
+struct Writer {
+  std::string out;
+  template <class T>
+  void value(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    out.append(reinterpret_cast<const char*>(&v), sizeof v);
+  }
+  template <class T>  // T: plain data (numbers, arrays of them, Eigen's fixed vectors)
+  void vector(const std::vector<T>& v) {
+    value(static_cast<std::uint64_t>(v.size()));
+    if (!v.empty()) out.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+  }
+  void text(const std::string& s) { vector(std::vector<char>(s.begin(), s.end())); }
+};
+
+/// Reads what a Writer wrote; every read is bounds-checked.
+struct Reader {
+  const std::string& in;
+  std::size_t at = 0;
+  template <class T>
+  bool value(T& v) {
+    if (at + sizeof v > in.size()) return false;
+    std::memcpy(&v, in.data() + at, sizeof v);
+    at += sizeof v;
+    return true;
+  }
+  template <class T>
+  bool vector(std::vector<T>& v) {
+    std::uint64_t n = 0;
+    if (!value(n) || n > (in.size() - at) / sizeof(T)) return false;
+    v.resize(n);
+    if (n > 0) std::memcpy(static_cast<void*>(v.data()), in.data() + at, n * sizeof(T));
+    at += n * sizeof(T);
+    return true;
+  }
+  bool text(std::string& s) {
+    std::vector<char> c;
+    if (!vector(c)) return false;
+    s.assign(c.begin(), c.end());
+    return true;
+  }
+};
+
+// A result is [u64 1][positions][tets][boundary][boundary tags] or [u64 0][why].
+std::string failure_message(const std::string& why) {
+  Writer w;
+  w.value(std::uint64_t(0));
+  w.text(why);
+  return std::move(w.out);
+}
+
+std::string result_message(const std::optional<core::TetMesh>& m, const std::string& why) {
+  if (!m) return failure_message(why);
+  Writer w;
+  w.value(std::uint64_t(1));
+  w.vector(m->positions);
+  w.vector(m->tets);
+  w.vector(m->boundary);
+  w.vector(m->boundary_tags);
+  return std::move(w.out);
+}
+
+std::optional<core::TetMesh> read_result(const std::string& message, const std::string& name, std::string& why) {
+  Reader r{message};
+  std::uint64_t ok = 0;
+  if (!r.value(ok)) {
+    why = name + "'s process ended without a result";
+    return std::nullopt;
+  }
+  if (ok == 0) {
+    if (!r.text(why)) why = name + " failed without saying why";
+    return std::nullopt;
+  }
+  core::TetMesh m;
+  if (!r.vector(m.positions) || !r.vector(m.tets) || !r.vector(m.boundary) || !r.vector(m.boundary_tags)) {
+    why = name + "'s result was cut short";
+    return std::nullopt;
+  }
+  return m;
+}
+
+// A job is [u32 mesher][switches][i32 algorithm][f64 size factor][positions][triangles][tags].
+std::string job_message(const MeshJob& job, const core::SurfaceMesh& s) {
+  Writer w;
+  w.value(static_cast<std::uint32_t>(job.mesher));
+  w.text(job.tetgen_switches);
+  w.value(static_cast<std::int32_t>(job.gmsh_algorithm));
+  w.value(job.size_factor);
+  w.vector(s.positions);
+  w.vector(s.triangles);
+  w.vector(s.face_tags);
+  return std::move(w.out);
+}
+
+bool read_job(const std::string& message, MeshJob& job, core::SurfaceMesh& s) {
+  Reader r{message};
+  std::uint32_t mesher = 0;
+  std::int32_t algorithm = 0;
+  if (!r.value(mesher) || !r.text(job.tetgen_switches) || !r.value(algorithm) || !r.value(job.size_factor) ||
+      !r.vector(s.positions) || !r.vector(s.triangles) || !r.vector(s.face_tags))
+    return false;
+  job.mesher = mesher == static_cast<std::uint32_t>(Mesher::gmsh) ? Mesher::gmsh : Mesher::tetgen;
+  job.gmsh_algorithm = algorithm;
+  return true;
+}
+
+const char* mesher_name(const MeshJob& job) { return job.mesher == Mesher::tetgen ? "TetGen" : "Gmsh"; }
+
+/// Runs `job` in a child forked from this process; returns the child's result message, or a
+/// failure message naming the mesher when the child dies before it has sent one.
+std::string run_in_child(const MeshJob& job, const core::SurfaceMesh& s) {
+  const std::string name = mesher_name(job);
+  int fds[2];
+  if (::socketpair(AF_UNIX, SOCK_STREAM, 0, fds) != 0)
+    return failure_message("cannot create a socket for " + name + ": " + std::strerror(errno));
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fds[0]);
+    ::close(fds[1]);
+    return failure_message("cannot start a process for " + name + ": " + std::strerror(errno));
+  }
+  if (pid == 0) {  // child: mesh, send, leave without running any exit handler
+    ::close(fds[0]);
+    std::string why;
+    std::optional<core::TetMesh> m;
+    try {
+      m = run_job_here(job, s, why);
+    } catch (const std::exception& e) {
+      why = e.what();
+    }
+    const bool sent = send_message(fds[1], result_message(m, why));
+    ::_exit(sent ? 0 : 3);
+  }
+  ::close(fds[1]);
+  std::string message;
+  const bool received = recv_message(fds[0], message);
+  ::close(fds[0]);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (WIFSIGNALED(status)) return failure_message(name + " crashed (signal " + std::to_string(WTERMSIG(status)) + ")");
+  if (!received || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    return failure_message(name + "'s process ended without a result");
+  return message;
+}
+
+// ---- The workers. --------------------------------------------------------------------------
+
+/// The peak resident memory of this process's finished children, KiB.
+std::uint64_t children_peak_kib() {
+  struct rusage ru {};
+  ::getrusage(RUSAGE_CHILDREN, &ru);
+  return static_cast<std::uint64_t>(ru.ru_maxrss);
+}
+
+/// A worker's life: jobs in, results out, one forked child per job, until the socket closes.
+/// Each reply is [u64 peak KiB of the worker's children so far] then the child's result.
+[[noreturn]] void worker_loop(int fd) {
+  std::string request;
+  while (recv_message(fd, request)) {
+    MeshJob job;
+    core::SurfaceMesh s;
+    const std::string result = read_job(request, job, s) ? run_in_child(job, s) : failure_message("a garbled mesher job");
+    Writer reply;
+    reply.value(children_peak_kib());
+    reply.out += result;
+    if (!send_message(fd, reply.out)) break;
+  }
+  ::_exit(0);
+}
+
+class WorkerPool {
+ public:
+  void start(int count) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (started_) return;
+    started_ = true;
+    for (int i = 0; i < count; ++i) {
+      int fds[2];
+      if (::socketpair(AF_UNIX, SOCK_STREAM, 0, fds) != 0) break;
+      const pid_t pid = ::fork();
+      if (pid < 0) {
+        ::close(fds[0]);
+        ::close(fds[1]);
+        break;
+      }
+      if (pid == 0) {
+        // The worker keeps only its own end: a worker holding another's socket would keep
+        // that one alive after this process ends.
+        for (const Worker& w : workers_) ::close(w.fd);
+        ::close(fds[0]);
+        worker_loop(fds[1]);
+      }
+      ::close(fds[1]);
+      idle_.push_back(workers_.size());
+      workers_.push_back({pid, fds[0]});
+    }
+    if (static_cast<int>(workers_.size()) < count)
+      core::log_warning("volume", "started " + std::to_string(workers_.size()) + " of " + std::to_string(count) +
+                                      " mesher workers: " + std::strerror(errno));
+  }
+
+  bool has_workers() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return !workers_.empty();
+  }
+
+  /// The largest mesher process so far, KiB (the workers' children).
+  std::uint64_t peak_kib() const { return peak_kib_.load(); }
+
+  int live_workers() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    // Only idle workers are counted safely; a busy one's slot belongs to its caller.
+    int n = static_cast<int>(workers_.size() - idle_.size());
+    for (std::size_t k : idle_) n += workers_[k].fd >= 0 ? 1 : 0;
+    return n;
+  }
+
+  /// Runs the job in an idle worker (waiting for one); a worker that has died is replaced by
+  /// forking this process for each of its later jobs.
+  std::string run(const MeshJob& job, const core::SurfaceMesh& s) {
+    std::size_t k = 0;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      idle_cv_.wait(lock, [&] { return !idle_.empty(); });
+      k = idle_.back();
+      idle_.pop_back();
+    }
+    Worker& w = workers_[k];  // this thread's alone until it is idle again
+    std::string reply;
+    std::uint64_t peak_kib = 0;
+    const bool ok = w.fd >= 0 && send_message(w.fd, job_message(job, s)) && recv_message(w.fd, reply) &&
+                    Reader{reply}.value(peak_kib);
+    if (ok) {
+      reply.erase(0, sizeof peak_kib);
+      std::uint64_t seen = peak_kib_.load();
+      while (peak_kib > seen && !peak_kib_.compare_exchange_weak(seen, peak_kib)) {
+      }
+    } else {
+      if (w.fd >= 0) {
+        ::close(w.fd);
+        ::kill(w.pid, SIGKILL);
+        while (::waitpid(w.pid, nullptr, 0) < 0 && errno == EINTR) {
+        }
+        w.fd = -1;
+        core::log_warning("volume", "a mesher worker ended unexpectedly; its jobs now run in children of this process");
+      }
+      reply = run_in_child(job, s);
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      idle_.push_back(k);
+    }
+    idle_cv_.notify_one();
+    return reply;
+  }
+
+ private:
+  struct Worker {
+    pid_t pid;
+    int fd;  ///< -1 once the worker has died
+  };
+  std::mutex mutex_;
+  std::condition_variable idle_cv_;
+  bool started_ = false;
+  std::vector<Worker> workers_;
+  std::vector<std::size_t> idle_;
+  std::atomic<std::uint64_t> peak_kib_{0};
+};
+
+WorkerPool& pool() {
+  static WorkerPool p;
+  return p;
+}
+
+}  // namespace
+
+std::optional<core::TetMesh> run_job_here(const MeshJob& job, const core::SurfaceMesh& surface, std::string& why) {
+  if (job.mesher == Mesher::tetgen) return run_tetgen(surface, job.tetgen_switches, why);
+  return run_gmsh(surface, job.gmsh_algorithm, job.size_factor, why);
+}
+
+std::optional<core::TetMesh> run_job(const MeshJob& job, const core::SurfaceMesh& surface, std::string& why) {
+  const std::string message = pool().has_workers() ? pool().run(job, surface) : run_in_child(job, surface);
+  return read_result(message, mesher_name(job), why);
+}
+
+}  // namespace arbormesh::volume::detail
+
+namespace arbormesh::volume {
+
+void start_mesher_workers(int count) {
+  if (count <= 0) count = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  detail::pool().start(count);
+}
+
+int mesher_workers() { return detail::pool().live_workers(); }
+
+double mesher_peak_memory_mib() {
+  // Runs forked from this process are its own children; runs in workers are the workers'.
+  const std::uint64_t kib = std::max(detail::pool().peak_kib(), detail::children_peak_kib());
+  return static_cast<double>(kib) / 1024.0;
+}
+
+}  // namespace arbormesh::volume

@@ -1,0 +1,38 @@
+#pragma once
+// Private to volume/: every mesher run happens in a process of its own. TetGen 1.5 frees its
+// memory pools before it throws an error code and again in tetgenmesh's destructor (a double
+// free that ends the process), and it may abort on internal assertions; Gmsh keeps global
+// state. A child process confines all three.
+//
+// Forking the main process for each run is what that costs when nothing else is set up: on a
+// large tree the main process holds gigabytes, and every fork copies its page tables and makes
+// both sides take copy-on-write faults (a third of all CPU time on walnut). Mesher workers avoid
+// it: small processes forked once, before the tree is read (start_mesher_workers), that take a
+// closed piece over a socket and fork themselves, cheaply, for each run.
+
+#include <optional>
+#include <string>
+
+#include "arbormesh/core/surface_mesh.h"
+#include "arbormesh/core/tet_mesh.h"
+#include "arbormesh/volume/tetrahedralize.h"
+
+namespace arbormesh::volume::detail {
+
+/// One mesher run, as it is sent to a worker.
+struct MeshJob {
+  Mesher mesher = Mesher::tetgen;
+  std::string tetgen_switches;  ///< TetGen's command line switches
+  int gmsh_algorithm = 1;       ///< Gmsh's Mesh.Algorithm3D (1 Delaunay, 10 HXT)
+  double size_factor = 1.0;     ///< Gmsh's Mesh.MeshSizeFactor
+};
+
+/// Runs `job` on `surface` in a process of its own: in a mesher worker when workers were
+/// started, else in a child forked from this process. Returns nullopt with `why` set when the
+/// mesher fails, breaks a rule of checked_tet_mesh, or its process dies.
+std::optional<core::TetMesh> run_job(const MeshJob& job, const core::SurfaceMesh& surface, std::string& why);
+
+/// The same run in this process, unprotected (what the child process does).
+std::optional<core::TetMesh> run_job_here(const MeshJob& job, const core::SurfaceMesh& surface, std::string& why);
+
+}  // namespace arbormesh::volume::detail

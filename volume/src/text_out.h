@@ -1,0 +1,81 @@
+#pragma once
+// Private to volume/: buffered output for the mesh writers. Numbers are formatted with
+// std::to_chars, locale-independent; a double is written with the fewest digits that read back
+// as the same double, so ASCII meshes keep every coordinate exactly. Millions of elements go
+// through here: no allocation per number, no stream call per token.
+
+#include <charconv>
+#include <cstdint>
+#include <cstring>
+#include <ostream>
+#include <string>
+#include <string_view>
+#include <system_error>
+#include <type_traits>
+
+namespace arbormesh::volume::detail {
+
+class TextOut {
+ public:
+  explicit TextOut(std::ostream& out) : out_(out) {}
+  ~TextOut() { flush(); }
+  TextOut(const TextOut&) = delete;
+  TextOut& operator=(const TextOut&) = delete;
+
+  TextOut& operator<<(std::string_view s) {
+    if (s.size() > kRoom) {
+      flush();
+      out_.write(s.data(), static_cast<std::streamsize>(s.size()));
+      return *this;
+    }
+    reserve(s.size());
+    std::memcpy(buf_ + used_, s.data(), s.size());
+    used_ += s.size();
+    return *this;
+  }
+  TextOut& operator<<(const std::string& s) { return *this << std::string_view(s); }
+  TextOut& operator<<(const char* s) { return *this << std::string_view(s); }
+  TextOut& operator<<(char c) {
+    reserve(1);
+    buf_[used_++] = c;
+    return *this;
+  }
+  template <class T, std::enable_if_t<std::is_integral_v<T> && !std::is_same_v<T, char> && !std::is_same_v<T, bool>, int> = 0>
+  TextOut& operator<<(T v) {
+    reserve(kNumber);
+    used_ = static_cast<std::size_t>(std::to_chars(buf_ + used_, buf_ + used_ + kNumber, v).ptr - buf_);
+    return *this;
+  }
+  TextOut& operator<<(double v) {
+    reserve(kNumber);
+    used_ = static_cast<std::size_t>(std::to_chars(buf_ + used_, buf_ + used_ + kNumber, v).ptr - buf_);
+    return *this;
+  }
+
+  /// Raw bytes of a plain value (binary sections).
+  template <class T>
+  void bytes(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    reserve(sizeof v);
+    std::memcpy(buf_ + used_, &v, sizeof v);
+    used_ += sizeof v;
+  }
+
+  void flush() {
+    if (used_ > 0) out_.write(buf_, static_cast<std::streamsize>(used_));
+    used_ = 0;
+  }
+
+ private:
+  static constexpr std::size_t kSize = 1 << 16;
+  static constexpr std::size_t kNumber = 32;  // the longest double or 64-bit integer, with room
+  static constexpr std::size_t kRoom = kSize / 2;
+  void reserve(std::size_t n) {
+    if (used_ + n > kSize) flush();
+  }
+  std::ostream& out_;
+  char buf_[kSize];
+  std::size_t used_ = 0;
+};
+
+}  // namespace arbormesh::volume::detail
