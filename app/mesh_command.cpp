@@ -219,11 +219,12 @@ nlohmann::json mesh_tree(const skeleton::Tree& input, std::size_t k, std::size_t
     if (o.order == 2) {
       t0 = std::chrono::steady_clock::now();
       volume::SecondOrderReport so;
-      output->quadratic = volume::make_second_order(output->mesh, *infos, &so);
+      output->quadratic = volume::make_second_order(output->mesh, *infos, &so, volume::boundary_edge_nodes(pieces));
       times.add("second_order", seconds_since(t0));
       rep["second_order"] = {{"nodes", mesh->positions.size() + output->quadratic.positions.size()},
                              {"mid_edge_nodes", so.edges},
                              {"boundary_on_tube", so.on_tube},
+                             {"boundary_on_surface", so.given},
                              {"boundary_interpolated", so.interpolated},
                              {"boundary_straight", so.straight_boundary},
                              {"boundary_relaxed", so.relaxed},
@@ -363,6 +364,7 @@ CommandRunner add_mesh_command(CLI::App& app) {
       throw core::InputError("--binary is for MSH 4.1; MSH 2.2 is written as ASCII (omit --binary or --msh-version 2.2)");
     if (!o->materials.empty())
       o->rules = std::make_shared<const volume::MaterialRules>(volume::read_material_rules(o->materials));
+    o->pipeline.joint.edge_nodes = o->pipeline.branch.edge_nodes = o->order == 2;
     o->pipeline.parts = o->parts == "joints" ? Parts::joints : o->parts == "branches" ? Parts::branches : Parts::all;
     o->volume.threads = o->pipeline.threads;
     o->pipeline.debug_dir = o->volume.diagnostics_dir;

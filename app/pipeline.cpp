@@ -65,6 +65,7 @@ core::Piece branch_piece(const skeleton::TreeModel& model, int id, branches::Bra
     p.port_rings.push_back(s.end_ring);
   }
   p.base_faces = std::move(s.base_faces);
+  p.edge_nodes = std::move(s.edge_nodes);
   p.skeleton_nodes = b.nodes;
   p.branch_order = b.order;
   double r = 0;
@@ -98,6 +99,7 @@ std::vector<core::Piece> build_pieces(const skeleton::Tree& tree, const skeleton
       joint_options.keep_stages = !options.debug_dir.empty();
       try {
         pieces[i] = joint_piece(model, id, joints::build_joint_surface(model, id, joint_options, &info));
+        pieces[i].edge_nodes = std::move(info.edge_nodes);
       } catch (const core::Error& e) {
         errors[i] = e.what();
       }

@@ -30,6 +30,8 @@ struct Run {
   int failed = 0;
   int retried = 0;  ///< joints that needed more than the first remeshing route
   int handles = 0;  ///< joints whose surface has genus > 0
+  int unsnapped = 0;  ///< joints kept on the reference mesh (snapping onto the skin failed the check)
+  long long exact = 0, inexact = 0;  ///< vertices snapped onto the exact skin, and not
   std::uint64_t checksum = 0;  ///< of every joint's positions (bits) and triangles, in joint order
   double skin = 0.0, opening = 0.0, remesh = 0.0;  ///< summed over joints (thread seconds)
 };
@@ -74,6 +76,9 @@ Run run(const arbormesh::skeleton::TreeModel& model, int count, bool parallel) {
     r.failed += failed[static_cast<std::size_t>(j)];
     r.retried += info[static_cast<std::size_t>(j)].routes > 1 ? 1 : 0;
     r.handles += info[static_cast<std::size_t>(j)].genus > 0 ? 1 : 0;
+    r.unsnapped += info[static_cast<std::size_t>(j)].exact_vertices == 0 ? 1 : 0;
+    r.exact += info[static_cast<std::size_t>(j)].exact_vertices;
+    r.inexact += info[static_cast<std::size_t>(j)].inexact_vertices;
     r.checksum = r.checksum * 1099511628211ull ^ sums[static_cast<std::size_t>(j)];
     r.skin += info[static_cast<std::size_t>(j)].seconds_skin;
     r.opening += info[static_cast<std::size_t>(j)].seconds_opening;
@@ -102,9 +107,10 @@ int main(int argc, char** argv) {
                 static_cast<double>(serial.triangles) / std::max(count, 1), serial.largest, serial.failed,
                 static_cast<unsigned long long>(serial.checksum));
     std::printf("  stages (1 thread): skin %.2f s, openings %.2f s, remeshing %.2f s, other %.2f s; "
-                "%d joints needed a second route or a finer skin; %d have handles (genus > 0)\n",
+                "%d joints needed a second route or a finer skin; %d have handles (genus > 0)\n"
+                "  vertices on the exact skin: %lld, left on the reference mesh: %lld (%d joints kept unsnapped)\n",
                 serial.skin, serial.opening, serial.remesh, serial.seconds - serial.skin - serial.opening - serial.remesh,
-                serial.retried, serial.handles);
+                serial.retried, serial.handles, serial.exact, serial.inexact, serial.unsnapped);
     const int threads = tbb::this_task_arena::max_concurrency();
     const Run par = run(model, count, true);
     std::printf("%d threads: %.2f s, %.1f joints/s, %zu triangles, %d failed%s\n", threads, par.seconds,

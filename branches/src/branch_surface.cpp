@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "arbormesh/core/error.h"
@@ -234,6 +235,7 @@ BranchSurface build_branch_surface(const skeleton::TreeModel& model, int branch_
     const double a = line.radius(sweep_end);
     const double h = kTwoPi * a / n;
     const int levels = std::max(1, static_cast<int>(std::lround(0.5 * std::acos(-1.0) * std::hypot(a, cap_h) / h * 0.8)));
+    const std::size_t cap_first = mesh.triangles.size();
     double shift = 0.0;
     for (int lvl = 1; lvl < levels; ++lvl) {
       const double psi = 0.5 * std::acos(-1.0) * lvl / levels;
@@ -256,6 +258,19 @@ BranchSurface build_branch_surface(const skeleton::TreeModel& model, int branch_
     const int pole = static_cast<int>(mesh.positions.size());
     mesh.positions.push_back(base + cap_h * t_end);
     for (std::size_t k = 0; k < prev.size(); ++k) mesh.triangles.push_back({prev[k], prev[(k + 1) % prev.size()], pole});
+    if (options.edge_nodes && cap_h > 0.0) {
+      // The cap is the half-spheroid (rho / a)^2 + (z / cap_h)^2 = 1, z >= 0, about `base`
+      // along t_end: each edge's midpoint is scaled from `base` onto it.
+      const Vec nan = Vec::Constant(std::numeric_limits<double>::quiet_NaN());
+      out.edge_nodes.assign(mesh.triangles.size(), {nan, nan, nan});
+      for (std::size_t f = cap_first; f < mesh.triangles.size(); ++f)
+        for (std::size_t k = 0; k < 3; ++k) {
+          const Vec d = 0.5 * (mesh.positions[static_cast<std::size_t>(mesh.triangles[f][k])] +
+                               mesh.positions[static_cast<std::size_t>(mesh.triangles[f][(k + 1) % 3])]) - base;
+          const double z = d.dot(t_end), rho = (d - z * t_end).norm();
+          out.edge_nodes[f][k] = base + d / std::hypot(rho / a, z / cap_h);
+        }
+    }
   }
 
   if (b.start_port == model.ground_port) {
@@ -270,6 +285,10 @@ BranchSurface build_branch_surface(const skeleton::TreeModel& model, int branch_
     }
   }
   mesh.face_tags.assign(mesh.triangles.size(), b.id);
+  if (!out.edge_nodes.empty())
+    out.edge_nodes.resize(mesh.triangles.size(), {Vec::Constant(std::numeric_limits<double>::quiet_NaN()),
+                                                   Vec::Constant(std::numeric_limits<double>::quiet_NaN()),
+                                                   Vec::Constant(std::numeric_limits<double>::quiet_NaN())});
   return out;
 }
 

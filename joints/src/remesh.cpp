@@ -690,6 +690,34 @@ SkinProjector::Hit SkinProjector::project(const Vec& x, int hint) const {
   return {q, m.size_at(q, face), normal.normalized(), static_cast<int>(face)};
 }
 
+SkinProjector::Hit SkinProjector::project_exact(const Vec& x, int hint, bool* exact) const {
+  const Impl& m = *impl_;
+  if (exact) *exact = false;
+  const Hit fallback = project(x, hint);
+  // The collar zone as project() decides it: from the reference face closest to x itself.
+  Vec q;
+  std::size_t face = 0;
+  m.closest_global(x, hint, &q, &face);
+  const int zone = m.face_zone[face];
+  const Collar* collar = zone >= 0 ? &m.collars[static_cast<std::size_t>(zone)] : nullptr;
+  // Newton from x itself (near the true surface: a vertex, or the midpoint of an edge whose
+  // ends are on it); the reference, up to a few tenths of an edge off, only gives the cell to
+  // start from.
+  const Vec plain = collar ? collar->invert(x) : x;
+  if (collar) m.closest_global(plain, static_cast<int>(face), &q, &face);
+  int cell = m.face_cell[face];
+  const Vec s = m.skin.snap(plain, &cell);
+  if (!s.allFinite() || (s - plain).norm() > fallback.size || m.skin.locate(s, cell) != cell) return fallback;
+  // Settled: on the zero set of the quadric of the cell it ends in, to rounding.
+  const Quadric& quadric = m.skin.quadrics[static_cast<std::size_t>(m.skin.quadric[static_cast<std::size_t>(cell)])];
+  const Vec g = quadric.gradient(s);
+  if (!(g.norm() > 0.0) || std::abs(quadric.value(s)) > 1e-9 * g.norm() * fallback.size) return fallback;
+  Hit h = fallback;
+  h.point = collar ? collar->apply(s) : s;
+  if (!collar && g.dot(h.normal) > 0.0) h.normal = g.normalized();
+  if (exact) *exact = true;
+  return h;
+}
 
 core::SurfaceMesh remesh_graded(const core::SurfaceMesh& initial, const std::vector<char>& fixed,
                                 const SkinProjector& surface, int iterations, std::size_t max_faces,

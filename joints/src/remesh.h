@@ -45,6 +45,13 @@ class SkinProjector {
   };
   /// @param[in] hint  a reference face near x (from an earlier Hit), or -1 to search globally
   Hit project(const Eigen::Vector3d& x, int hint = -1) const;
+  /// The point of the true surface near x: project(x), then Newton steps from there onto the
+  /// exact skin (its mixed cell's quadric), moved by the collar of its zone. The remesher uses
+  /// project() (see there); this is for the finished surface: its vertices and the mid-edge
+  /// nodes of second-order elements. When the steps do not settle on the skin within the
+  /// local target edge length of x (a point between two sheets of a quadric), returns
+  /// project(x) and sets *exact to false.
+  Hit project_exact(const Eigen::Vector3d& x, int hint = -1, bool* exact = nullptr) const;
 
  private:
   struct Impl;

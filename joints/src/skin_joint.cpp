@@ -124,12 +124,33 @@ void keep_component_of_ports(core::SurfaceMesh& m, const std::vector<PortFrame>&
   detail::remove_unused_vertices(m);
 }
 
+/// A second-order node farther than this from its edge's midpoint, x the edge's length, means
+/// the edge does not resolve the surface there (a sphere's chord of 1/4 its radius is 0.008
+/// of it off).
+constexpr double kMaxNodeOffset = 0.25;
+
+/// Edge nodes not given (NaN): the volume stage places those itself.
+std::array<Eigen::Vector3d, 3> no_edge_nodes() {
+  const Eigen::Vector3d nan = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  return {nan, nan, nan};
+}
+
+/// A joint surface built by one route, before it is checked.
+struct Candidate {
+  core::SurfaceMesh mesh;
+  std::vector<std::array<Eigen::Vector3d, 3>> edge_nodes;  ///< JointSurfaceInfo::edge_nodes
+  int exact_vertices = 0, inexact_vertices = 0;
+  /// The same surface with its vertices where the remesher left them (on the reference mesh):
+  /// the fallback when snapping onto the exact skin makes it fail its check.
+  std::vector<Eigen::Vector3d> unsnapped;
+};
+
 /// From the skin's initial mesh (closed, on the surface) to the joint surface in model
 /// coordinates: (optionally remesh it closed first), cut each port's cap a bit behind its row
-/// and zip the cut to the row, remesh with the rows fixed, then add the bands from the rows to
-/// the exact rings.
+/// and zip the cut to the row, remesh with the rows fixed, snap the remeshed vertices onto the
+/// exact skin, then add the bands from the rows to the exact rings.
 /// @throws core::MeshingError when an opening cannot be cut or the remesher diverges
-core::SurfaceMesh open_and_remesh(core::SurfaceMesh initial, bool remesh_closed_first,
+Candidate open_and_remesh(core::SurfaceMesh initial, bool remesh_closed_first,
                                   const std::vector<PortFrame>& ports,
                                   const std::vector<std::vector<Eigen::Vector3d>>& rows,
                                   const detail::SkinProjector& surface, const JointOptions& options,
@@ -195,6 +216,37 @@ core::SurfaceMesh open_and_remesh(core::SurfaceMesh initial, bool remesh_closed_
   inf.flips += stats.flips;
   inf.seconds_remesh += seconds_since(t0);
 
+  // The remesher projects onto the reference mesh, whose chords lie up to a few percent of a
+  // ball radius inside the skin: the finished vertices go onto the exact skin (collared near
+  // the ports). The band rows stay as they are: they meet the rings.
+  Candidate c;
+  c.unsnapped = out.positions;
+  std::vector<char> on_skin(out.positions.size(), 0);
+  for (std::size_t v = 0; v < out.positions.size(); ++v) {
+    if (origin[v] >= 0 && ring_origin[at(origin[v])] >= 0) continue;  // a row
+    bool exact = false;
+    out.positions[v] = surface.project_exact(out.positions[v], -1, &exact).point;
+    on_skin[v] = exact ? 1 : 0;
+    ++(exact ? c.exact_vertices : c.inexact_vertices);
+  }
+  // Second-order nodes: the true surface's point nearest the midpoint of each edge whose ends
+  // are on it, where the edge resolves the surface (the node within kMaxNodeOffset of the
+  // edge's length from the midpoint). Edges at the rows (kept within kBandTilt of the ring,
+  // not on the skin) get none.
+  if (options.edge_nodes) {
+    c.edge_nodes.assign(out.triangles.size(), no_edge_nodes());
+    for (std::size_t f = 0; f < out.triangles.size(); ++f)
+      for (std::size_t k = 0; k < 3; ++k) {
+        const int a = out.triangles[f][k], b = out.triangles[f][(k + 1) % 3];
+        if (!on_skin[at(a)] || !on_skin[at(b)]) continue;
+        const Eigen::Vector3d mid = 0.5 * (out.positions[at(a)] + out.positions[at(b)]);
+        bool exact = false;
+        const Eigen::Vector3d x = surface.project_exact(mid, -1, &exact).point;
+        if (exact && (x - mid).norm() <= kMaxNodeOffset * (out.positions[at(a)] - out.positions[at(b)]).norm())
+          c.edge_nodes[f][k] = frame.to_model(x);
+      }
+  }
+
   // Back to model coordinates; then the bands from the rows to the exact rings.
   std::vector<std::vector<int>> row_vertex(ports.size());
   for (std::size_t i = 0; i < ports.size(); ++i) row_vertex[i].assign(ports[i].ring.size(), -1);
@@ -204,11 +256,12 @@ core::SurfaceMesh open_and_remesh(core::SurfaceMesh initial, bool remesh_closed_
     if (o >= 0 && ring_origin[at(o)] >= 0) {
       const int code = ring_origin[at(o)];
       const std::size_t i = at(code >> 20), k = at(code & 0xFFFFF);
-      out.positions[v] = frame.to_model(rows[i][k]);
+      out.positions[v] = c.unsnapped[v] = frame.to_model(rows[i][k]);
       row_vertex[i][k] = static_cast<int>(v);
       ++row_vertices;
     } else {
       out.positions[v] = frame.to_model(out.positions[v]);
+      c.unsnapped[v] = frame.to_model(c.unsnapped[v]);
     }
   }
   std::size_t expected = 0;
@@ -218,7 +271,10 @@ core::SurfaceMesh open_and_remesh(core::SurfaceMesh initial, bool remesh_closed_
     const core::Port& port = model.ports[at(ports[i].port_id)];
     const std::size_t n = port.ring.size();
     const int first = static_cast<int>(out.positions.size());
-    for (const Eigen::Vector3d& x : port.ring) out.positions.push_back(x);
+    for (const Eigen::Vector3d& x : port.ring) {
+      out.positions.push_back(x);
+      c.unsnapped.push_back(x);
+    }
     for (std::size_t k = 0; k < n; ++k) {
       const int r0 = first + static_cast<int>(k), r1 = first + static_cast<int>((k + 1) % n);
       const int w0 = row_vertex[i][k], w1 = row_vertex[i][(k + 1) % n];
@@ -228,24 +284,26 @@ core::SurfaceMesh open_and_remesh(core::SurfaceMesh initial, bool remesh_closed_
       out.triangles.push_back({w0, w1, r1});
     }
   }
-  return out;
+  if (options.edge_nodes) c.edge_nodes.resize(out.triangles.size(), no_edge_nodes());
+  c.mesh = std::move(out);
+  return c;
 }
 
 /// A candidate joint surface with its check_joint_surface score: 0 passes; topological
 /// problems (4) weigh more than ring normals (2) and more than the 20 degree rule (1); -1 for
 /// no surface yet.
 struct Attempt {
-  core::SurfaceMesh mesh;
+  Candidate built;
   int score = -1;
   std::string problems;  ///< "; "-separated, for the warning when the best one still fails
   int genus = 0;         ///< check_joint_surface's genus
   bool better_than(const Attempt& other) const { return score >= 0 && (other.score < 0 || score < other.score); }
 };
 
-Attempt scored(core::SurfaceMesh mesh, const std::vector<core::Port>& ports) {
-  const SurfaceCheck check = check_joint_surface(mesh, ports);
+Attempt scored(Candidate built, const std::vector<core::Port>& ports) {
+  const SurfaceCheck check = check_joint_surface(built.mesh, ports);
   Attempt a;
-  a.mesh = std::move(mesh);
+  a.built = std::move(built);
   a.genus = check.genus;
   a.score = (check.valid() ? 0 : 4) + (check.fraction_below_20deg > 0.01 ? 1 : 0) +
             (check.max_ring_normal_deg > 10.0 ? 2 : 0);
@@ -329,7 +387,7 @@ Attempt build_from_skin(const std::vector<detail::SkinBall>& balls, const std::v
     for (const Eigen::Vector3d& x : p.ring) {
       const Eigen::Vector3d e = p.radial(x).normalized();
       const Eigen::Vector3d base = p.centre - a * p.axis;
-      const double rho = p.radial(surface.project(base + p.radius * e).point).norm();
+      const double rho = p.radial(surface.project_exact(base + p.radius * e).point).norm();
       rows[i].push_back(base + std::clamp(rho, p.radius - slack, p.radius + slack) * e);
     }
   }
@@ -359,8 +417,18 @@ Attempt build_from_skin(const std::vector<detail::SkinBall>& balls, const std::v
   for (int route = 0; route < 2 && best.score != 0; ++route) {
     ++inf.routes;
     try {
-      Attempt a = scored(open_and_remesh(initial, route == 1, ports, rows, surface, options, max_faces, frame, model, inf),
-                         model_ports);
+      Candidate built = open_and_remesh(initial, route == 1, ports, rows, surface, options, max_faces, frame, model, inf);
+      Candidate on_reference;
+      on_reference.mesh.triangles = built.mesh.triangles;
+      on_reference.mesh.positions = std::move(built.unsnapped);
+      on_reference.inexact_vertices = built.exact_vertices + built.inexact_vertices;
+      Attempt a = scored(std::move(built), model_ports);
+      // Snapped vertices can cross where the skin is folded more tightly than the edges
+      // resolve: then the surface as remeshed, on the reference mesh (without edge nodes).
+      if (a.score > 0) {
+        Attempt b = scored(std::move(on_reference), model_ports);
+        if (b.better_than(a)) a = std::move(b);
+      }
       if (a.better_than(best)) best = std::move(a);
     } catch (const core::MeshingError& e) {
       failure = e.what();
@@ -445,7 +513,10 @@ core::SurfaceMesh build_joint_surface(const skeleton::TreeModel& model, int join
     core::log_warning("joints", who + ": the surface has " + std::to_string(best.genus) +
                                     " handle(s): balls of two of its branches meet again away from the joint");
   inf.genus = best.genus;
-  core::SurfaceMesh out = std::move(best.mesh);
+  inf.exact_vertices = best.built.exact_vertices;
+  inf.inexact_vertices = best.built.inexact_vertices;
+  inf.edge_nodes = std::move(best.built.edge_nodes);
+  core::SurfaceMesh out = std::move(best.built.mesh);
   out.face_tags.assign(out.triangles.size(), joint_id);
   return out;
 }

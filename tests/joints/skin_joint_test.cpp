@@ -86,6 +86,84 @@ TEST(SkinJoint, FacesAreTaggedAndRingsAreExact) {
   EXPECT_EQ(info.genus, 0);  // a sphere with three holes
 }
 
+/// The ball whose sphere patch of the skin holds x: the skin of shrink s is the sphere
+/// |x - c_i| = r_i inside the mixed cell (1 - s) c_i + s V_i of ball i, V_i its cell in the
+/// power diagram of the grown balls (radius r / sqrt(s)). -1 when x is in none (a blend), or
+/// within `margin` (power distance, x r_i^2) of its boundary.
+int sphere_patch_of(const std::vector<skeleton::Ball>& balls, double s, const Eigen::Vector3d& x, double margin) {
+  for (std::size_t i = 0; i < balls.size(); ++i) {
+    const Eigen::Vector3d y = balls[i].centre + (x - balls[i].centre) / s;
+    const double own = (y - balls[i].centre).squaredNorm() - balls[i].radius * balls[i].radius / s;
+    bool inside = true;
+    for (std::size_t j = 0; j < balls.size() && inside; ++j)
+      if (j != i)
+        inside = own + margin * balls[i].radius * balls[i].radius <
+                 (y - balls[j].centre).squaredNorm() - balls[j].radius * balls[j].radius / s;
+    if (inside) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+TEST(SkinJoint, VerticesAndEdgeNodesLieOnTheExactSkin) {
+  const auto model = test::make_joint_model(y_fork(1.0));
+  joints::JointOptions options;
+  options.edge_nodes = true;
+  joints::JointSurfaceInfo info;
+  const core::SurfaceMesh m = joints::build_joint_surface(model, 0, options, &info);
+  ASSERT_EQ(info.edge_nodes.size(), m.triangles.size());
+  EXPECT_GT(info.exact_vertices, 0);
+  EXPECT_EQ(info.inexact_vertices, 0);
+  const auto& balls = model.joints[0].balls;
+  const auto ports = ports_of(model, 0);
+  // Off the collars and bands (the skin is bent onto the port circle there).
+  auto near_port = [&](const Eigen::Vector3d& x) {
+    for (const core::Port& p : ports) {
+      const double t = (x - p.centre).dot(p.axis);
+      if (t > -(options.collar_length + 0.1) * p.radius && (x - p.centre - t * p.axis).norm() < 2.0 * p.radius) return true;
+    }
+    return false;
+  };
+  // The distance of x to the sphere of its patch, x the ball radius; -1 when x is in no patch.
+  auto off_sphere = [&](const Eigen::Vector3d& x) {
+    if (near_port(x)) return -1.0;
+    const int i = sphere_patch_of(balls, options.shrink, x, 0.05);
+    if (i < 0) return -1.0;
+    const skeleton::Ball& b = balls[static_cast<std::size_t>(i)];
+    return std::abs((x - b.centre).norm() - b.radius) / b.radius;
+  };
+  std::size_t vertices = 0, nodes = 0, finite = 0;
+  for (const Eigen::Vector3d& x : m.positions) {
+    const double d = off_sphere(x);
+    if (d < 0) continue;
+    EXPECT_LT(d, 1e-6) << "vertex " << x.transpose();  // CGAL's balls are moved by 1e-7 r
+    ++vertices;
+  }
+  for (std::size_t f = 0; f < m.triangles.size(); ++f)
+    for (std::size_t k = 0; k < 3; ++k) {
+      const Eigen::Vector3d& x = info.edge_nodes[f][k];
+      if (!x.allFinite()) continue;
+      ++finite;
+      // Near its edge's midpoint: a short step off the chord, towards the outside or in.
+      const Eigen::Vector3d mid = 0.5 * (m.positions[static_cast<std::size_t>(m.triangles[f][k])] +
+                                         m.positions[static_cast<std::size_t>(m.triangles[f][(k + 1) % 3])]);
+      const double edge = (m.positions[static_cast<std::size_t>(m.triangles[f][k])] -
+                           m.positions[static_cast<std::size_t>(m.triangles[f][(k + 1) % 3])]).norm();
+      EXPECT_LE((x - mid).norm(), 0.25 * edge);
+      const double d = off_sphere(x);
+      if (d < 0) continue;
+      EXPECT_LT(d, 1e-6) << "edge node " << x.transpose();
+      ++nodes;
+    }
+  // Enough points fall in sphere patches (blends cover much of a fork with dormant balls
+  // every radius); most edges give their node (not those of the bands, two triangles per ring
+  // point, nor those touching the rows they join).
+  EXPECT_GT(vertices, m.positions.size() / 20);
+  EXPECT_GT(nodes, finite / 20);
+  std::size_t ring_points = 0;
+  for (const core::Port& p : ports) ring_points += p.ring.size();
+  EXPECT_GT(finite, 2 * (m.triangles.size() - 2 * ring_points));
+}
+
 /// A torus of n x m quads split into triangles (outward), or with face `hole` removed.
 core::SurfaceMesh torus(int n, int m, int hole = -1) {
   core::SurfaceMesh t;

@@ -9,8 +9,8 @@ tetra10 and triangle6 cells; the .msh files and the .vtu hold the same nodes and
 every mesh edge has exactly one mid-edge node, shared by all its elements (conforming); every
 element has a positive Jacobian at its nodes and Gauss points, computed here and by gmsh itself
 (which also checks that the node order is the one Gmsh expects); physical names are kept in
-MSH 2.2; material_id is there; on the hemispherical tip (no tube: Hermite interpolation)
-mid-edge nodes sit within a tenth of the straight-edge sagitta of the sphere. Prints 'N passed, N failed'.
+MSH 2.2; material_id is there; on the hemispherical tip mid-edge nodes sit on the sphere (to 1e-9
+of its radius: the branch gives them on its cap). Prints 'N passed, N failed'.
 """
 import json
 import os
@@ -92,9 +92,8 @@ def main():
     check((off / length).max() < 0.1, "mid-edge nodes within 10%% of their edge's length from its midpoint "
           "(max %.3f)" % (off / length).max())
     check((off > 1e-12 * length).sum() > 0, "some boundary mid-edge nodes are curved onto the surface")
-    # The rounded tip (a hemisphere of the trunk's radius on the top of the 5 m x 0.15 m trunk) is
-    # no tube: its mid-edge nodes come from the Hermite interpolation; they must sit far closer to
-    # the sphere than straight edges do.
+    # The rounded tip (a hemisphere of the trunk's radius on the top of the 5 m x 0.15 m trunk):
+    # its mid-edge nodes are on the sphere, where straight edges would miss it by their sagitta.
     tri6 = np.concatenate([c.data for c in msh.cells if c.type == "triangle6"])
     centre, radius = np.array([0.0, 0.0, 4.85]), 0.15
     dist = np.linalg.norm(x[tri6] - centre, axis=2)
@@ -103,7 +102,8 @@ def main():
         dev = np.abs(dist[cap, 3:] - radius).max()
         a, b = x[tri6[cap][:, [0, 1, 2]]], x[tri6[cap][:, [1, 2, 0]]]
         sag = (radius - np.linalg.norm(0.5 * (a + b) - centre, axis=2)).max()
-        check(dev < 0.1 * sag, "tip cap: mid-edge nodes within %.2e m of the sphere (straight edges: %.2e m)" % (dev, sag))
+        check(dev < 1e-9 * radius and sag > 1e-4 * radius,
+              "tip cap: mid-edge nodes within %.2e m of the sphere (straight edges: %.2e m)" % (dev, sag))
     else:
         check(False, "the trunk has a hemispherical tip cap")
     dets = jacobian_dets(x[t])

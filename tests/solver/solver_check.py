@@ -216,6 +216,10 @@ def case_tree_loads(exe, ccx, work, inp, extra):
     mesh_file, rep = mesh(exe, inp, work, "tree", ["--order", "2", "--materials", rules] + extra)
     pieces = rep["trees"][0]["pieces"]
     check(pieces["joints"] >= 1 and pieces["branches"] >= 3, "the tree has joints and branches: %s" % pieces)
+    so = rep["trees"][0]["second_order"]
+    check(so["boundary_on_surface"] > 0 and so["min_jacobian_ratio"] > 0,
+          "mid-edge nodes on the joints' exact skin and the tip caps: %d (on tubes %d, interpolated %d), "
+          "min Jacobian ratio %.3f" % (so["boundary_on_surface"], so["boundary_on_tube"], so["boundary_interpolated"], so["min_jacobian_ratio"]))
     m = ccx_model.InpMesh(mesh_file)
     bark = m.surfaces["BARK"]
     # Windward faces: outward normal against the wind (wind along +x).

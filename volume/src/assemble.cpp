@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <limits>
 #include <optional>
 
 #include "arbormesh/core/error.h"
@@ -214,6 +215,22 @@ core::TetMesh mesh_volume(const std::vector<core::Piece>& pieces, const std::vec
                               global[static_cast<std::size_t>(t[2])]});
       out.boundary_tags.push_back(lm.boundary_tags[f]);
     }
+  }
+  return out;
+}
+
+std::vector<std::array<Eigen::Vector3d, 3>> boundary_edge_nodes(const std::vector<core::Piece>& pieces) {
+  std::vector<std::array<Eigen::Vector3d, 3>> out;
+  const bool any = std::any_of(pieces.begin(), pieces.end(), [](const core::Piece& p) { return !p.edge_nodes.empty(); });
+  if (!any) return out;
+  const Eigen::Vector3d nan = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  for (const core::Piece& p : pieces) {
+    AM_ASSERT(p.edge_nodes.empty() || p.edge_nodes.size() == p.surface.triangles.size(),
+              p.name + ": one edge_nodes entry per surface face");
+    if (p.edge_nodes.empty())
+      out.insert(out.end(), p.surface.triangles.size(), {nan, nan, nan});
+    else
+      out.insert(out.end(), p.edge_nodes.begin(), p.edge_nodes.end());
   }
   return out;
 }

@@ -103,7 +103,10 @@ double quadratic_jacobian_ratio(const std::array<Vec, 10>& x) {
 }
 
 QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<PieceInfo>& pieces,
-                                 SecondOrderReport* report) {
+                                 SecondOrderReport* report, const std::vector<std::array<Vec, 3>>& given) {
+  if (!given.empty() && given.size() != mesh.boundary.size())
+    throw core::MeshingError("second-order elements: " + std::to_string(given.size()) +
+                             " faces of given edge nodes for " + std::to_string(mesh.boundary.size()) + " boundary faces");
   QuadraticNodes q;
   const int nv = static_cast<int>(mesh.positions.size());
   std::unordered_map<std::uint64_t, int> edge_id;
@@ -154,6 +157,7 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
   };
   std::vector<std::vector<Corner>> corners(static_cast<std::size_t>(nv));
   std::unordered_map<int, std::vector<Vec>> edge_normals;  // bark face normals beside each edge
+  std::unordered_map<int, Vec> given_node;                  // the surface builder's point of each edge
   q.face_edges.resize(mesh.boundary.size());
   for (std::size_t f = 0; f < mesh.boundary.size(); ++f) {
     const auto& tri = mesh.boundary[f];
@@ -171,6 +175,8 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
       (bark ? be.bark : be.base) += 1;
       if (piece >= 0 && std::find(be.pieces.begin(), be.pieces.end(), piece) == be.pieces.end()) be.pieces.push_back(piece);
       if (bark) edge_normals[it->second].push_back(unit);
+      if (bark && !given.empty() && given[f][static_cast<std::size_t>(e)].allFinite())
+        given_node.emplace(it->second, given[f][static_cast<std::size_t>(e)]);
     }
     if (!bark || fn.norm() <= 0.0) continue;
     for (int k = 0; k < 3; ++k) {
@@ -215,6 +221,14 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
       placed = true;
       ++rep.on_tube;
       break;
+    }
+    if (!placed) {
+      const auto g = given_node.find(e);
+      if (g != given_node.end()) {
+        displacement[static_cast<std::size_t>(e)] = g->second - m;
+        placed = true;
+        ++rep.given;
+      }
     }
     const std::vector<Vec>& en = edge_normals[e];
     const bool crease = en.size() == 2 && en[0].dot(en[1]) < 0.866;  // faces more than 30 degrees apart

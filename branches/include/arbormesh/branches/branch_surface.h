@@ -4,6 +4,8 @@
 /// rotation-minimising frame, whose end rings are the port rings exactly, closed by a rounded
 /// cap at a tip and a flat cap (tagged base) at the ground port.
 
+#include <Eigen/Core>
+#include <array>
 #include <vector>
 
 #include "arbormesh/core/surface_mesh.h"
@@ -18,6 +20,9 @@ struct BranchOptions {
   /// Height of a tip cap as a multiple of the tip radius (1 = hemisphere); it never takes more
   /// than half of the branch.
   double tip_cap_height = 1.0;
+  /// Compute BranchSurface::edge_nodes (points of the tip cap on its edges, for second-order
+  /// elements).
+  bool edge_nodes = false;
 };
 
 /// The surface of one branch piece, open at its port rings.
@@ -26,6 +31,10 @@ struct BranchSurface {
   std::vector<int> start_ring;    ///< mesh vertex of port ring point k (start port), k = 0..N-1
   std::vector<int> end_ring;      ///< same for the end port; empty for a tip
   std::vector<int> base_faces;    ///< faces of the flat base cap (trunk only)
+  /// With BranchOptions::edge_nodes and a rounded tip: per face, the points of the true surface
+  /// on its edges (0,1) (1,2) (2,0): on the cap's ellipsoid for the cap's faces, NaN elsewhere
+  /// (the tube's own rule places those; see volume/second_order.h).
+  std::vector<std::array<Eigen::Vector3d, 3>> edge_nodes;
 };
 
 /// Sweeps branch `branch_id` of `model`. The start ring's vertices are exactly

@@ -5,6 +5,7 @@
 /// element back to the skeleton.
 
 #include <Eigen/Core>
+#include <array>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,10 @@ struct Piece {
   int branch_order = 0;
   double radius = 0.0;  ///< representative radius (branch radius, or the joint's largest port)
   Eigen::Vector3d fibre = Eigen::Vector3d::UnitZ();  ///< representative fibre direction
+  /// Empty, or per surface face the points of the true surface (the exact skin of a joint) on
+  /// its edges (0,1) (1,2) (2,0), for the mid-edge nodes of second-order elements; NaN where
+  /// the piece gives none.
+  std::vector<std::array<Eigen::Vector3d, 3>> edge_nodes;
 };
 
 /// Finds, for each port ring, the surface vertices that are its points, by exact equality of

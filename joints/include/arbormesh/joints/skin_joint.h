@@ -4,6 +4,8 @@
 /// dormant balls, opened at every port so that each opening's boundary is that port's ring,
 /// bit for bit, and remeshed with a size graded from the rings.
 
+#include <Eigen/Core>
+#include <array>
 #include <vector>
 
 #include "arbormesh/core/surface_mesh.h"
@@ -42,6 +44,9 @@ struct JointOptions {
   double max_port_deviation = 0.5;
   /// Keep the intermediate surfaces in JointSurfaceInfo (skin, cut) for --debug-dir.
   bool keep_stages = false;
+  /// Compute JointSurfaceInfo::edge_nodes (points of the true surface on the edges, for
+  /// second-order elements). Costs one projection per edge.
+  bool edge_nodes = false;
 };
 
 /// What happened while building one joint surface (for reports and tests).
@@ -57,6 +62,16 @@ struct JointSurfaceInfo {
   std::vector<double> port_deviation;
   int splits = 0, collapses = 0, flips = 0;
   int genus = 0;                  ///< handles of the surface (see SurfaceCheck::genus)
+  /// Remeshed vertices of the result moved onto the exact skin (moved by its collar near a
+  /// port), and those left on the reference mesh: where the snap did not settle, or all of
+  /// them when the snapped surface failed its check and the unsnapped one passed (then
+  /// edge_nodes is empty).
+  int exact_vertices = 0, inexact_vertices = 0;
+  /// With JointOptions::edge_nodes: per face of the result, the points of the true surface on
+  /// its edges (0,1) (1,2) (2,0) (model coordinates); NaN where it gives none: the bands
+  /// between the port rings and the first rows behind them, edges touching those rows, and
+  /// edges too long for the surface's curvature there.
+  std::vector<std::array<Eigen::Vector3d, 3>> edge_nodes;
   double seconds_skin = 0.0;      ///< CGAL skin surface and subdivision
   double seconds_opening = 0.0;   ///< sections, collars, clipping, strips, size field
   double seconds_remesh = 0.0;

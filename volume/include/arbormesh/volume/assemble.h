@@ -51,10 +51,15 @@ struct VolumeOptions {
 
 /// Closes each piece with its ports' disks, tetrahedralizes the pieces independently (in
 /// parallel) and stitches them by port identity into one conforming mesh. tet_tags = piece
-/// index; boundary = every piece surface face, tagged bark or base. Deterministic: the result
-/// does not depend on the thread count.
+/// index; boundary = every piece surface face, tagged bark or base, piece by piece in order
+/// and each piece's faces in order. Deterministic: the result does not depend on the thread
+/// count.
 /// @throws core::MeshingError naming the piece (and its skeleton nodes) that failed
 core::TetMesh mesh_volume(const std::vector<core::Piece>& pieces, const std::vector<core::Port>& ports,
                           const VolumeOptions& options);
+
+/// The pieces' edge_nodes (core::Piece) in the order of mesh_volume's boundary faces, NaN
+/// where a piece gives none; empty when no piece gives any (make_second_order's `given`).
+std::vector<std::array<Eigen::Vector3d, 3>> boundary_edge_nodes(const std::vector<core::Piece>& pieces);
 
 }  // namespace arbormesh::volume

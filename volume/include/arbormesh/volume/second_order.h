@@ -9,7 +9,11 @@
 ///   centre line equals the tube radius interpolated along it, to 1e-6 relative) gets its node
 ///   on that tube: on the circle about the centre line through the edge's midpoint, at the mean
 ///   radius of its end points (exact for the straight and gently bent parts of every branch);
-/// - every other boundary edge of the bark (joint skin, tip caps, tube parts at bends) gets the
+/// - an edge for which the surface builder gives a point of the true surface (`given`: the
+///   joints give the exact skin's point nearest the edge's midpoint, a rounded tip the point
+///   of its spheroid) gets that point;
+/// - every other boundary edge of the bark (tube parts at bends, edges of the bands between
+///   a joint's ring and its remeshed part) gets the
 ///   midpoint of the cubic Hermite curve whose end tangents are the edge projected on the
 ///   tangent planes of its end points (normals: angle-weighted, from the bark faces around each
 ///   point). On a sphere or cylinder of radius R this misses the surface by O(R (h/R)^4);
@@ -44,6 +48,7 @@ struct QuadraticNodes {
 struct SecondOrderReport {
   std::size_t edges = 0;           ///< mid-edge nodes made
   std::size_t on_tube = 0;         ///< boundary nodes placed on a tube
+  std::size_t given = 0;           ///< boundary nodes placed at the surface builder's point
   std::size_t interpolated = 0;    ///< boundary nodes placed on the Hermite interpolation
   std::size_t straight_boundary = 0;  ///< boundary nodes left straight (flat base, creases)
   std::size_t relaxed = 0;         ///< boundary nodes moved back to keep elements valid
@@ -54,9 +59,12 @@ struct SecondOrderReport {
 /// @param[in] mesh    positively oriented linear mesh; boundary tagged bark/base (SurfaceTag)
 /// @param[in] pieces  one per tet tag; centre_line used for tube pieces
 /// @param[out] report counts and the element quality figure, when not null
+/// @param[in] given   empty, or per boundary face of `mesh` the points of the true surface on
+///                    its edges (0,1) (1,2) (2,0), NaN where none is given (boundary_edge_nodes)
 /// @throws core::MeshingError when an element stays invalid even with straight edges (a bug)
 QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<PieceInfo>& pieces,
-                                 SecondOrderReport* report = nullptr);
+                                 SecondOrderReport* report = nullptr,
+                                 const std::vector<std::array<Eigen::Vector3d, 3>>& given = {});
 
 /// min over the 10 nodes and 4 Gauss points of det J, divided by 6 x the volume of the
 /// straight-sided element (1 for a straight-sided tetrahedron, <= 0 when inverted).
