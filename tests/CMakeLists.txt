@@ -54,6 +54,13 @@ arbormesh_add_test_executable(arbormesh_volume_tests
   SOURCES volume/volume_test.cpp
   LIBS arbormesh::volume arbormesh::branches)
 
+# An independent check of written surfaces (CGAL's OFF reader and self-intersection test), run
+# by the python read-back tests on the whole-tree surfaces.
+find_package(CGAL REQUIRED)
+add_executable(arbormesh_surface_check common/surface_check_tool.cpp)
+target_link_libraries(arbormesh_surface_check PRIVATE CGAL::CGAL)
+arbormesh_target_settings(arbormesh_surface_check)
+
 # The solver tests (CalculiX) are listed beside their sources.
 # The sanitizer build (scripts/test.sh) builds and runs only C++ unit tests; the tests that run
 # the arbormesh executable through python are registered in the normal build only.
@@ -91,15 +98,26 @@ elseif(arbormesh_no_meshio EQUAL 0)
   # tetrahedra (two small L-system trees; the joint stage is the slow one).
   add_test(NAME ReadBack.SyntheticTrees
            COMMAND ${ARBORMESH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/volume/synthetic_trees.py $<TARGET_FILE:arbormesh>
-                   $<TARGET_FILE:arbormesh-lsystem> ${CMAKE_CURRENT_BINARY_DIR}/scratch/synthetic_trees 2 --volume)
+                   $<TARGET_FILE:arbormesh-lsystem> ${CMAKE_CURRENT_BINARY_DIR}/scratch/synthetic_trees 2 --volume
+                   --surface-check $<TARGET_FILE:arbormesh_surface_check>)
   # Seed 17 (60 joints) has a joint whose skin nearly touches itself: remeshing it must stop
   # (a fan multiplying under splitting) and another route give the surface; it used to hang.
   add_test(NAME ReadBack.SyntheticTreesFoldedJoints
            COMMAND ${ARBORMESH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/volume/synthetic_trees.py $<TARGET_FILE:arbormesh>
-                   $<TARGET_FILE:arbormesh-lsystem> ${CMAKE_CURRENT_BINARY_DIR}/scratch/synthetic_folded seeds:17)
+                   $<TARGET_FILE:arbormesh-lsystem> ${CMAKE_CURRENT_BINARY_DIR}/scratch/synthetic_folded seeds:17
+                   --surface-check $<TARGET_FILE:arbormesh_surface_check>)
   set_tests_properties(ReadBack.StraightTrunk ReadBack.StraightTrunkGmsh ReadBack.SyntheticTrees
                        ReadBack.SyntheticTreesFoldedJoints PROPERTIES
                        PASS_REGULAR_EXPRESSION " 0 failed" TIMEOUT 600)
+  # Whole-tree surfaces of real files, read back by CGAL: closed, outward, no self-intersection
+  # between pieces (walnut has sibling twigs crossing each other further out: pruned).
+  add_test(NAME ReadBack.WholeSurfaceRealFiles
+           COMMAND ${ARBORMESH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/volume/whole_surface.py $<TARGET_FILE:arbormesh>
+                   $<TARGET_FILE:arbormesh_surface_check> ${CMAKE_CURRENT_BINARY_DIR}/scratch/whole_surface
+                   "${ARBORMESH_SHARED_DATA_DIR}/mtg/walnut.mtg" "${ARBORMESH_SHARED_DATA_DIR}/mtg/agraf.mtg"
+                   "${ARBORMESH_SHARED_DATA_DIR}/qsm/rTwig_QSM.csv")
+  set_tests_properties(ReadBack.WholeSurfaceRealFiles PROPERTIES PASS_REGULAR_EXPRESSION " 0 failed"
+                       SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 900)
   # A real tree end to end with default options: the TreeQSM cylinder model of aRchi's tree 1
   # (160 joints, ~1M tetrahedra).
   set(arbormesh_archi "${ARBORMESH_SHARED_DATA_DIR}/qsm/aRchi_Tree_1_TreeQSM.txt")

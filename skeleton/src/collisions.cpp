@@ -2,6 +2,7 @@
 /// Branch-branch and branch-joint collisions (see collisions.h). Every branch segment is a
 /// capsule (its two path points swept by the larger of their radii), every joint ball a
 /// sphere; candidate pairs come from a sweep over the x extents of their bounding boxes.
+/// Branches meeting at a joint count only where they meet away from it (kNeighbourReach).
 
 #include "arbormesh/skeleton/collisions.h"
 
@@ -26,11 +27,19 @@ struct Shape {
   double r = 0.0;
   int branch = -1;
   int joint = -1;
+  double start = 0.0;  ///< arc length of `a` along its branch's path
   Vec lo = Vec::Zero(), hi = Vec::Zero();
 };
 
-/// Squared distance between segments p0-p1 and q0-q1, and the midpoint of the closest pair.
-double segment_distance2(const Vec& p0, const Vec& p1, const Vec& q0, const Vec& q1, Vec& mid) {
+/// Branches that meet at a joint are tested against each other only away from it: a contact
+/// counts where it lies farther than this many times the sum of their radii from that joint's
+/// end of both paths (nearer, the joint's skin joins them).
+constexpr double kNeighbourReach = 2.0;
+
+/// Squared distance between segments p0-p1 and q0-q1, the midpoint of the closest pair and its
+/// parameters along each segment (0 at p0 and q0, 1 at p1 and q1).
+double segment_distance2(const Vec& p0, const Vec& p1, const Vec& q0, const Vec& q1, Vec& mid, double* sp = nullptr,
+                         double* tq = nullptr) {
   const Vec d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
   const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
   double s = 0.0, t = 0.0;
@@ -57,6 +66,8 @@ double segment_distance2(const Vec& p0, const Vec& p1, const Vec& q0, const Vec&
   }
   const Vec cp = p0 + s * d1, cq = q0 + t * d2;
   mid = 0.5 * (cp + cq);
+  if (sp) *sp = s;
+  if (tq) *tq = t;
   return (cp - cq).squaredNorm();
 }
 
@@ -77,6 +88,7 @@ double mean_radius(const ModelBranch& b) {
 
 std::vector<Collision> find_collisions(const TreeModel& model) {
   std::vector<Shape> shapes;
+  std::vector<double> length(model.branches.size(), 0.0);
   for (const ModelBranch& b : model.branches)
     for (std::size_t i = 0; i + 1 < b.path.size(); ++i) {
       Shape s;
@@ -84,6 +96,8 @@ std::vector<Collision> find_collisions(const TreeModel& model) {
       s.b = b.path[i + 1];
       s.r = std::max(b.path_radius[i], b.path_radius[i + 1]);
       s.branch = b.id;
+      s.start = length[at(b.id)];
+      length[at(b.id)] += (s.b - s.a).norm();
       shapes.push_back(s);
     }
   for (const ModelJoint& j : model.joints)
@@ -114,6 +128,20 @@ std::vector<Collision> find_collisions(const TreeModel& model) {
     const ModelBranch& a = model.branches[at(x)];
     return (a.parent_joint >= 0 && touches(y, a.parent_joint)) || (a.child_joint >= 0 && touches(y, a.child_joint));
   };
+  // Distance along branch b's path from its end at `joint` to arc length s.
+  auto from_joint = [&](int b, int joint, double s) {
+    const ModelBranch& m = model.branches[at(b)];
+    return m.parent_joint == joint ? s : length[at(b)] - s;
+  };
+  // Neighbours x, y whose segments come closest at arc lengths sx, sy: near a joint they share?
+  auto near_shared_joint = [&](int x, int y, double sx, double sy, double reach) {
+    const ModelBranch& a = model.branches[at(x)];
+    for (const int j : {a.parent_joint, a.child_joint})
+      if (j >= 0 && touches(y, j) &&
+          (from_joint(x, j, sx) <= kNeighbourReach * reach || from_joint(y, j, sy) <= kNeighbourReach * reach))
+        return true;
+    return false;
+  };
 
   std::map<std::pair<int, int>, Collision> found;  // (branch, other branch or -1 - joint)
   std::vector<std::size_t> active;
@@ -128,18 +156,23 @@ std::vector<Collision> find_collisions(const TreeModel& model) {
       const Shape& br = s.branch >= 0 ? s : t;
       const Shape& other = s.branch >= 0 ? t : s;
       std::pair<int, int> key;
+      bool neighbour = false;
       if (other.joint >= 0) {
         if (touches(br.branch, other.joint)) continue;
         key = {br.branch, -1 - other.joint};
       } else {
-        if (neighbours(br.branch, other.branch)) continue;
+        if (br.branch == other.branch) continue;
+        neighbour = neighbours(br.branch, other.branch);
         key = {std::min(br.branch, other.branch), std::max(br.branch, other.branch)};
       }
       if (found.count(key)) continue;
       Vec mid;
-      const double d2 = segment_distance2(br.a, br.b, other.a, other.b, mid);
+      double u = 0.0, v = 0.0;
+      const double d2 = segment_distance2(br.a, br.b, other.a, other.b, mid, &u, &v);
       const double reach = br.r + other.r;
-      if (d2 < reach * reach) {
+      if (d2 < reach * reach &&
+          !(neighbour && near_shared_joint(br.branch, other.branch, br.start + u * (br.b - br.a).norm(),
+                                           other.start + v * (other.b - other.a).norm(), reach))) {
         Collision c;
         c.branch = key.first;
         c.other_branch = key.second >= 0 ? key.second : -1;

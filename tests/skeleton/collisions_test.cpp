@@ -95,3 +95,32 @@ TEST(CollisionsRealData, PruningLeavesRealTreesWithoutCollisions) {
               << rep.pruned_nodes << " nodes) pruned, " << tree.nodes.size() << " nodes left\n";
   }
 }
+
+// Two branches of one joint: a twig leaving beside a limb and crossing it further out (walnut
+// has two such pairs; their tubes cross) collides; siblings that only meet at their joint, even
+// at a narrow angle, do not.
+TEST(Collisions, SiblingsCrossingAwayFromTheirJointCollide) {
+  auto fork = [](const Vec& twig_end) {
+    Sketch s;
+    const auto r = s.add(-1, {0, 0, 0}, 0.2);
+    const auto j = s.add(r, {0, 0, 1}, 0.2);
+    s.add(s.add(j, {0.5, 0, 3.0}, 0.15), {1.0, 0, 5.0}, 0.15);  // the limb
+    s.add(s.add(j, {-0.4, 0, 2.5}, 0.04), twig_end, 0.04);      // the twig, thinner
+    return s.build();
+  };
+  // The twig turns across the limb at z ~ 4, far from the joint (3 units, 20 radius sums).
+  skeleton::Tree crossing = fork({1.6, 0, 4.2});
+  skeleton::TreeModel model = skeleton::build_tree_model(crossing);
+  const auto found = skeleton::find_collisions(model);
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_GE(found[0].other_branch, 0);
+  EXPECT_GT(found[0].point.z(), 3.0);
+  skeleton::CollisionReport rep;
+  skeleton::resolve_collisions(crossing, model, {}, skeleton::CollisionPolicy::prune, &rep);
+  EXPECT_EQ(rep.pruned_branches, 1u);
+  bool limb = false;
+  for (const auto& n : crossing.nodes) limb |= n.position == Vec(1.0, 0, 5.0);
+  EXPECT_TRUE(limb);
+  // The same twig diverging instead: no collision, though it starts beside the limb.
+  EXPECT_TRUE(skeleton::find_collisions(skeleton::build_tree_model(fork({-1.2, 0, 4.0}))).empty());
+}

@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Whole-tree surfaces (and volumes) of synthetic L-system trees, checked from the written files.
 
-usage: synthetic_trees.py ARBORMESH LSYSTEM WORKDIR COUNT|seeds:S1,S2,... [--volume] [extra arbormesh options...]
+usage: synthetic_trees.py ARBORMESH LSYSTEM WORKDIR COUNT|seeds:S1,S2,... [--volume] [--surface-check TOOL]
+                          [extra arbormesh options...]
 
 For COUNT seeds (0 to COUNT-1, or the listed ones), grows a tree with 1 to 60 joints (2-5
 children, curved internodes, short internodes that force joint merging) with the project's generator, meshes it to .ply (and .msh
@@ -9,8 +10,10 @@ with --volume) and checks with meshio, not with arbormesh's own code: the surfac
 orientable (every edge in exactly two faces, used once in each direction), one connected piece of
 genus 0 (Euler characteristic 2), outward (positive enclosed volume), every face tagged with a
 piece and exactly the trunk's base tagged base; its enclosed volume is within 10% of the
-skeleton's union volume (from the report). With --volume the tetrahedra's total volume equals the
-surface's to 1e-9 and every tetrahedron has a positive volume. Prints 'N passed, N failed'.
+skeleton's union volume (from the report). With --surface-check (tests/common/surface_check_tool.cpp)
+CGAL also reads the surface and finds no self-intersection, between pieces included. With --volume the
+tetrahedra's total volume equals the surface's to 1e-9 and every tetrahedron has a positive volume.
+Prints 'N passed, N failed'.
 """
 import collections
 import json
@@ -48,6 +51,11 @@ def main():
         seeds = list(range(int(which)))
     rest = sys.argv[5:]
     volume = "--volume" in rest
+    tool = None
+    if "--surface-check" in rest:
+        i = rest.index("--surface-check")
+        tool = rest[i + 1]
+        rest = rest[:i] + rest[i + 2:]
     extra = [a for a in rest if a != "--volume"]
     os.makedirs(work, exist_ok=True)
     import meshio
@@ -72,6 +80,9 @@ def main():
         tris = np.concatenate([c.data for c in ply.cells if c.type == "triangle"])
         kind = np.concatenate([d for d, c in zip(ply.cell_data["kind"], ply.cells) if c.type == "triangle"])
         vol = check_surface(tag, ply.points, tris, kind)
+        if tool:
+            c = subprocess.run([tool, stem + ".ply"], capture_output=True, text=True)
+            check(c.returncode == 0, "%s: CGAL: %s" % (tag, "; ".join(c.stdout.strip().splitlines()[1:])))
         rep = json.load(open(stem + ".json"))["trees"][0]
         ratio = vol / rep["surface"]["skeleton_union_volume"]
         check(0.9 <= ratio <= 1.1, "%s: surface volume / skeleton union volume = %.3f" % (tag, ratio))

@@ -2,8 +2,9 @@
 /// @file collisions.h
 /// Branches that pass through each other or through a joint that is not theirs (noisy QSMs and
 /// measured trees have them). Each branch is its centre line swept by its radius; each joint
-/// the union of its balls. Branches meeting at a joint are neighbours there and are not tested
-/// against each other, nor against that joint.
+/// the union of its balls. Branches meeting at a joint are neighbours there: they are not
+/// tested against that joint, and against each other only away from it (beyond twice the sum
+/// of their radii from it along both: a twig crossing its sibling further out collides).
 
 #include <string>
 #include <vector>
