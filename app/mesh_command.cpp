@@ -91,6 +91,26 @@ std::vector<volume::PieceFacts> piece_facts(const skeleton::Tree& tree, const st
   return out;
 }
 
+/// Handles of a joint piece (one edge-connected surface with one boundary loop per port):
+/// V - E + F = 2 - 2 g - b. A handle is where the balls of two of its branches meet again away
+/// from the joint (see joints/ README); the whole tree's surface has the sum of its joints'.
+int joint_handles(const core::Piece& p) {
+  std::vector<std::pair<int, int>> edges;
+  edges.reserve(3 * p.surface.triangles.size());
+  std::vector<char> used(p.surface.positions.size(), 0);
+  for (const auto& t : p.surface.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const int a = t[static_cast<std::size_t>(k)], b = t[static_cast<std::size_t>((k + 1) % 3)];
+      edges.emplace_back(std::min(a, b), std::max(a, b));
+      used[static_cast<std::size_t>(a)] = 1;
+    }
+  std::sort(edges.begin(), edges.end());
+  const long e = std::unique(edges.begin(), edges.end()) - edges.begin();
+  const long v = std::count(used.begin(), used.end(), 1);
+  const long chi = v - e + static_cast<long>(p.surface.triangles.size());
+  return static_cast<int>((2 - static_cast<long>(p.ports.size()) - chi) / 2);
+}
+
 double peak_memory_mib() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
@@ -143,6 +163,16 @@ nlohmann::json mesh_tree(const skeleton::Tree& input, std::size_t k, std::size_t
                    {"branches", std::count_if(pieces.begin(), pieces.end(), [](const core::Piece& p) { return p.kind != core::PieceKind::joint; })},
                    {"ports", model.ports.size()},
                    {"surface_triangles", tri}};
+  int handles = 0;
+  nlohmann::json with_handles = nlohmann::json::array();
+  for (const auto& p : pieces)
+    if (p.kind == core::PieceKind::joint)
+      if (const int g = joint_handles(p); g > 0) {
+        handles += g;
+        with_handles.push_back(p.name);
+      }
+  rep["pieces"]["handles"] = handles;  // the whole surface's genus
+  rep["pieces"]["joints_with_handles"] = with_handles;
   if (want_surface) {
     t0 = std::chrono::steady_clock::now();
     auto s = std::make_shared<volume::AssembledSurface>();
