@@ -36,6 +36,10 @@ struct Shape {
 /// end of both paths (nearer, the joint's skin joins them).
 constexpr double kNeighbourReach = 2.0;
 
+/// A joint's skin reaches beyond its balls where it blends them (the crotches): other pieces
+/// are kept this much further from them, x the ball radius.
+constexpr double kSkinReach = 1.15;
+
 /// Squared distance between segments p0-p1 and q0-q1, the midpoint of the closest pair and its
 /// parameters along each segment (0 at p0 and q0, 1 at p1 and q1).
 double segment_distance2(const Vec& p0, const Vec& p1, const Vec& q0, const Vec& q1, Vec& mid, double* sp = nullptr,
@@ -104,9 +108,18 @@ std::vector<Collision> find_collisions(const TreeModel& model) {
     for (const Ball& ball : j.balls) {
       Shape s;
       s.a = s.b = ball.centre;
-      s.r = ball.radius;
+      s.r = kSkinReach * ball.radius;
       s.joint = j.id;
       shapes.push_back(s);
+    }
+  // Joints joined by a branch are neighbours (their skins meet that branch's tube, not each
+  // other); a joint's parent branch is the one a joint-joint collision prunes.
+  std::set<std::pair<int, int>> joined;
+  std::vector<int> parent_branch(model.joints.size(), -1);
+  for (const ModelBranch& b : model.branches)
+    if (b.child_joint >= 0) {
+      parent_branch[at(b.child_joint)] = b.id;
+      if (b.parent_joint >= 0) joined.emplace(std::minmax(b.parent_joint, b.child_joint));
     }
   for (Shape& s : shapes) {
     s.lo = s.a.cwiseMin(s.b).array() - s.r;
@@ -152,7 +165,20 @@ std::vector<Collision> find_collisions(const TreeModel& model) {
     for (std::size_t k : active) {
       const Shape& t = shapes[k];
       if (t.lo.y() > s.hi.y() || s.lo.y() > t.hi.y() || t.lo.z() > s.hi.z() || s.lo.z() > t.hi.z()) continue;
-      if (s.joint >= 0 && t.joint >= 0) continue;
+      if (s.joint >= 0 && t.joint >= 0) {
+        // Two joints' skins touching: the thinner of their parent branches goes.
+        if (s.joint == t.joint || joined.count(std::minmax(s.joint, t.joint))) continue;
+        const int bs = parent_branch[at(s.joint)], bt = parent_branch[at(t.joint)];
+        if (bs < 0 || bt < 0 || bs == bt) continue;
+        const std::pair<int, int> key{std::min(bs, bt), std::max(bs, bt)};
+        if (found.count(key) || (s.a - t.a).squaredNorm() >= (s.r + t.r) * (s.r + t.r)) continue;
+        Collision c;
+        c.branch = key.first;
+        c.other_branch = key.second;
+        c.point = 0.5 * (s.a + t.a);
+        found.emplace(key, c);
+        continue;
+      }
       const Shape& br = s.branch >= 0 ? s : t;
       const Shape& other = s.branch >= 0 ? t : s;
       std::pair<int, int> key;
