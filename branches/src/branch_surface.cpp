@@ -3,10 +3,10 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <string>
 
 #include "arbormesh/core/error.h"
+#include "arbormesh/core/piece.h"
 #include "arbormesh/core/port_disk.h"
 
 namespace arbormesh::branches {
@@ -261,8 +261,7 @@ BranchSurface build_branch_surface(const skeleton::TreeModel& model, int branch_
     if (options.edge_nodes && cap_h > 0.0) {
       // The cap is the half-spheroid (rho / a)^2 + (z / cap_h)^2 = 1, z >= 0, about `base`
       // along t_end: each edge's midpoint is scaled from `base` onto it.
-      const Vec nan = Vec::Constant(std::numeric_limits<double>::quiet_NaN());
-      out.edge_nodes.assign(mesh.triangles.size(), {nan, nan, nan});
+      out.edge_nodes.assign(mesh.triangles.size(), core::no_edge_nodes());
       for (std::size_t f = cap_first; f < mesh.triangles.size(); ++f)
         for (std::size_t k = 0; k < 3; ++k) {
           const Vec d = 0.5 * (mesh.positions[static_cast<std::size_t>(mesh.triangles[f][k])] +
@@ -286,9 +285,7 @@ BranchSurface build_branch_surface(const skeleton::TreeModel& model, int branch_
   }
   mesh.face_tags.assign(mesh.triangles.size(), b.id);
   if (!out.edge_nodes.empty())
-    out.edge_nodes.resize(mesh.triangles.size(), {Vec::Constant(std::numeric_limits<double>::quiet_NaN()),
-                                                   Vec::Constant(std::numeric_limits<double>::quiet_NaN()),
-                                                   Vec::Constant(std::numeric_limits<double>::quiet_NaN())});
+    out.edge_nodes.resize(mesh.triangles.size(), core::no_edge_nodes());
   return out;
 }
 

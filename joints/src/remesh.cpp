@@ -589,6 +589,9 @@ struct SkinProjector::Impl {
        const std::vector<Collar>& c, const std::vector<double>& s)
       : reference(r), skin(k), face_cell(fc), face_zone(fz), collars(c), sizes(s), tree(r), around(r) {}
 
+  /// SkinProjector::project; *zone (when not null) gets the collar zone it used (-1: none).
+  SkinProjector::Hit project(const Vec& x, int hint, int* zone) const;
+
   Vec corner(std::size_t f, int k) const {
     return reference.positions[static_cast<std::size_t>(reference.triangles[f][static_cast<std::size_t>(k)])];
   }
@@ -660,8 +663,8 @@ SkinProjector::SkinProjector(const core::SurfaceMesh& reference, const MixedComp
 
 SkinProjector::~SkinProjector() = default;
 
-SkinProjector::Hit SkinProjector::project(const Vec& x, int hint) const {
-  const Impl& m = *impl_;
+SkinProjector::Hit SkinProjector::Impl::project(const Vec& x, int hint, int* zone_out) const {
+  const Impl& m = *this;
   Vec q;
   std::size_t face = 0;
   // The closest point on the reference mesh, searched globally (TriangleBvh); the neighbour
@@ -673,6 +676,7 @@ SkinProjector::Hit SkinProjector::project(const Vec& x, int hint) const {
   m.closest_global(x, hint, &q, &face);
   Vec normal = (m.corner(face, 1) - m.corner(face, 0)).cross(m.corner(face, 2) - m.corner(face, 0));
   const int zone = m.face_zone[face];
+  if (zone_out) *zone_out = zone;
   if (zone >= 0) {
     m.closest_global(m.collars[static_cast<std::size_t>(zone)].invert(x), static_cast<int>(face), &q, &face);
     normal = (m.corner(face, 1) - m.corner(face, 0)).cross(m.corner(face, 2) - m.corner(face, 0));
@@ -690,22 +694,20 @@ SkinProjector::Hit SkinProjector::project(const Vec& x, int hint) const {
   return {q, m.size_at(q, face), normal.normalized(), static_cast<int>(face)};
 }
 
+SkinProjector::Hit SkinProjector::project(const Vec& x, int hint) const { return impl_->project(x, hint, nullptr); }
+
 SkinProjector::Hit SkinProjector::project_exact(const Vec& x, int hint, bool* exact) const {
   const Impl& m = *impl_;
   if (exact) *exact = false;
-  const Hit fallback = project(x, hint);
-  // The collar zone as project() decides it: from the reference face closest to x itself.
-  Vec q;
-  std::size_t face = 0;
-  m.closest_global(x, hint, &q, &face);
-  const int zone = m.face_zone[face];
+  // The collar zone as project() decides it, from the reference face closest to x itself; the
+  // face it ends on (closest to x pulled back through that collar) gives the cell to start
+  // from. Newton from x itself (near the true surface: a vertex, or the midpoint of an edge
+  // whose ends are on it); the reference is up to a few tenths of an edge off.
+  int zone = -1;
+  const Hit fallback = m.project(x, hint, &zone);
   const Collar* collar = zone >= 0 ? &m.collars[static_cast<std::size_t>(zone)] : nullptr;
-  // Newton from x itself (near the true surface: a vertex, or the midpoint of an edge whose
-  // ends are on it); the reference, up to a few tenths of an edge off, only gives the cell to
-  // start from.
   const Vec plain = collar ? collar->invert(x) : x;
-  if (collar) m.closest_global(plain, static_cast<int>(face), &q, &face);
-  int cell = m.face_cell[face];
+  int cell = m.face_cell[static_cast<std::size_t>(fallback.face)];
   const Vec s = m.skin.snap(plain, &cell);
   if (!s.allFinite() || (s - plain).norm() > fallback.size || m.skin.locate(s, cell) != cell) return fallback;
   // Settled: on the zero set of the quadric of the cell it ends in, to rounding.

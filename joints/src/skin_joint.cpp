@@ -22,6 +22,7 @@
 
 #include "arbormesh/core/error.h"
 #include "arbormesh/core/log.h"
+#include "arbormesh/core/piece.h"
 #include "arbormesh/joints/surface_checks.h"
 #include "mesh_topology.h"
 #include "opening.h"
@@ -129,12 +130,6 @@ void keep_component_of_ports(core::SurfaceMesh& m, const std::vector<PortFrame>&
 /// of it off).
 constexpr double kMaxNodeOffset = 0.25;
 
-/// Edge nodes not given (NaN): the volume stage places those itself.
-std::array<Eigen::Vector3d, 3> no_edge_nodes() {
-  const Eigen::Vector3d nan = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
-  return {nan, nan, nan};
-}
-
 /// A joint surface built by one route, before it is checked.
 struct Candidate {
   core::SurfaceMesh mesh;
@@ -234,7 +229,7 @@ Candidate open_and_remesh(core::SurfaceMesh initial, bool remesh_closed_first,
   // edge's length from the midpoint). Edges at the rows (kept within kBandTilt of the ring,
   // not on the skin) get none.
   if (options.edge_nodes) {
-    c.edge_nodes.assign(out.triangles.size(), no_edge_nodes());
+    c.edge_nodes.assign(out.triangles.size(), core::no_edge_nodes());
     for (std::size_t f = 0; f < out.triangles.size(); ++f)
       for (std::size_t k = 0; k < 3; ++k) {
         const int a = out.triangles[f][k], b = out.triangles[f][(k + 1) % 3];
@@ -284,7 +279,7 @@ Candidate open_and_remesh(core::SurfaceMesh initial, bool remesh_closed_first,
       out.triangles.push_back({w0, w1, r1});
     }
   }
-  if (options.edge_nodes) c.edge_nodes.resize(out.triangles.size(), no_edge_nodes());
+  if (options.edge_nodes) c.edge_nodes.resize(out.triangles.size(), core::no_edge_nodes());
   c.mesh = std::move(out);
   return c;
 }
@@ -418,14 +413,15 @@ Attempt build_from_skin(const std::vector<detail::SkinBall>& balls, const std::v
     ++inf.routes;
     try {
       Candidate built = open_and_remesh(initial, route == 1, ports, rows, surface, options, max_faces, frame, model, inf);
-      Candidate on_reference;
-      on_reference.mesh.triangles = built.mesh.triangles;
-      on_reference.mesh.positions = std::move(built.unsnapped);
-      on_reference.inexact_vertices = built.exact_vertices + built.inexact_vertices;
+      std::vector<Eigen::Vector3d> unsnapped = std::move(built.unsnapped);
       Attempt a = scored(std::move(built), model_ports);
       // Snapped vertices can cross where the skin is folded more tightly than the edges
       // resolve: then the surface as remeshed, on the reference mesh (without edge nodes).
       if (a.score > 0) {
+        Candidate on_reference;
+        on_reference.mesh.triangles = a.built.mesh.triangles;
+        on_reference.mesh.positions = std::move(unsnapped);
+        on_reference.inexact_vertices = a.built.exact_vertices + a.built.inexact_vertices;
         Attempt b = scored(std::move(on_reference), model_ports);
         if (b.better_than(a)) a = std::move(b);
       }

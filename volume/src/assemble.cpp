@@ -4,7 +4,6 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <limits>
 #include <optional>
 
 #include "arbormesh/core/error.h"
@@ -223,12 +222,11 @@ std::vector<std::array<Eigen::Vector3d, 3>> boundary_edge_nodes(const std::vecto
   std::vector<std::array<Eigen::Vector3d, 3>> out;
   const bool any = std::any_of(pieces.begin(), pieces.end(), [](const core::Piece& p) { return !p.edge_nodes.empty(); });
   if (!any) return out;
-  const Eigen::Vector3d nan = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   for (const core::Piece& p : pieces) {
     AM_ASSERT(p.edge_nodes.empty() || p.edge_nodes.size() == p.surface.triangles.size(),
               p.name + ": one edge_nodes entry per surface face");
     if (p.edge_nodes.empty())
-      out.insert(out.end(), p.surface.triangles.size(), {nan, nan, nan});
+      out.insert(out.end(), p.surface.triangles.size(), core::no_edge_nodes());
     else
       out.insert(out.end(), p.edge_nodes.begin(), p.edge_nodes.end());
   }

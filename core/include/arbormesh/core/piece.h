@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,12 @@ struct Piece {
   /// the piece gives none.
   std::vector<std::array<Eigen::Vector3d, 3>> edge_nodes;
 };
+
+/// An edge_nodes entry that gives no point (NaN): the volume stage places those nodes itself.
+inline std::array<Eigen::Vector3d, 3> no_edge_nodes() {
+  const Eigen::Vector3d nan = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  return {nan, nan, nan};
+}
 
 /// Finds, for each port ring, the surface vertices that are its points, by exact equality of
 /// coordinates (the port contract makes them bit for bit the same; no tolerance).
