@@ -2,13 +2,21 @@
 // surface in one call, with the switches and checks arbormesh uses for each piece (no interface
 // disks, no stitching, no export). bench/bench_mesh.sh runs it on the surface that arbormesh
 // wrote and compares tetrahedra per second.
-// Usage: arbormesh_bench_whole_surface SURFACE.off   (ASCII OFF, triangles, closed and outward)
+// Usage: arbormesh_bench_whole_surface [--tetgen-direct] SURFACE.off
+//   (ASCII OFF, triangles, closed and outward)
+// --tetgen-direct calls TetGen in this process with the default piece switches minus Q (quiet),
+// so that TetGen prints its own "Total running seconds" and "Mesh tetrahedra" before it
+// returns: on walnut's surface TetGen 1.5 crashes while freeing its memory at the very end, and
+// its own figures are then the only ones there are.
 #include <chrono>
 #include <cstdio>
 #include <exception>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <string>
+
+#include <tetgen.h>
 
 #include "arbormesh/core/error.h"
 #include "arbormesh/volume/tetrahedralize.h"
@@ -41,13 +49,58 @@ arbormesh::core::SurfaceMesh read_off(const std::string& path) {
 
 }  // namespace
 
+/// TetGen on `s` in this process, with arbormesh's first-attempt switches (quality bound of
+/// the default TetOptions), verbose.
+void tetgen_direct(const arbormesh::core::SurfaceMesh& s) {
+  const arbormesh::volume::TetOptions defaults;
+  char switches[64];
+  std::snprintf(switches, sizeof switches, "pYq%.3g/%.3g", defaults.max_radius_edge, defaults.min_dihedral_deg);
+  tetgenio in, out;
+  in.firstnumber = 0;
+  in.numberofpoints = static_cast<int>(s.positions.size());
+  in.pointlist = new REAL[3 * s.positions.size()];
+  for (std::size_t i = 0; i < s.positions.size(); ++i)
+    for (int k = 0; k < 3; ++k) in.pointlist[3 * i + static_cast<std::size_t>(k)] = s.positions[i][k];
+  in.numberoffacets = static_cast<int>(s.triangles.size());
+  in.facetlist = new tetgenio::facet[s.triangles.size()];
+  for (std::size_t f = 0; f < s.triangles.size(); ++f) {
+    tetgenio::facet& facet = in.facetlist[f];
+    tetgenio::init(&facet);
+    facet.numberofpolygons = 1;
+    facet.polygonlist = new tetgenio::polygon[1];
+    tetgenio::init(&facet.polygonlist[0]);
+    facet.polygonlist[0].numberofvertices = 3;
+    facet.polygonlist[0].vertexlist = new int[3];
+    for (int k = 0; k < 3; ++k) facet.polygonlist[0].vertexlist[k] = s.triangles[f][static_cast<std::size_t>(k)];
+  }
+  tetgenbehavior b;
+  if (!b.parse_commandline(switches)) throw std::runtime_error("bad TetGen switches");
+  std::printf("tetgen -%s\n", switches);
+  std::fflush(stdout);
+  std::setvbuf(stdout, nullptr, _IONBF, 0);  // TetGen's own lines survive a crash
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    ::tetrahedralize(&b, &in, &out);
+  } catch (int code) {
+    throw std::runtime_error("TetGen threw error code " + std::to_string(code));
+  }
+  const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("triangles %zu tetrahedra %d seconds %.2f tets_per_second %.0f\n", s.triangles.size(),
+              out.numberoftetrahedra, sec, out.numberoftetrahedra / sec);
+}
+
 int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::fprintf(stderr, "usage: %s SURFACE.off\n", argv[0]);
+  const bool direct = argc == 3 && std::string(argv[1]) == "--tetgen-direct";
+  if (argc != 2 && !direct) {
+    std::fprintf(stderr, "usage: %s [--tetgen-direct] SURFACE.off\n", argv[0]);
     return 1;
   }
   try {
-    const arbormesh::core::SurfaceMesh s = read_off(argv[1]);
+    const arbormesh::core::SurfaceMesh s = read_off(argv[argc - 1]);
+    if (direct) {
+      tetgen_direct(s);
+      return 0;
+    }
     arbormesh::volume::start_mesher_workers(1);  // before the big allocation, as arbormesh does
     const auto t0 = std::chrono::steady_clock::now();
     const arbormesh::core::TetMesh m = arbormesh::volume::tetrahedralize(s, {}, "the whole surface");

@@ -185,22 +185,31 @@ BranchSurface build_branch_surface(const skeleton::TreeModel& model, int branch_
     }
   }
 
+  // The tube is the sweep of circles sweep_point(x, .) for 0 <= x <= length: centre and radius
+  // from the centre line, plane normal to its blended tangent, frame transported from the start
+  // port through every centre-line vertex before x (frames[k]: the frame past vertex k).
+  std::vector<Vec> frames(line.p.size()), frame_tangents(line.p.size());
+  frames[0] = u;
+  frame_tangents[0] = tan;
+  for (std::size_t k = 1; k < line.p.size(); ++k) {
+    frame_tangents[k] = line.tangent[k];
+    frames[k] = orthonormal_to(transport(frames[k - 1], frame_tangents[k - 1], frame_tangents[k]), frame_tangents[k]);
+  }
+  auto sweep_point = [&](double x, double t) {
+    std::size_t seg = 0;
+    while (seg + 1 < line.p.size() - 1 && line.s[seg + 1] <= x) ++seg;
+    const Vec t_here = line.tangent_at(x);
+    const Vec uh = orthonormal_to(transport(frames[seg], frame_tangents[seg], t_here), t_here);
+    const Vec vh = t_here.cross(uh);
+    return Vec(line.point(x) + line.radius(x) * (std::cos(kTwoPi * t) * uh + std::sin(kTwoPi * t) * vh));
+  };
+  // Sweep parameters (x, t in turns) of every vertex of the sweep, for its second-order nodes.
+  std::vector<std::array<double, 2>> param;
+  for (int k = 0; k < n; ++k) param.push_back({0.0, prev_t[static_cast<std::size_t>(k)]});
+
   // Sweep: rings at the stations, each half a step out of phase with the previous one.
-  std::size_t seg = 0;
   for (std::size_t i = 0; i < stations.size(); ++i) {
     const double x = stations[i];
-    // Advance the frame through every centre-line vertex passed since the last station.
-    while (seg + 1 < line.p.size() - 1 && line.s[seg + 1] <= x) {
-      ++seg;
-      const Vec t_next = line.tangent[seg];
-      u = orthonormal_to(transport(u, tan, t_next), t_next);
-      tan = t_next;
-    }
-    const Vec t_here = line.tangent_at(x);
-    const Vec uh = orthonormal_to(transport(u, tan, t_here), t_here);
-    const Vec vh = t_here.cross(uh);
-    const Vec c = line.point(x);
-    const double r = line.radius(x);
     const double twist = twist_end * x / std::max(length, 1e-300);
     const double shift = (i % 2 == 0) ? 0.5 / n : 0.0;
     std::vector<int> ring(static_cast<std::size_t>(n));
@@ -209,13 +218,15 @@ BranchSurface build_branch_surface(const skeleton::TreeModel& model, int branch_
       const double t = t_start + static_cast<double>(k) / n + twist + shift;
       ring[static_cast<std::size_t>(k)] = static_cast<int>(mesh.positions.size());
       ring_t[static_cast<std::size_t>(k)] = t;
-      mesh.positions.push_back(c + r * (std::cos(kTwoPi * t) * uh + std::sin(kTwoPi * t) * vh));
+      mesh.positions.push_back(sweep_point(x, t));
+      param.push_back({x, t});
     }
     core::stitch_loops(prev, prev_t, ring, ring_t, mesh.triangles);
     prev = std::move(ring);
     prev_t = std::move(ring_t);
   }
 
+  std::size_t sweep_faces = mesh.triangles.size();  // faces of the sweep (with the end port's stitch)
   if (pe) {
     for (int k = 0; k < n; ++k) {
       const int j = -1 - end_ids[static_cast<std::size_t>(k)];
@@ -260,16 +271,41 @@ BranchSurface build_branch_surface(const skeleton::TreeModel& model, int branch_
     for (std::size_t k = 0; k < prev.size(); ++k) mesh.triangles.push_back({prev[k], prev[(k + 1) % prev.size()], pole});
     if (options.edge_nodes && cap_h > 0.0) {
       // The cap is the half-spheroid (rho / a)^2 + (z / cap_h)^2 = 1, z >= 0, about `base`
-      // along t_end: each edge's midpoint is scaled from `base` onto it.
+      // along t_end: each edge's midpoint is scaled from `base` onto it. Its first faces
+      // reach back to the last ring, below the spheroid's equator: there the surface is the
+      // tube's last part, the cylinder of radius a (the midpoint goes out radially onto it).
       out.edge_nodes.assign(mesh.triangles.size(), core::no_edge_nodes());
       for (std::size_t f = cap_first; f < mesh.triangles.size(); ++f)
         for (std::size_t k = 0; k < 3; ++k) {
           const Vec d = 0.5 * (mesh.positions[static_cast<std::size_t>(mesh.triangles[f][k])] +
                                mesh.positions[static_cast<std::size_t>(mesh.triangles[f][(k + 1) % 3])]) - base;
           const double z = d.dot(t_end), rho = (d - z * t_end).norm();
-          out.edge_nodes[f][k] = base + d / std::hypot(rho / a, z / cap_h);
+          if (z >= 0.0)
+            out.edge_nodes[f][k] = base + d / std::hypot(rho / a, z / cap_h);
+          else if (rho > 0.0)
+            out.edge_nodes[f][k] = base + z * t_end + (a / rho) * (d - z * t_end);
         }
     }
+  }
+
+  if (options.edge_nodes) {
+    // The sweep's edges: the node at the sweep's point half-way in both parameters (on the
+    // circle of the ring for an edge of a ring), for edges whose ends lie on the sweep (the
+    // port rings do where the port's axis is the centre line's end tangent).
+    if (out.edge_nodes.empty()) out.edge_nodes.assign(mesh.triangles.size(), core::no_edge_nodes());
+    std::vector<char> on_sweep(param.size());
+    for (std::size_t v = 0; v < param.size(); ++v)
+      on_sweep[v] = (sweep_point(param[v][0], param[v][1]) - mesh.positions[v]).norm() <= 1e-9 * (line.radius(param[v][0]) + (mesh.positions[v] - line.p[0]).norm()) ? 1 : 0;
+    for (std::size_t f = 0; f < sweep_faces; ++f)
+      for (std::size_t k = 0; k < 3; ++k) {
+        const auto a = static_cast<std::size_t>(mesh.triangles[f][k]), b = static_cast<std::size_t>(mesh.triangles[f][(k + 1) % 3]);
+        if (!on_sweep[a] || !on_sweep[b]) continue;
+        const double tb = param[b][1] - std::round(param[b][1] - param[a][1]);  // the nearer turn
+        const Vec node = sweep_point(0.5 * (param[a][0] + param[b][0]), 0.5 * (param[a][1] + tb));
+        const Vec& pa = mesh.positions[a];
+        const Vec& pb = mesh.positions[b];
+        if ((node - 0.5 * (pa + pb)).norm() <= 0.25 * (pb - pa).norm()) out.edge_nodes[f][k] = node;
+      }
   }
 
   if (b.start_port == model.ground_port) {

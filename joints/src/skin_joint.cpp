@@ -130,11 +130,35 @@ void keep_component_of_ports(core::SurfaceMesh& m, const std::vector<PortFrame>&
 /// of it off).
 constexpr double kMaxNodeOffset = 0.25;
 
+
+/// A point is on the exact skin when its exact projection moves it by less than this, x the
+/// port radius (normalised frame: radii are about 1).
+constexpr double kOnSkin = 1e-9;
+/// Fixed-point steps that put a band row point on the skin along its ray.
+constexpr int kRowSteps = 8;
+
+bool on_exact_skin(const detail::SkinProjector& surface, const Eigen::Vector3d& x, double tolerance) {
+  bool exact = false;
+  const Eigen::Vector3d y = surface.project_exact(x, -1, &exact).point;
+  return exact && (y - x).norm() <= tolerance;
+}
+
+/// The band behind a port ring (see kBandDepth): the row of the remeshed surface's boundary
+/// at the ring points' angles, and which row and ring points lie on the exact (collared)
+/// skin; a row point is not where kBandTilt clamps it.
+struct Band {
+  std::vector<Eigen::Vector3d> row;
+  std::vector<char> row_on_skin, ring_on_skin;
+};
+
 /// A joint surface built by one route, before it is checked.
 struct Candidate {
   core::SurfaceMesh mesh;
   std::vector<std::array<Eigen::Vector3d, 3>> edge_nodes;  ///< JointSurfaceInfo::edge_nodes
   int exact_vertices = 0, inexact_vertices = 0;
+  /// Per vertex: 1 snapped onto the exact skin, 0 left on the reference mesh, 2 a row or ring
+  /// point (kept where it is, not counted).
+  std::vector<char> snapped;
   /// The same surface with its vertices where the remesher left them (on the reference mesh):
   /// the fallback when snapping onto the exact skin makes it fail its check.
   std::vector<Eigen::Vector3d> unsnapped;
@@ -147,7 +171,7 @@ struct Candidate {
 /// @throws core::MeshingError when an opening cannot be cut or the remesher diverges
 Candidate open_and_remesh(core::SurfaceMesh initial, bool remesh_closed_first,
                                   const std::vector<PortFrame>& ports,
-                                  const std::vector<std::vector<Eigen::Vector3d>>& rows,
+                                  const std::vector<Band>& bands,
                                   const detail::SkinProjector& surface, const JointOptions& options,
                                   std::size_t max_faces, const Frame& frame, const skeleton::TreeModel& model,
                                   JointSurfaceInfo& inf) {
@@ -170,7 +194,7 @@ Candidate open_and_remesh(core::SurfaceMesh initial, bool remesh_closed_first,
   for (std::size_t i = 0; i < ports.size(); ++i) {
     const double a = kBandDepth * ports[i].edge;
     PortFrame row_port = ports[i];
-    row_port.ring = rows[i];
+    row_port.ring = bands[i].row;
     // The cut may wind back about the axis at one depth and not at another: try a few.
     std::vector<int> ring;
     for (std::size_t attempt = 0; ring.empty(); ++attempt) {
@@ -218,27 +242,35 @@ Candidate open_and_remesh(core::SurfaceMesh initial, bool remesh_closed_first,
   c.unsnapped = out.positions;
   std::vector<char> on_skin(out.positions.size(), 0);
   for (std::size_t v = 0; v < out.positions.size(); ++v) {
-    if (origin[v] >= 0 && ring_origin[at(origin[v])] >= 0) continue;  // a row
+    if (origin[v] >= 0 && ring_origin[at(origin[v])] >= 0) {  // a row point: stays where it is
+      const int code = ring_origin[at(origin[v])];
+      on_skin[v] = bands[at(code >> 20)].row_on_skin[at(code & 0xFFFFF)];
+      continue;
+    }
     bool exact = false;
     out.positions[v] = surface.project_exact(out.positions[v], -1, &exact).point;
     on_skin[v] = exact ? 1 : 0;
     ++(exact ? c.exact_vertices : c.inexact_vertices);
   }
+  c.snapped.assign(out.positions.size(), 2);
+  for (std::size_t v = 0; v < out.positions.size(); ++v)
+    if (!(origin[v] >= 0 && ring_origin[at(origin[v])] >= 0)) c.snapped[v] = on_skin[v];
   // Second-order nodes: the true surface's point nearest the midpoint of each edge whose ends
   // are on it, where the edge resolves the surface (the node within kMaxNodeOffset of the
-  // edge's length from the midpoint). Edges at the rows (kept within kBandTilt of the ring,
-  // not on the skin) get none.
+  // edge's length from the midpoint); in model coordinates, NaN where there is none (an end
+  // off the skin: a row point kept within kBandTilt of the ring).
+  auto edge_node = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) -> Eigen::Vector3d {
+    const Eigen::Vector3d mid = 0.5 * (a + b);
+    bool exact = false;
+    const Eigen::Vector3d x = surface.project_exact(mid, -1, &exact).point;
+    return exact && (x - mid).norm() <= kMaxNodeOffset * (a - b).norm() ? frame.to_model(x) : core::no_edge_nodes()[0];
+  };
   if (options.edge_nodes) {
     c.edge_nodes.assign(out.triangles.size(), core::no_edge_nodes());
     for (std::size_t f = 0; f < out.triangles.size(); ++f)
       for (std::size_t k = 0; k < 3; ++k) {
         const int a = out.triangles[f][k], b = out.triangles[f][(k + 1) % 3];
-        if (!on_skin[at(a)] || !on_skin[at(b)]) continue;
-        const Eigen::Vector3d mid = 0.5 * (out.positions[at(a)] + out.positions[at(b)]);
-        bool exact = false;
-        const Eigen::Vector3d x = surface.project_exact(mid, -1, &exact).point;
-        if (exact && (x - mid).norm() <= kMaxNodeOffset * (out.positions[at(a)] - out.positions[at(b)]).norm())
-          c.edge_nodes[f][k] = frame.to_model(x);
+        if (on_skin[at(a)] && on_skin[at(b)]) c.edge_nodes[f][k] = edge_node(out.positions[at(a)], out.positions[at(b)]);
       }
   }
 
@@ -251,7 +283,7 @@ Candidate open_and_remesh(core::SurfaceMesh initial, bool remesh_closed_first,
     if (o >= 0 && ring_origin[at(o)] >= 0) {
       const int code = ring_origin[at(o)];
       const std::size_t i = at(code >> 20), k = at(code & 0xFFFFF);
-      out.positions[v] = c.unsnapped[v] = frame.to_model(rows[i][k]);
+      out.positions[v] = c.unsnapped[v] = frame.to_model(bands[i].row[k]);
       row_vertex[i][k] = static_cast<int>(v);
       ++row_vertices;
     } else {
@@ -277,11 +309,56 @@ Candidate open_and_remesh(core::SurfaceMesh initial, bool remesh_closed_first,
       // and the row lies behind it.
       out.triangles.push_back({r1, r0, w0});
       out.triangles.push_back({w0, w1, r1});
+      if (!options.edge_nodes) continue;
+      // The band's edges between the ring and the row, and along the row, where both ends
+      // are on the skin; the ring's own edges are the tube's (on its circle).
+      const Band& band = bands[i];
+      const std::size_t k1 = (k + 1) % n;
+      const Eigen::Vector3d &q0 = ports[i].ring[k], &q1 = ports[i].ring[k1], &p0 = band.row[k], &p1 = band.row[k1];
+      const bool s0 = band.ring_on_skin[k], s1 = band.ring_on_skin[k1], t0 = band.row_on_skin[k], t1 = band.row_on_skin[k1];
+      std::array<Eigen::Vector3d, 3> first = core::no_edge_nodes(), second = core::no_edge_nodes();
+      if (s0 && t0) first[1] = edge_node(q0, p0);   // (r0, w0)
+      if (t0 && s1) first[2] = edge_node(p0, q1);   // (w0, r1), the diagonal
+      if (t0 && t1) second[0] = edge_node(p0, p1);  // (w0, w1)
+      if (t1 && s1) second[1] = edge_node(p1, q1);  // (w1, r1)
+      second[2] = first[2];
+      c.edge_nodes.push_back(first);
+      c.edge_nodes.push_back(second);
     }
   }
   if (options.edge_nodes) c.edge_nodes.resize(out.triangles.size(), core::no_edge_nodes());
+  c.snapped.resize(out.positions.size(), 2);
   c.mesh = std::move(out);
   return c;
+}
+
+/// Rounds of unsnap_around before the whole surface falls back to its unsnapped vertices.
+constexpr int kUnsnapRounds = 3;
+
+/// Puts the vertices of `faces`, and of the faces around them, back where the remesher left
+/// them (`unsnapped`: on the reference mesh) and drops the second-order nodes of their edges.
+void unsnap_around(Candidate& c, const std::vector<int>& faces, const std::vector<Eigen::Vector3d>& unsnapped) {
+  std::vector<char> mark(c.mesh.positions.size(), 0);
+  for (const int f : faces)
+    for (const int v : c.mesh.triangles[at(f)]) mark[at(v)] = 1;
+  std::vector<char> grown = mark;
+  for (const auto& t : c.mesh.triangles)
+    if (mark[at(t[0])] || mark[at(t[1])] || mark[at(t[2])])
+      for (const int v : t) grown[at(v)] = 1;
+  for (std::size_t v = 0; v < grown.size(); ++v) {
+    if (!grown[v] || c.snapped[v] == 2) continue;
+    c.mesh.positions[v] = unsnapped[v];
+    if (c.snapped[v] == 1) {
+      --c.exact_vertices;
+      ++c.inexact_vertices;
+    }
+    c.snapped[v] = 0;
+  }
+  if (c.edge_nodes.empty()) return;
+  for (std::size_t f = 0; f < c.mesh.triangles.size(); ++f)
+    for (std::size_t k = 0; k < 3; ++k)
+      if (c.snapped[at(c.mesh.triangles[f][k])] == 0 || c.snapped[at(c.mesh.triangles[f][(k + 1) % 3])] == 0)
+        c.edge_nodes[f][k] = core::no_edge_nodes()[0];
 }
 
 /// A candidate joint surface with its check_joint_surface score: 0 passes; topological
@@ -292,6 +369,7 @@ struct Attempt {
   int score = -1;
   std::string problems;  ///< "; "-separated, for the warning when the best one still fails
   int genus = 0;         ///< check_joint_surface's genus
+  std::vector<int> intersecting_faces;  ///< check_joint_surface's
   bool better_than(const Attempt& other) const { return score >= 0 && (other.score < 0 || score < other.score); }
 };
 
@@ -300,6 +378,7 @@ Attempt scored(Candidate built, const std::vector<core::Port>& ports) {
   Attempt a;
   a.built = std::move(built);
   a.genus = check.genus;
+  a.intersecting_faces = check.intersecting_faces;
   a.score = (check.valid() ? 0 : 4) + (check.fraction_below_20deg > 0.01 ? 1 : 0) +
             (check.max_ring_normal_deg > 10.0 ? 2 : 0);
   for (const std::string& problem : check.problems) a.problems += "; " + problem;
@@ -374,16 +453,30 @@ Attempt build_from_skin(const std::vector<detail::SkinBall>& balls, const std::v
   // at the ring points' angles, radially on the skin but kept within kBandTilt of the ring's
   // radius. The remesher never sees the band: its boundary is the rows, and the band's
   // triangles join each row to its exact ring at the end.
-  std::vector<std::vector<Eigen::Vector3d>> rows(ports.size());
+  std::vector<Band> bands(ports.size());
   for (std::size_t i = 0; i < ports.size(); ++i) {
     const PortFrame& p = ports[i];
     const double a = kBandDepth * p.edge;
     const double slack = a * std::tan(kBandTilt);
+    const double tolerance = kOnSkin * p.radius;
+    Band& band = bands[i];
     for (const Eigen::Vector3d& x : p.ring) {
       const Eigen::Vector3d e = p.radial(x).normalized();
       const Eigen::Vector3d base = p.centre - a * p.axis;
-      const double rho = p.radial(surface.project_exact(base + p.radius * e).point).norm();
-      rows[i].push_back(base + std::clamp(rho, p.radius - slack, p.radius + slack) * e);
+      // The skin's radius along the ray from `base`: the radial distance of the nearest skin
+      // point, iterated to its fixed point (where the ray meets the skin; the skin is nearly
+      // parallel to the axis here, so this settles in a few steps).
+      double rho = p.radius;
+      for (int step = 0; step < kRowSteps; ++step) {
+        const double next = p.radial(surface.project_exact(base + rho * e).point).norm();
+        const bool settled = std::abs(next - rho) <= 1e-3 * tolerance;
+        rho = next;
+        if (settled) break;
+      }
+      const double kept = std::clamp(rho, p.radius - slack, p.radius + slack);
+      band.row.push_back(base + kept * e);
+      band.row_on_skin.push_back(kept == rho && on_exact_skin(surface, band.row.back(), tolerance) ? 1 : 0);
+      band.ring_on_skin.push_back(on_exact_skin(surface, x, tolerance) ? 1 : 0);
     }
   }
 
@@ -412,11 +505,19 @@ Attempt build_from_skin(const std::vector<detail::SkinBall>& balls, const std::v
   for (int route = 0; route < 2 && best.score != 0; ++route) {
     ++inf.routes;
     try {
-      Candidate built = open_and_remesh(initial, route == 1, ports, rows, surface, options, max_faces, frame, model, inf);
+      Candidate built = open_and_remesh(initial, route == 1, ports, bands, surface, options, max_faces, frame, model, inf);
       std::vector<Eigen::Vector3d> unsnapped = std::move(built.unsnapped);
       Attempt a = scored(std::move(built), model_ports);
       // Snapped vertices can cross where the skin is folded more tightly than the edges
-      // resolve: then the surface as remeshed, on the reference mesh (without edge nodes).
+      // resolve: first only the vertices around the crossing faces go back onto the reference
+      // mesh, then (below) all of them.
+      for (int round = 0; round < kUnsnapRounds && a.score > 0 && !a.intersecting_faces.empty(); ++round) {
+        Candidate partial = a.built;
+        unsnap_around(partial, a.intersecting_faces, unsnapped);
+        Attempt b = scored(std::move(partial), model_ports);
+        if (!b.better_than(a) && b.score != a.score) break;
+        a = std::move(b);
+      }
       if (a.score > 0) {
         Candidate on_reference;
         on_reference.mesh.triangles = a.built.mesh.triangles;

@@ -6,6 +6,8 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <iterator>
+#include <utility>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -198,6 +200,17 @@ SurfaceCheck check_joint_surface(const core::SurfaceMesh& mesh, const std::vecto
     for (const auto& t : mesh.triangles)
       if (sm.add_face(vs[at(t[0])], vs[at(t[1])], vs[at(t[2])]) == Mesh::null_face()) built = false;
     if (built) c.self_intersecting = CGAL::Polygon_mesh_processing::does_self_intersect(sm);
+    if (built && c.self_intersecting) {
+      std::vector<std::pair<Mesh::Face_index, Mesh::Face_index>> pairs;
+      CGAL::Polygon_mesh_processing::self_intersections(sm, std::back_inserter(pairs));
+      for (const auto& [f, g] : pairs) {  // faces were added in order: index = triangle
+        c.intersecting_faces.push_back(static_cast<int>(f.idx()));
+        c.intersecting_faces.push_back(static_cast<int>(g.idx()));
+      }
+      std::sort(c.intersecting_faces.begin(), c.intersecting_faces.end());
+      c.intersecting_faces.erase(std::unique(c.intersecting_faces.begin(), c.intersecting_faces.end()),
+                                 c.intersecting_faces.end());
+    }
   }
   if (c.self_intersecting) c.problems.push_back("self-intersections (or not checkable: non-manifold)");
   return c;

@@ -175,3 +175,57 @@ TEST(BranchSurface, EveryBranchOfWalnutIsValid) {
   }
   EXPECT_GT(smooth, model.branches.size() / 2);
 }
+
+TEST(BranchSurface, EdgeNodesLieOnTheSweepThroughABend) {
+  // A trunk of radius r turning by 33.7 degrees at its middle node: with edge nodes asked for,
+  // every edge of the tube and the tip gets a node of the true surface (the flat base none).
+  // The tube is a sweep of circles of radius r about the centre line whose planes lean
+  // towards the bisector plane at the bend: its points keep between r cos(theta / 2) and r
+  // from the centre line.
+  const double r = 0.15;
+  const Vec bend(0, 0, 2);
+  const auto tree = test::chain_tree({{0, 0, 0}, bend, {1.0, 0, 3.5}}, r);
+  const auto model = skeleton::build_tree_model(tree);
+  ASSERT_EQ(model.branches.size(), 1u);
+  branches::BranchOptions options;
+  options.edge_nodes = true;
+  const auto s = branches::build_branch_surface(model, 0, options);
+  ASSERT_EQ(s.edge_nodes.size(), s.mesh.triangles.size());
+  const Vec d1 = bend.normalized(), d2 = (Vec(1.0, 0, 3.5) - bend).normalized();
+  const double half_turn = 0.5 * std::acos(d1.dot(d2));
+  auto off_line = [&](const Vec& x) {  // distance to the centre polyline, and whether near the bend
+    const double t1 = std::clamp(x.dot(d1), 0.0, bend.norm());
+    const double t2 = std::clamp((x - bend).dot(d2), 0.0, (Vec(1.0, 0, 3.5) - bend).norm());
+    return std::min((x - t1 * d1).norm(), (x - bend - t2 * d2).norm());
+  };
+  const double tip_start = (Vec(1.0, 0, 3.5) - bend).norm() - 1.05 * r;  // the cap begins there
+  std::vector<char> base(s.mesh.triangles.size(), 0);
+  for (const int f : s.base_faces) base[static_cast<std::size_t>(f)] = 1;
+  std::size_t near_bend = 0, straight = 0;
+  for (std::size_t f = 0; f < s.mesh.triangles.size(); ++f)
+    for (std::size_t k = 0; k < 3; ++k) {
+      const Vec& x = s.edge_nodes[f][k];
+      if (base[f]) {
+        EXPECT_FALSE(x.allFinite());
+        continue;
+      }
+      ASSERT_TRUE(x.allFinite()) << "face " << f << " edge " << k;
+      const Vec& a = s.mesh.positions[static_cast<std::size_t>(s.mesh.triangles[f][k])];
+      const Vec& b = s.mesh.positions[static_cast<std::size_t>(s.mesh.triangles[f][(k + 1) % 3])];
+      EXPECT_LE((x - 0.5 * (a + b)).norm(), 0.25 * (a - b).norm());
+      if ((x - bend).dot(d2) > tip_start) continue;  // on the tip cap (tested in ReadBack)
+      // Not beyond the radius, no nearer than the leaning circles allow, and away from the
+      // bend out from the chord's midpoint (the tube is convex about its centre line there).
+      const double rho = off_line(x);
+      EXPECT_GE(rho, r * std::cos(half_turn) - 1e-12 * r);
+      EXPECT_LE(rho, r * (1.0 + 1e-12));
+      if ((x - bend).norm() < 2.0 * r) {
+        ++near_bend;
+      } else {
+        EXPECT_GE(rho, off_line(0.5 * (a + b)) - 1e-12 * r) << x.transpose() << " a " << a.transpose() << " b " << b.transpose();
+        ++straight;
+      }
+    }
+  EXPECT_GT(near_bend, 50u);
+  EXPECT_GT(straight, 500u);
+}

@@ -155,13 +155,43 @@ TEST(SkinJoint, VerticesAndEdgeNodesLieOnTheExactSkin) {
       ++nodes;
     }
   // Enough points fall in sphere patches (blends cover much of a fork with dormant balls
-  // every radius); most edges give their node (not those of the bands, two triangles per ring
-  // point, nor those touching the rows they join).
+  // every radius); the rings' own edges get no node (the tubes' circles give those); most
+  // other edges do, and so do the edges of the bands between each ring and the row behind it
+  // where the row is on the skin (not kept within kBandTilt of the ring, as in this fork's
+  // crotches): there the surface is the collared skin, tangent to the port's cylinder at the
+  // ring, so the band's nodes lie within a few percent of the port radius from it.
   EXPECT_GT(vertices, m.positions.size() / 20);
   EXPECT_GT(nodes, finite / 20);
-  std::size_t ring_points = 0;
-  for (const core::Port& p : ports) ring_points += p.ring.size();
-  EXPECT_GT(finite, 2 * (m.triangles.size() - 2 * ring_points));
+  std::vector<char> on_ring(m.positions.size(), 0);
+  for (std::size_t v = 0; v < m.positions.size(); ++v)
+    for (const core::Port& p : ports)
+      for (const Eigen::Vector3d& q : p.ring)
+        if (q == m.positions[v]) on_ring[v] = 1;
+  std::size_t band_edges = 0, band_nodes = 0, missing = 0;
+  for (std::size_t f = 0; f < m.triangles.size(); ++f)
+    for (std::size_t k = 0; k < 3; ++k) {
+      const auto a = static_cast<std::size_t>(m.triangles[f][k]), b = static_cast<std::size_t>(m.triangles[f][(k + 1) % 3]);
+      const Eigen::Vector3d& x = info.edge_nodes[f][k];
+      if (on_ring[a] && on_ring[b]) {
+        EXPECT_FALSE(x.allFinite()) << "a ring edge has a joint node";
+        continue;
+      }
+      if (!x.allFinite()) ++missing;
+      if (!on_ring[a] && !on_ring[b]) continue;
+      ++band_edges;
+      if (!x.allFinite()) continue;
+      ++band_nodes;
+      double off = 1.0;
+      for (const core::Port& p : ports) {
+        const double t = (x - p.centre).dot(p.axis);
+        if (t < -1.0 * p.radius || t > 1e-9) continue;
+        off = std::min(off, std::abs((x - p.centre - t * p.axis).norm() - p.radius) / p.radius);
+      }
+      EXPECT_LT(off, 0.05) << "band node " << x.transpose();
+    }
+  EXPECT_GT(band_edges, 0u);
+  EXPECT_GT(band_nodes, band_edges / 3);
+  EXPECT_LT(missing, 3 * m.triangles.size() / 10);
 }
 
 /// A torus of n x m quads split into triangles (outward), or with face `hole` removed.

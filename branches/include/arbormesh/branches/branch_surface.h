@@ -20,8 +20,8 @@ struct BranchOptions {
   /// Height of a tip cap as a multiple of the tip radius (1 = hemisphere); it never takes more
   /// than half of the branch.
   double tip_cap_height = 1.0;
-  /// Compute BranchSurface::edge_nodes (points of the tip cap on its edges, for second-order
-  /// elements).
+  /// Compute BranchSurface::edge_nodes (points of the tube and of the tip cap on their edges,
+  /// for second-order elements).
   bool edge_nodes = false;
 };
 
@@ -31,9 +31,10 @@ struct BranchSurface {
   std::vector<int> start_ring;    ///< mesh vertex of port ring point k (start port), k = 0..N-1
   std::vector<int> end_ring;      ///< same for the end port; empty for a tip
   std::vector<int> base_faces;    ///< faces of the flat base cap (trunk only)
-  /// With BranchOptions::edge_nodes and a rounded tip: per face, the points of the true surface
-  /// on its edges (0,1) (1,2) (2,0): on the cap's ellipsoid for the cap's faces, NaN elsewhere
-  /// (the tube's own rule places those; see volume/second_order.h).
+  /// With BranchOptions::edge_nodes: per face, the points of the true surface on its edges
+  /// (0,1) (1,2) (2,0): on the tube's sweep of circles (half-way in the sweep's length and angle
+  /// parameters: on the ring's circle for a ring's edge, across a bend on the circle leaning
+  /// between the two rings), on the cap's ellipsoid for the cap's faces, NaN on the flat base.
   std::vector<std::array<Eigen::Vector3d, 3>> edge_nodes;
 };
 

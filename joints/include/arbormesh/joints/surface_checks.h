@@ -17,6 +17,8 @@ struct SurfaceCheck {
   bool manifold = false;        ///< each edge in 1 or 2 faces, each vertex's faces one fan
   bool oriented = false;        ///< every interior edge used once in each direction
   bool self_intersecting = true;  ///< any two non-adjacent faces intersect (CGAL, exact predicates)
+  /// When self_intersecting and checkable: the faces that intersect another, ascending.
+  std::vector<int> intersecting_faces;
   bool outward = false;         ///< enclosed volume > 0 after closing every boundary loop
   int degenerate_faces = 0;     ///< zero-area faces or repeated vertices
   int boundary_loops = 0;
