@@ -16,10 +16,9 @@
 #include <stdexcept>
 #include <string>
 
-#include <tetgen.h>
-
 #include "arbormesh/core/error.h"
 #include "arbormesh/volume/tetrahedralize.h"
+#include "tetgen_backend.h"  // volume/src: the piece backend's TetGen call
 
 namespace {
 
@@ -49,44 +48,21 @@ arbormesh::core::SurfaceMesh read_off(const std::string& path) {
 
 }  // namespace
 
-/// TetGen on `s` in this process, with arbormesh's first-attempt switches (quality bound of
-/// the default TetOptions), verbose.
+/// TetGen on `s` in this process through the piece backend's own call, with arbormesh's
+/// first-attempt switches (quality bound of the default TetOptions), verbose.
 void tetgen_direct(const arbormesh::core::SurfaceMesh& s) {
   const arbormesh::volume::TetOptions defaults;
   char switches[64];
   std::snprintf(switches, sizeof switches, "pYq%.3g/%.3g", defaults.max_radius_edge, defaults.min_dihedral_deg);
-  tetgenio in, out;
-  in.firstnumber = 0;
-  in.numberofpoints = static_cast<int>(s.positions.size());
-  in.pointlist = new REAL[3 * s.positions.size()];
-  for (std::size_t i = 0; i < s.positions.size(); ++i)
-    for (int k = 0; k < 3; ++k) in.pointlist[3 * i + static_cast<std::size_t>(k)] = s.positions[i][k];
-  in.numberoffacets = static_cast<int>(s.triangles.size());
-  in.facetlist = new tetgenio::facet[s.triangles.size()];
-  for (std::size_t f = 0; f < s.triangles.size(); ++f) {
-    tetgenio::facet& facet = in.facetlist[f];
-    tetgenio::init(&facet);
-    facet.numberofpolygons = 1;
-    facet.polygonlist = new tetgenio::polygon[1];
-    tetgenio::init(&facet.polygonlist[0]);
-    facet.polygonlist[0].numberofvertices = 3;
-    facet.polygonlist[0].vertexlist = new int[3];
-    for (int k = 0; k < 3; ++k) facet.polygonlist[0].vertexlist[k] = s.triangles[f][static_cast<std::size_t>(k)];
-  }
-  tetgenbehavior b;
-  if (!b.parse_commandline(switches)) throw std::runtime_error("bad TetGen switches");
   std::printf("tetgen -%s\n", switches);
-  std::fflush(stdout);
   std::setvbuf(stdout, nullptr, _IONBF, 0);  // TetGen's own lines survive a crash
   const auto t0 = std::chrono::steady_clock::now();
-  try {
-    ::tetrahedralize(&b, &in, &out);
-  } catch (int code) {
-    throw std::runtime_error("TetGen threw error code " + std::to_string(code));
-  }
+  std::string why;
+  const auto m = arbormesh::volume::detail::run_tetgen(s, switches, why);
   const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("triangles %zu tetrahedra %d seconds %.2f tets_per_second %.0f\n", s.triangles.size(),
-              out.numberoftetrahedra, sec, out.numberoftetrahedra / sec);
+  if (!m) throw std::runtime_error(why);
+  std::printf("triangles %zu tetrahedra %zu seconds %.2f tets_per_second %.0f\n", s.triangles.size(), m->tets.size(),
+              sec, static_cast<double>(m->tets.size()) / sec);
 }
 
 int main(int argc, char** argv) {

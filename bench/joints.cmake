@@ -8,8 +8,7 @@ arbormesh_target_settings(arbormesh_bench_joints)
 
 # TetGen on a whole tree surface in one call (bench/bench_mesh.sh's reference figure).
 add_executable(arbormesh_bench_whole_surface ${CMAKE_CURRENT_LIST_DIR}/bench_whole_surface.cpp)
-# TetGen itself for --tetgen-direct (volume/'s imported target is local to that directory).
-target_link_libraries(arbormesh_bench_whole_surface PRIVATE arbormesh::volume ${TETGEN_LIBRARY})
-target_include_directories(arbormesh_bench_whole_surface PRIVATE ${TETGEN_INCLUDE_DIR})
-target_compile_definitions(arbormesh_bench_whole_surface PRIVATE TETLIBRARY)
+target_link_libraries(arbormesh_bench_whole_surface PRIVATE arbormesh::volume)
+# --tetgen-direct calls the piece backend's TetGen run (volume/'s private header) in-process.
+target_include_directories(arbormesh_bench_whole_surface PRIVATE ${PROJECT_SOURCE_DIR}/volume/src)
 arbormesh_target_settings(arbormesh_bench_whole_surface)
