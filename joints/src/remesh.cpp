@@ -66,6 +66,8 @@ constexpr double kNoFace = 3.0;
 /// No vertex of a sound remeshed surface comes near this valence (CGAL's skin meshes reach
 /// about 30; remeshing aims at 6).
 constexpr std::size_t kMaxValence = 100;
+/// Edges shorter than this x the target size join two vertices at one point (merge_coincident).
+constexpr double kCoincident = 1e-6;
 
 Vec tri_normal(const Vec& a, const Vec& b, const Vec& c) { return (b - a).cross(c - a); }
 
@@ -102,6 +104,7 @@ class Remesher {
   }
 
   void run(int iterations) {
+    merge_coincident();
     for (int it = 0; it < iterations; ++it) {
       split_long_edges();
       collapse_short_edges();
@@ -479,12 +482,47 @@ class Remesher {
     }
   }
 
+  /// Collapses the edges whose ends are one point to rounding (shorter than kCoincident x the
+  /// target size: CGAL's marching tetrahedra leave some, 1e-8 of an edge apart), whatever the
+  /// faces' quality, since nothing moves. The quality rules of the other collapses refuse them
+  /// where three vertices sit on one point (a chain of needles: each collapse leaves another
+  /// needle, no better than before). Such needles make TetGen merge points and fail once the
+  /// pieces' surfaces are put together.
+  void merge_coincident() {
+    for (int pass = 0; pass < 8; ++pass) {
+      std::vector<EdgeIndex> todo;
+      for (const EdgeIndex e : mesh_.edges())
+        if (!mesh_.is_border(e) && length(mesh_.halfedge(e)) < kCoincident * target(mesh_.halfedge(e))) todo.push_back(e);
+      int merged = 0;
+      for (const EdgeIndex e : todo) {
+        if (mesh_.is_removed(e) || mesh_.is_border(e)) continue;
+        const HalfedgeIndex h = mesh_.halfedge(e);
+        if (!(length(h) < kCoincident * target(h))) continue;
+        VertexIndex a = mesh_.source(h), b = mesh_.target(h);  // a goes, b stays
+        if (fixed_[a] && fixed_[b]) continue;
+        if (fixed_[a]) std::swap(a, b);
+        if (!CGAL::Euler::does_satisfy_link_condition(e, mesh_)) continue;
+        const char keep_fixed = fixed_[b];
+        const int keep_origin = origin_[b];
+        const SkinProjector::Hit hit{pos(b), size_[b], normal_[b], hint_[b]};
+        const VertexIndex kept = CGAL::Euler::collapse_edge(e, mesh_);
+        fixed_[kept] = keep_fixed;
+        origin_[kept] = keep_origin;
+        place(kept, hit, true);
+        ++stats.collapses;
+        ++merged;
+      }
+      if (merged == 0) return;
+    }
+  }
+
   /// Last pass against slivers (a triangle under kSliverAngle): the remesher's own rules (sizes,
   /// valence, the flips' shape rule) can leave a needle or a cap in a tight crease, and one
   /// such triangle is enough to make TetGen fail on the closed piece. A needle's shortest
   /// edge is collapsed onto whichever end gives the better faces; a cap's longest edge is
   /// flipped; a sliver next to an interior vertex of valence 3 loses that vertex.
   void remove_slivers() {
+    merge_coincident();
     for (int pass = 0; pass < 6; ++pass) {
       std::vector<std::pair<double, FaceIndex>> bad;
       for (const FaceIndex f : mesh_.faces()) {

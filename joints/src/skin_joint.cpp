@@ -15,10 +15,12 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cstdint>
 #include <iterator>
 #include <cmath>
 #include <limits>
 #include <string>
+#include <unordered_map>
 
 #include "arbormesh/core/error.h"
 #include "arbormesh/core/log.h"
@@ -164,6 +166,115 @@ struct Candidate {
   std::vector<Eigen::Vector3d> unsnapped;
 };
 
+/// Snapped vertices closer than this x the mesh's mean edge length are one point to the meshers.
+constexpr double kMinSnappedGap = 1e-3;
+
+/// Per vertex of `mesh`: whether another vertex lies within `gap` of it (a uniform grid of
+/// that cell size).
+std::vector<char> close_vertices(const core::SurfaceMesh& mesh, double gap) {
+  auto cell = [&](const Eigen::Vector3d& x) { return Eigen::Array3i((x.array() / gap).floor().cast<int>()); };
+  auto key = [](const Eigen::Array3i& q) {
+    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(q[0]) & 0x1fffff) << 42) |
+           (static_cast<std::uint64_t>(static_cast<std::uint32_t>(q[1]) & 0x1fffff) << 21) |
+           (static_cast<std::uint64_t>(static_cast<std::uint32_t>(q[2]) & 0x1fffff));
+  };
+  std::unordered_map<std::uint64_t, std::vector<int>> grid;
+  for (std::size_t v = 0; v < mesh.positions.size(); ++v) grid[key(cell(mesh.positions[v]))].push_back(static_cast<int>(v));
+  std::vector<char> close(mesh.positions.size(), 0);
+  for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
+    const Eigen::Array3i q = cell(mesh.positions[v]);
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto it = grid.find(key(q + Eigen::Array3i(dx, dy, dz)));
+          if (it == grid.end()) continue;
+          for (const int w : it->second)
+            if (at(w) != v && (mesh.positions[at(w)] - mesh.positions[v]).norm() < gap) close[v] = 1;
+        }
+  }
+  return close;
+}
+
+/// Replaces the three faces around vertex v by one when they are a closed fan (v, a, b),
+/// (v, b, c), (v, c, a) and (a, b, c) is not a face yet; v is left unused. Faces are looked up
+/// in `faces_of` (per vertex, its faces) and removed faces become {-1, -1, -1}.
+bool remove_tent(core::SurfaceMesh& mesh, int v, std::vector<std::vector<int>>& faces_of) {
+  std::vector<int> fs;
+  for (const int f : faces_of[at(v)])
+    if (mesh.triangles[at(f)][0] >= 0) fs.push_back(f);
+  if (fs.size() != 3) return false;
+  std::array<std::array<int, 2>, 3> rim;  // (x, y) of each face (v, x, y)
+  for (std::size_t i = 0; i < 3; ++i) {
+    const auto& t = mesh.triangles[at(fs[i])];
+    const std::size_t k = t[0] == v ? 0 : t[1] == v ? 1 : 2;
+    rim[i] = {t[(k + 1) % 3], t[(k + 2) % 3]};
+  }
+  // Chain a -> b -> c -> a.
+  const int a = rim[0][0], b = rim[0][1];
+  int c = -1;
+  for (std::size_t i = 1; i < 3; ++i)
+    if (rim[i][0] == b) c = rim[i][1];
+  if (c < 0 || c == a) return false;
+  bool closes = false;
+  for (std::size_t i = 1; i < 3; ++i) closes = closes || (rim[i][0] == c && rim[i][1] == a);
+  if (!closes) return false;
+  for (const int f : faces_of[at(a)]) {
+    const auto& t = mesh.triangles[at(f)];
+    if (t[0] >= 0 && std::count(t.begin(), t.end(), b) && std::count(t.begin(), t.end(), c)) return false;
+  }
+  mesh.triangles[at(fs[0])] = {a, b, c};
+  for (const int w : {a, b, c})
+    if (std::find(faces_of[at(w)].begin(), faces_of[at(w)].end(), fs[0]) == faces_of[at(w)].end()) faces_of[at(w)].push_back(fs[0]);
+  mesh.triangles[at(fs[1])] = {-1, -1, -1};
+  mesh.triangles[at(fs[2])] = {-1, -1, -1};
+  return true;
+}
+
+/// Two vertices can snap onto nearly one point (Newton from both sides of a fold the edges
+/// do not resolve, ending at the same place), or the remesher can leave a three-face tent on
+/// the other side of a thin fold: the surface touches itself there, which the
+/// self-intersection test does not see but TetGen does (it merges the points). The snapped
+/// ones of such vertices (closer than kMinSnappedGap x the mean edge length to another) go back
+/// where the remesher left them; a tent vertex still that close is removed (its three faces
+/// become one; the vertex is left unused).
+/// @returns whether a vertex was removed
+bool separate_coincident(core::SurfaceMesh& mesh, const std::vector<Eigen::Vector3d>& unsnapped,
+                         std::vector<char>& on_skin, const std::vector<char>& keep, Candidate& c) {
+  double sum = 0.0;
+  for (const auto& t : mesh.triangles)
+    for (std::size_t k = 0; k < 3; ++k) sum += (mesh.positions[at(t[k])] - mesh.positions[at(t[(k + 1) % 3])]).norm();
+  if (mesh.triangles.empty() || !(sum > 0.0)) return false;
+  const double gap = kMinSnappedGap * sum / (3.0 * static_cast<double>(mesh.triangles.size()));
+  std::vector<char> close = close_vertices(mesh, gap);
+  if (std::find(close.begin(), close.end(), 1) == close.end()) return false;
+  for (std::size_t v = 0; v < mesh.positions.size(); ++v)
+    if (close[v] && on_skin[v] && mesh.positions[v] != unsnapped[v]) {
+      mesh.positions[v] = unsnapped[v];
+      on_skin[v] = 0;
+      --c.exact_vertices;
+      ++c.inexact_vertices;
+    }
+  close = close_vertices(mesh, gap);
+  std::vector<std::vector<int>> faces_of(mesh.positions.size());
+  for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
+    for (const int v : mesh.triangles[f]) faces_of[at(v)].push_back(static_cast<int>(f));
+  bool removed = false;
+  for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
+    if (!close[v] || keep[v] || !remove_tent(mesh, static_cast<int>(v), faces_of)) continue;
+    removed = true;
+    if (on_skin[v]) --c.exact_vertices;
+    else --c.inexact_vertices;
+    on_skin[v] = 0;
+  }
+  if (removed) {
+    std::vector<std::array<int, 3>> kept;
+    for (const auto& t : mesh.triangles)
+      if (t[0] >= 0) kept.push_back(t);
+    mesh.triangles = std::move(kept);
+  }
+  return removed;
+}
+
 /// From the skin's initial mesh (closed, on the surface) to the joint surface in model
 /// coordinates: (optionally remesh it closed first), cut each port's cap a bit behind its row
 /// and zip the cut to the row, remesh with the rows fixed, snap the remeshed vertices onto the
@@ -252,9 +363,13 @@ Candidate open_and_remesh(core::SurfaceMesh initial, bool remesh_closed_first,
     on_skin[v] = exact ? 1 : 0;
     ++(exact ? c.exact_vertices : c.inexact_vertices);
   }
+  // Vertices on one point (see separate_coincident).
+  std::vector<char> is_row(out.positions.size(), 0);
+  for (std::size_t v = 0; v < out.positions.size(); ++v) is_row[v] = origin[v] >= 0 && ring_origin[at(origin[v])] >= 0;
+  const bool tents_removed = separate_coincident(out, c.unsnapped, on_skin, is_row, c);
   c.snapped.assign(out.positions.size(), 2);
   for (std::size_t v = 0; v < out.positions.size(); ++v)
-    if (!(origin[v] >= 0 && ring_origin[at(origin[v])] >= 0)) c.snapped[v] = on_skin[v];
+    if (!is_row[v]) c.snapped[v] = on_skin[v];
   // Second-order nodes: the true surface's point nearest the midpoint of each edge whose ends
   // are on it, where the edge resolves the surface (the node within kMaxNodeOffset of the
   // edge's length from the midpoint); in model coordinates, NaN where there is none (an end
@@ -328,6 +443,16 @@ Candidate open_and_remesh(core::SurfaceMesh initial, bool remesh_closed_first,
   }
   if (options.edge_nodes) c.edge_nodes.resize(out.triangles.size(), core::no_edge_nodes());
   c.snapped.resize(out.positions.size(), 2);
+  if (tents_removed) {
+    std::vector<int> map;
+    detail::remove_unused_vertices(out, &map);
+    std::vector<Eigen::Vector3d> unsnapped(out.positions.size());
+    std::vector<char> snapped(out.positions.size());
+    for (std::size_t v = 0; v < map.size(); ++v)
+      if (map[v] >= 0) unsnapped[at(map[v])] = c.unsnapped[v], snapped[at(map[v])] = c.snapped[v];
+    c.unsnapped = std::move(unsnapped);
+    c.snapped = std::move(snapped);
+  }
   c.mesh = std::move(out);
   return c;
 }
