@@ -66,8 +66,9 @@ constexpr double kNoFace = 3.0;
 /// No vertex of a sound remeshed surface comes near this valence (CGAL's skin meshes reach
 /// about 30; remeshing aims at 6).
 constexpr std::size_t kMaxValence = 100;
-/// Edges shorter than this x the target size join two vertices at one point (merge_coincident).
-constexpr double kCoincident = 1e-6;
+/// Edges shorter than this x the target size join two vertices at one point (merge_coincident):
+/// collapsing one moves a vertex by at most a thousandth of an edge.
+constexpr double kCoincident = 1e-3;
 
 Vec tri_normal(const Vec& a, const Vec& b, const Vec& c) { return (b - a).cross(c - a); }
 
@@ -482,9 +483,9 @@ class Remesher {
     }
   }
 
-  /// Collapses the edges whose ends are one point to rounding (shorter than kCoincident x the
-  /// target size: CGAL's marching tetrahedra leave some, 1e-8 of an edge apart), whatever the
-  /// faces' quality, since nothing moves. The quality rules of the other collapses refuse them
+  /// Collapses the edges whose ends are one point to the meshers (shorter than kCoincident x
+  /// the target size: CGAL's marching tetrahedra leave some, down to 1e-8 of an edge apart),
+  /// whatever the faces' quality, since next to nothing moves. The quality rules of the other collapses refuse them
   /// where three vertices sit on one point (a chain of needles: each collapse leaves another
   /// needle, no better than before). Such needles make TetGen merge points and fail once the
   /// pieces' surfaces are put together.
