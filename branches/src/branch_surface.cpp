@@ -129,8 +129,6 @@ BranchSurface build_branch_surface(const skeleton::TreeModel& model, int branch_
   }
   out.start_ring = prev;
   const double t_start = prev_t[0];  // angle of ring[0] in the port frame (its phase), in turns
-  // Frame transported from the start port along the centre line's tangents.
-  Vec u = ps.u, tan = ps.axis;
 
   // Where the sweep of full rings ends: the end port, or the start of the tip cap.
   const double tip_r = line.r.back();
@@ -153,18 +151,22 @@ BranchSurface build_branch_surface(const skeleton::TreeModel& model, int branch_
     for (std::size_t i = 1; i < m; ++i) stations.push_back(sweep_end * static_cast<double>(i) / m);
   }
   double twist_end = 0.0;  // extra rotation at the end so the rings meet the end port's points
-  Vec u_end = u;
+  // The tube is the sweep of circles sweep_point(x, .) for 0 <= x <= length: centre and radius
+  // from the centre line, plane normal to its blended tangent, frame transported from the start
+  // port (its u about its axis) through every centre-line vertex before x (frames[k]: the frame
+  // past vertex k).
+  std::vector<Vec> frames(line.p.size()), frame_tangents(line.p.size());
+  frames[0] = ps.u;
+  frame_tangents[0] = ps.axis;
+  for (std::size_t k = 1; k < line.p.size(); ++k) {
+    frame_tangents[k] = line.tangent[k];
+    frames[k] = orthonormal_to(transport(frames[k - 1], frame_tangents[k - 1], frame_tangents[k]), frame_tangents[k]);
+  }
+  // The frame transported to the far end tells the twist the end ring needs.
+  const Vec u_end = frames.back();
   std::vector<int> end_ids;
   std::vector<double> end_t;
   {
-    // Transport the frame to the far end once to learn the twist the end ring needs.
-    Vec uu = u, tt = tan;
-    for (std::size_t i = 1; i < line.p.size(); ++i) {
-      const Vec t_next = line.tangent[i];
-      uu = orthonormal_to(transport(uu, tt, t_next), t_next);
-      tt = t_next;
-    }
-    u_end = uu;
     if (pe) {
       // The end port's axis points back into this branch; seen along the tube its ring runs
       // clockwise, so it is taken in reverse order to run counter-clockwise about the tube.
@@ -185,16 +187,6 @@ BranchSurface build_branch_surface(const skeleton::TreeModel& model, int branch_
     }
   }
 
-  // The tube is the sweep of circles sweep_point(x, .) for 0 <= x <= length: centre and radius
-  // from the centre line, plane normal to its blended tangent, frame transported from the start
-  // port through every centre-line vertex before x (frames[k]: the frame past vertex k).
-  std::vector<Vec> frames(line.p.size()), frame_tangents(line.p.size());
-  frames[0] = u;
-  frame_tangents[0] = tan;
-  for (std::size_t k = 1; k < line.p.size(); ++k) {
-    frame_tangents[k] = line.tangent[k];
-    frames[k] = orthonormal_to(transport(frames[k - 1], frame_tangents[k - 1], frame_tangents[k]), frame_tangents[k]);
-  }
   auto sweep_point = [&](double x, double t) {
     std::size_t seg = 0;
     while (seg + 1 < line.p.size() - 1 && line.s[seg + 1] <= x) ++seg;

@@ -261,6 +261,19 @@ class Remesher {
                                  ", where the surface folds onto itself)");
   }
 
+  /// Collapses edge e into its end b, which keeps its identity (fixed flag, origin) and goes to
+  /// `hit`.
+  void collapse_into(EdgeIndex e, VertexIndex b, const SkinProjector::Hit& hit) {
+    const char keep_fixed = fixed_[b];
+    const int keep_origin = origin_[b];
+    // collapse_edge keeps one of the two vertex handles; give it b's identity.
+    const VertexIndex kept = CGAL::Euler::collapse_edge(e, mesh_);
+    fixed_[kept] = keep_fixed;
+    origin_[kept] = keep_origin;
+    place(kept, hit, true);
+    ++stats.collapses;
+  }
+
   void collapse_short_edges() {
     std::vector<std::pair<double, EdgeIndex>> todo;
     for (const EdgeIndex e : mesh_.edges()) {
@@ -299,14 +312,7 @@ class Remesher {
         hit = surface_.project(guess.point, hint_[b]);
       }
       if (!acceptable(hit)) continue;
-      const char keep_fixed = fixed_[b];
-      const int keep_origin = origin_[b];
-      // collapse_edge keeps one of the two vertex handles; give it b's identity.
-      const VertexIndex kept = CGAL::Euler::collapse_edge(e, mesh_);
-      fixed_[kept] = keep_fixed;
-      origin_[kept] = keep_origin;
-      place(kept, hit, true);
-      ++stats.collapses;
+      collapse_into(e, b, hit);
     }
   }
 
@@ -415,14 +421,7 @@ class Remesher {
     StarQuality after = star_quality(a, b, pb, normal_[b]);
     after.add(star_quality(b, a, pb, normal_[b]));
     if (!after.better_than(before)) return false;
-    const char keep_fixed = fixed_[b];
-    const int keep_origin = origin_[b];
-    const SkinProjector::Hit hit{pb, size_[b], normal_[b], hint_[b]};
-    const VertexIndex kept = CGAL::Euler::collapse_edge(e, mesh_);
-    fixed_[kept] = keep_fixed;
-    origin_[kept] = keep_origin;
-    place(kept, hit, true);
-    ++stats.collapses;
+    collapse_into(e, b, {pb, size_[b], normal_[b], hint_[b]});
     return true;
   }
 
@@ -485,9 +484,9 @@ class Remesher {
 
   /// Collapses the edges whose ends are one point to the meshers (shorter than kCoincident x
   /// the target size: CGAL's marching tetrahedra leave some, down to 1e-8 of an edge apart),
-  /// whatever the faces' quality, since next to nothing moves. The quality rules of the other collapses refuse them
-  /// where three vertices sit on one point (a chain of needles: each collapse leaves another
-  /// needle, no better than before). Such needles make TetGen merge points and fail once the
+  /// whatever the faces' quality, since next to nothing moves. The quality rules of the other
+  /// collapses refuse them where three vertices sit on one point (a chain of needles: each
+  /// collapse leaves another needle, no better than before). Such needles make TetGen merge points and fail once the
   /// pieces' surfaces are put together.
   void merge_coincident() {
     for (int pass = 0; pass < 8; ++pass) {
@@ -503,14 +502,7 @@ class Remesher {
         if (fixed_[a] && fixed_[b]) continue;
         if (fixed_[a]) std::swap(a, b);
         if (!CGAL::Euler::does_satisfy_link_condition(e, mesh_)) continue;
-        const char keep_fixed = fixed_[b];
-        const int keep_origin = origin_[b];
-        const SkinProjector::Hit hit{pos(b), size_[b], normal_[b], hint_[b]};
-        const VertexIndex kept = CGAL::Euler::collapse_edge(e, mesh_);
-        fixed_[kept] = keep_fixed;
-        origin_[kept] = keep_origin;
-        place(kept, hit, true);
-        ++stats.collapses;
+        collapse_into(e, b, {pos(b), size_[b], normal_[b], hint_[b]});
         ++merged;
       }
       if (merged == 0) return;
