@@ -258,6 +258,8 @@ nlohmann::json mesh_tree(const skeleton::Tree& input, std::size_t k, std::size_t
                              {"boundary_interpolated", so.interpolated},
                              {"boundary_straight", so.straight_boundary},
                              {"boundary_relaxed", so.relaxed},
+                             {"interior_curved", so.interior_curved},
+                             {"max_relaxed_offset_per_edge_length", so.max_relaxed_offset},
                              {"min_jacobian_ratio", so.min_jacobian_ratio}};
       if (so.relaxed > 0)
         core::log_info("mesh", std::to_string(so.relaxed) +

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -97,6 +98,86 @@ TEST(SecondOrder, TrunkNodesAreSharedOnTheTubeAndElementsValid) {
   const volume::QuadraticNodes again = volume::make_second_order(t.mesh, t.infos);
   EXPECT_EQ(again.tet_edges, q.tet_edges);
   EXPECT_EQ(again.positions, q.positions);
+}
+
+namespace {
+
+/// A unit corner tetrahedron split into four about its centroid (vertex 4): the edges to the
+/// centroid are inside, the outer faces are the bark of one joint piece.
+core::TetMesh split_corner_tet() {
+  core::TetMesh m;
+  m.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0.25, 0.25, 0.25}};
+  m.boundary = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  for (const auto& f : m.boundary) {
+    std::array<int, 4> t{f[0], f[2], f[1], 4};  // the outward face reversed, apex inside
+    if (core::tet_volume(core::TetMesh{m.positions, {t}, {0}, {}, {}}, 0) < 0) std::swap(t[0], t[1]);
+    m.tets.push_back(t);
+  }
+  m.tet_tags.assign(4, 0);
+  m.boundary_tags.assign(4, volume::SurfaceTag::bark);
+  return m;
+}
+
+std::vector<volume::PieceInfo> one_joint() {
+  volume::PieceInfo j;
+  j.kind = core::PieceKind::joint;
+  j.name = "joint_0";
+  return {j};
+}
+
+}  // namespace
+
+TEST(SecondOrder, OnlyTheNodeThatFoldsAnElementIsMovedOffTheSurface) {
+  const core::TetMesh m = split_corner_tet();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<std::array<Eigen::Vector3d, 3>> given(4, {Eigen::Vector3d::Constant(nan), Eigen::Vector3d::Constant(nan), Eigen::Vector3d::Constant(nan)});
+  // Face 0 (z = 0), edges (0,2) (2,1) (1,0): two bulge outwards a little, the third is pulled
+  // inside past the centroid's height (0.25), deeper than curved inside edges can follow.
+  constexpr double kDeep = 0.3;
+  given[0] = {Eigen::Vector3d(0, 0.5, -0.02), Eigen::Vector3d(0.5, 0.5, -0.02), Eigen::Vector3d(0.5, 0, kDeep)};
+  volume::SecondOrderReport rep;
+  const volume::QuadraticNodes q = volume::make_second_order(m, one_joint(), &rep, given);
+  EXPECT_EQ(rep.given, 3u);
+  EXPECT_EQ(rep.relaxed, 1u);
+  EXPECT_GE(rep.min_jacobian_ratio, 0.05);
+  const int nv = static_cast<int>(m.positions.size());
+  for (int k = 0; k < 2; ++k)
+    EXPECT_EQ(q.positions[static_cast<std::size_t>(q.face_edges[0][static_cast<std::size_t>(k)] - nv)], given[0][static_cast<std::size_t>(k)]);
+  const Eigen::Vector3d moved = q.positions[static_cast<std::size_t>(q.face_edges[0][2] - nv)];
+  EXPECT_GT((moved - given[0][2]).norm(), 0.01);
+  EXPECT_LT(moved.z(), kDeep);
+  EXPECT_GT(rep.max_relaxed_offset, 0.01);
+}
+
+TEST(SecondOrder, InsideNodesFollowAConcaveFaceSoItsNodesStayOnTheSurface) {
+  const core::TetMesh m = split_corner_tet();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<std::array<Eigen::Vector3d, 3>> given(4, {Eigen::Vector3d::Constant(nan), Eigen::Vector3d::Constant(nan), Eigen::Vector3d::Constant(nan)});
+  // A concave face: its three nodes pulled in by 0.15, 60% of the way to the centroid. The
+  // straight inside edges would fold the element under it; curved, they make room.
+  given[0] = {Eigen::Vector3d(0, 0.5, 0.15), Eigen::Vector3d(0.5, 0.5, 0.15), Eigen::Vector3d(0.5, 0, 0.15)};
+  volume::SecondOrderReport rep;
+  const volume::QuadraticNodes q = volume::make_second_order(m, one_joint(), &rep, given);
+  EXPECT_EQ(rep.given, 3u);
+  EXPECT_EQ(rep.relaxed, 0u);
+  EXPECT_GT(rep.interior_curved, 0u);
+  EXPECT_GE(rep.min_jacobian_ratio, 0.05);
+  const int nv = static_cast<int>(m.positions.size());
+  for (int k = 0; k < 3; ++k)
+    EXPECT_EQ(q.positions[static_cast<std::size_t>(q.face_edges[0][static_cast<std::size_t>(k)] - nv)], given[0][static_cast<std::size_t>(k)]);
+  // Straight, the same nodes fold the element: the curving is what keeps them.
+  std::array<Eigen::Vector3d, 10> x;
+  const auto& t = m.tets[0];
+  for (int k = 0; k < 4; ++k) x[static_cast<std::size_t>(k)] = m.positions[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])];
+  const int edge[6][2] = {{0, 1}, {1, 2}, {2, 0}, {0, 3}, {1, 3}, {2, 3}};
+  for (int k = 0; k < 6; ++k) {
+    const Eigen::Vector3d mid = 0.5 * (x[static_cast<std::size_t>(edge[k][0])] + x[static_cast<std::size_t>(edge[k][1])]);
+    x[static_cast<std::size_t>(4 + k)] = mid;
+    for (int j = 0; j < 3; ++j)
+      if ((given[0][static_cast<std::size_t>(j)].head<2>() - mid.head<2>()).norm() < 1e-12 && std::abs(mid.z()) < 1e-12)
+        x[static_cast<std::size_t>(4 + k)] = given[0][static_cast<std::size_t>(j)];
+  }
+  EXPECT_LT(volume::quadratic_jacobian_ratio(x), 0.05);
 }
 
 TEST(Materials, DefaultGreenWoodIsAValidOrthotropicMaterial) {

@@ -84,21 +84,56 @@ double jacobian_det(const std::array<Vec, 10>& x, double x1, double x2, double x
   return j.determinant();
 }
 
+/// The evaluation points of quadratic_jacobian_ratio: the 10 nodes and the 4-point Gauss rule.
+constexpr double kJacobianPoints[14][3] = {
+    {0, 0, 0},     {1, 0, 0},       {0, 1, 0},       {0, 0, 1},       {0.5, 0, 0},
+    {0.5, 0.5, 0}, {0, 0.5, 0},     {0, 0, 0.5},     {0.5, 0, 0.5},   {0, 0.5, 0.5},
+    {0.1381966011250105, 0.1381966011250105, 0.1381966011250105},
+    {0.5854101966249685, 0.1381966011250105, 0.1381966011250105},
+    {0.1381966011250105, 0.5854101966249685, 0.1381966011250105},
+    {0.1381966011250105, 0.1381966011250105, 0.5854101966249685}};
+
+/// The gradient of det J at reference point p with respect to the position of edge node
+/// `edge` (0..5, kTetEdge order): sum over k of dN/dxi_k times the cross product of the other
+/// two columns of J.
+Vec jacobian_gradient(const std::array<Vec, 10>& x, const double* p, int edge) {
+  const double l[4] = {1.0 - p[0] - p[1] - p[2], p[0], p[1], p[2]};
+  auto dl = [](int i, int k) { return i == 0 ? -1.0 : (i == k + 1 ? 1.0 : 0.0); };
+  Vec col[3];
+  for (int k = 0; k < 3; ++k) {
+    col[k] = Vec::Zero();
+    for (int i = 0; i < 4; ++i) col[k] += (4.0 * l[i] - 1.0) * dl(i, k) * x[static_cast<std::size_t>(i)];
+    for (int e = 0; e < 6; ++e) {
+      const int a = kTetEdge[e][0], b = kTetEdge[e][1];
+      col[k] += 4.0 * (dl(a, k) * l[b] + l[a] * dl(b, k)) * x[static_cast<std::size_t>(4 + e)];
+    }
+  }
+  const int a = kTetEdge[edge][0], b = kTetEdge[edge][1];
+  Vec g = Vec::Zero();
+  for (int k = 0; k < 3; ++k) {
+    const double dn = 4.0 * (dl(a, k) * l[b] + l[a] * dl(b, k));
+    g += dn * col[(k + 1) % 3].cross(col[(k + 2) % 3]);
+  }
+  return g;
+}
+
+/// The worst evaluation point of an element: its index in kJacobianPoints and det J there.
+std::pair<int, double> worst_point(const std::array<Vec, 10>& x) {
+  std::pair<int, double> w{0, std::numeric_limits<double>::infinity()};
+  for (int i = 0; i < 14; ++i) {
+    const double d = jacobian_det(x, kJacobianPoints[i][0], kJacobianPoints[i][1], kJacobianPoints[i][2]);
+    if (d < w.second) w = {i, d};
+  }
+  return w;
+}
+
 }  // namespace
 
 double quadratic_jacobian_ratio(const std::array<Vec, 10>& x) {
   const double v6 = (x[1] - x[0]).dot((x[2] - x[0]).cross(x[3] - x[0]));
   if (!(v6 > 0.0)) return v6 < 0.0 ? -1.0 : 0.0;
-  static const double pts[14][3] = {
-      {0, 0, 0},     {1, 0, 0},       {0, 1, 0},       {0, 0, 1},       {0.5, 0, 0},
-      {0.5, 0.5, 0}, {0, 0.5, 0},     {0, 0, 0.5},     {0.5, 0, 0.5},   {0, 0.5, 0.5},
-      // 4-point Gauss rule
-      {0.1381966011250105, 0.1381966011250105, 0.1381966011250105},
-      {0.5854101966249685, 0.1381966011250105, 0.1381966011250105},
-      {0.1381966011250105, 0.5854101966249685, 0.1381966011250105},
-      {0.1381966011250105, 0.1381966011250105, 0.5854101966249685}};
   double m = std::numeric_limits<double>::infinity();
-  for (const auto& p : pts) m = std::min(m, jacobian_det(x, p[0], p[1], p[2]));
+  for (const auto& p : kJacobianPoints) m = std::min(m, jacobian_det(x, p[0], p[1], p[2]));
   return m / v6;
 }
 
@@ -269,15 +304,114 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
   std::vector<std::size_t> bad;
   for (std::size_t t = 0; t < mesh.tets.size(); ++t)
     if (quadratic_jacobian_ratio(nodes_of(t)) < kMinRatio) bad.push_back(t);
-  for (int round = 0; round < 12 && !bad.empty(); ++round) {
-    for (std::size_t t : bad)
+
+  // Curving the inside first: the mid-edge nodes of a folded element's interior edges follow
+  // its curved boundary (ascent on the worst Jacobian of the elements around the node), so
+  // that the boundary nodes can stay on the true surface.
+  if (!bad.empty()) {
+    std::vector<char> interior(ne, 1);
+    for (const auto& [e, be] : bedge) interior[static_cast<std::size_t>(e)] = 0;
+    std::vector<int> start(ne + 1, 0), around;
+    for (const auto& te : q.tet_edges)
+      for (const int g : te) ++start[static_cast<std::size_t>(g - nv) + 1];
+    for (std::size_t e = 0; e < ne; ++e) start[e + 1] += start[e];
+    around.resize(static_cast<std::size_t>(start[ne]));
+    {
+      std::vector<int> fill(start.begin(), start.end() - 1);
+      for (std::size_t t = 0; t < q.tet_edges.size(); ++t)
+        for (const int g : q.tet_edges[t]) around[static_cast<std::size_t>(fill[static_cast<std::size_t>(g - nv)]++)] = static_cast<int>(t);
+    }
+    // Around node e: the penalty sum over the elements' evaluation points of
+    // (kCurvedRatio - ratio)^2 where the ratio is below kCurvedRatio, and its gradient with
+    // respect to the node (a smooth stand-in for the worst ratio: ties do not stall it).
+    constexpr double kCurvedRatio = 0.2;
+    auto penalty = [&](std::size_t e, Vec* gradient) {
+      double sum = 0.0;
+      if (gradient) gradient->setZero();
+      for (int i = start[e]; i < start[e + 1]; ++i) {
+        const auto t = static_cast<std::size_t>(around[static_cast<std::size_t>(i)]);
+        const std::array<Vec, 10> x = nodes_of(t);
+        const double v6 = (x[1] - x[0]).dot((x[2] - x[0]).cross(x[3] - x[0]));
+        int local = 0;
+        while (q.tet_edges[t][static_cast<std::size_t>(local)] - nv != static_cast<int>(e)) ++local;
+        for (const auto& p : kJacobianPoints) {
+          const double deficit = kCurvedRatio - jacobian_det(x, p[0], p[1], p[2]) / v6;
+          if (deficit <= 0.0) continue;
+          sum += deficit * deficit;
+          if (gradient) *gradient -= (2.0 * deficit / v6) * jacobian_gradient(x, p, local);
+        }
+      }
+      return sum;
+    };
+    constexpr int kCurveRounds = 2, kCurveSteps = 8;
+    std::vector<char> moved(ne, 0);
+    for (int round = 0; round < kCurveRounds && !bad.empty(); ++round) {
+      for (const std::size_t t : bad)
+        for (int k = 0; k < 6; ++k) {
+          const auto e = static_cast<std::size_t>(q.tet_edges[t][static_cast<std::size_t>(k)] - nv);
+          if (!interior[e]) continue;
+          const double len = (mesh.positions[static_cast<std::size_t>(edges[e][0])] - mesh.positions[static_cast<std::size_t>(edges[e][1])]).norm();
+          for (int step = 0; step < kCurveSteps; ++step) {
+            Vec g;
+            const double before = penalty(e, &g);
+            if (!(before > 0.0) || !(g.norm() > 0.0)) break;
+            const Vec from = q.positions[e];
+            bool better = false;
+            for (double h = 0.25; h > 0.01 && !better; h *= 0.5) {
+              q.positions[e] = from - h * len * g.normalized();
+              better = penalty(e, nullptr) < before;
+            }
+            if (!better) {
+              q.positions[e] = from;
+              break;
+            }
+            moved[e] = 1;
+          }
+        }
+      std::vector<std::size_t> still;
+      for (std::size_t t = 0; t < mesh.tets.size(); ++t)
+        if (quadratic_jacobian_ratio(nodes_of(t)) < kMinRatio) still.push_back(t);
+      bad = std::move(still);
+    }
+    // A moved inside node goes back with the boundary nodes when those are relaxed below.
+    for (std::size_t e = 0; e < ne; ++e)
+      if (moved[e]) {
+        displacement[e] = q.positions[e] - 0.5 * (mesh.positions[static_cast<std::size_t>(edges[e][0])] + mesh.positions[static_cast<std::size_t>(edges[e][1])]);
+        weight[e] = 1.0;
+        ++rep.interior_curved;
+      }
+  }
+  // Rounds: first only the node whose displacement lowers the worst Jacobian most is halved,
+  // then every node of a folded element, and at last its nodes go straight.
+  constexpr int kSelectiveRounds = 24, kHalvingRounds = 10, kRelaxRounds = kSelectiveRounds + kHalvingRounds + 2;
+  auto relax = [&](std::size_t e, double factor) {
+    weight[e] *= factor;
+    if (bedge.count(static_cast<int>(e)) > 0) relaxed[e] = 1;
+    apply(e);
+  };
+  for (int round = 0; round < kRelaxRounds && !bad.empty(); ++round) {
+    for (std::size_t t : bad) {
+      if (round < kSelectiveRounds) {
+        const std::array<Vec, 10> x = nodes_of(t);
+        const double* p = kJacobianPoints[worst_point(x).first];
+        int pick = -1;
+        double lowest = 0.0;
+        for (int k = 0; k < 6; ++k) {
+          const auto e = static_cast<std::size_t>(q.tet_edges[t][static_cast<std::size_t>(k)] - nv);
+          if (weight[e] <= 0.0) continue;
+          const double c = jacobian_gradient(x, p, k).dot(weight[e] * displacement[e]);
+          if (c < lowest) lowest = c, pick = k;
+        }
+        if (pick >= 0) {
+          relax(static_cast<std::size_t>(q.tet_edges[t][static_cast<std::size_t>(pick)] - nv), 0.5);
+          continue;
+        }
+      }
       for (int k = 0; k < 6; ++k) {
         const auto e = static_cast<std::size_t>(q.tet_edges[t][static_cast<std::size_t>(k)] - nv);
-        if (weight[e] <= 0.0) continue;
-        weight[e] = round < 10 ? 0.5 * weight[e] : 0.0;
-        relaxed[e] = 1;
-        apply(e);
+        if (weight[e] > 0.0) relax(e, round < kSelectiveRounds + kHalvingRounds ? 0.5 : 0.0);
       }
+    }
     std::vector<std::size_t> still;
     for (std::size_t t : bad)
       if (quadratic_jacobian_ratio(nodes_of(t)) < kMinRatio) still.push_back(t);
@@ -295,6 +429,11 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
     throw core::MeshingError("second-order elements: an element has a non-positive Jacobian (ratio " +
                              std::to_string(min_ratio) + ") even with straight edges");
   rep.relaxed = static_cast<std::size_t>(std::count(relaxed.begin(), relaxed.end(), 1));
+  for (std::size_t e = 0; e < ne; ++e)
+    if (relaxed[e]) {
+      const double len = (mesh.positions[static_cast<std::size_t>(edges[e][0])] - mesh.positions[static_cast<std::size_t>(edges[e][1])]).norm();
+      if (len > 0.0) rep.max_relaxed_offset = std::max(rep.max_relaxed_offset, (1.0 - weight[e]) * displacement[e].norm() / len);
+    }
   rep.min_jacobian_ratio = min_ratio;
   if (report) *report = rep;
   return q;

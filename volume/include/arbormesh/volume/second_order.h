@@ -19,8 +19,11 @@
 ///   point). On a sphere or cylinder of radius R this misses the surface by O(R (h/R)^4);
 /// - edges of the flat base cap, creases of the bark not on a tube (faces more than 30 degrees
 ///   apart, such as the rim of a flat tip) and interior edges stay straight.
-/// A boundary node that would make an element's Jacobian non-positive at any node or Gauss point
-/// is moved back towards the straight midpoint until every element is valid.
+/// Where an element would fold (its Jacobian ratio below 0.05 at a node or Gauss point), the
+/// nodes of its interior edges are moved first, by ascent on the worst Jacobian of the
+/// elements around each, so that the inside follows the curved boundary; a boundary node
+/// whose element is still folded is then moved back towards the straight midpoint (with the
+/// interior nodes moved for it) until every element is valid.
 
 #include <Eigen/Core>
 #include <array>
@@ -51,7 +54,9 @@ struct SecondOrderReport {
   std::size_t given = 0;           ///< boundary nodes placed at the surface builder's point
   std::size_t interpolated = 0;    ///< boundary nodes placed on the Hermite interpolation
   std::size_t straight_boundary = 0;  ///< boundary nodes left straight (flat base, creases)
+  std::size_t interior_curved = 0;  ///< interior nodes moved to follow the curved boundary
   std::size_t relaxed = 0;         ///< boundary nodes moved back to keep elements valid
+  double max_relaxed_offset = 0;   ///< largest distance of a relaxed node from its placed point / edge length
   double min_jacobian_ratio = 0;   ///< min over elements of min det J / (6 x linear volume)
 };
 
