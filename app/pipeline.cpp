@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "arbormesh/core/error.h"
+#include "arbormesh/core/largest_first.h"
 #include "arbormesh/core/progress.h"
 #include "joint_debug.h"
 
@@ -92,7 +93,11 @@ std::vector<core::Piece> build_pieces(const skeleton::Tree& tree, const skeleton
   auto t0 = std::chrono::steady_clock::now();
   {
     core::Progress progress("joints", nj);
-    tbb::parallel_for(std::size_t(0), nj, [&](std::size_t i) {
+    // A merged joint of a thousand balls takes as long as a hundred small ones: start with the
+    // largest, so none is left to run alone at the end.
+    std::vector<double> cost(nj);
+    for (std::size_t i = 0; i < nj; ++i) cost[i] = static_cast<double>(model.joints[i].balls.size());
+    core::run_largest_first(cost, [&](std::size_t i) {
       const int id = static_cast<int>(i);
       joints::JointSurfaceInfo info;
       joints::JointOptions joint_options = options.joint;

@@ -34,6 +34,9 @@ struct Run {
   long long exact = 0, inexact = 0;  ///< vertices snapped onto the exact skin, and not
   std::uint64_t checksum = 0;  ///< of every joint's positions (bits) and triangles, in joint order
   double skin = 0.0, opening = 0.0, remesh = 0.0;  ///< summed over joints (thread seconds)
+  std::vector<double> joint_seconds;                ///< per joint, wall time of its build
+  std::vector<arbormesh::joints::JointSurfaceInfo> info;
+  std::vector<std::size_t> faces;
 };
 
 /// FNV-1a over the bytes of a joint surface: equal checksums mean bit-identical surfaces.
@@ -53,7 +56,14 @@ Run run(const arbormesh::skeleton::TreeModel& model, int count, bool parallel) {
   std::vector<char> failed(static_cast<std::size_t>(count), 0);
   std::vector<std::uint64_t> sums(static_cast<std::size_t>(count), 0);
   std::vector<arbormesh::joints::JointSurfaceInfo> info(static_cast<std::size_t>(count));
+  std::vector<double> seconds(static_cast<std::size_t>(count), 0.0);
   auto one = [&](int j) {
+    const auto start = Clock::now();
+    struct Stamp {
+      double& out;
+      Clock::time_point start;
+      ~Stamp() { out = std::chrono::duration<double>(Clock::now() - start).count(); }
+    } stamp{seconds[static_cast<std::size_t>(j)], start};
     try {
       const arbormesh::core::SurfaceMesh m =
           arbormesh::joints::build_joint_surface(model, j, {}, &info[static_cast<std::size_t>(j)]);
@@ -84,6 +94,9 @@ Run run(const arbormesh::skeleton::TreeModel& model, int count, bool parallel) {
     r.opening += info[static_cast<std::size_t>(j)].seconds_opening;
     r.remesh += info[static_cast<std::size_t>(j)].seconds_remesh;
   }
+  r.joint_seconds = std::move(seconds);
+  r.info = std::move(info);
+  r.faces = std::move(faces);
   return r;
 }
 
@@ -111,6 +124,22 @@ int main(int argc, char** argv) {
                 "  vertices on the exact skin: %lld, left on the reference mesh: %lld (%d joints kept unsnapped)\n",
                 serial.skin, serial.opening, serial.remesh, serial.seconds - serial.skin - serial.opening - serial.remesh,
                 serial.retried, serial.handles, serial.exact, serial.inexact, serial.unsnapped);
+    // The slowest joints: where the time goes on trees with a few large joints.
+    std::vector<int> order(static_cast<std::size_t>(count));
+    for (int j = 0; j < count; ++j) order[static_cast<std::size_t>(j)] = j;
+    std::sort(order.begin(), order.end(), [&](int a, int b) {
+      return serial.joint_seconds[static_cast<std::size_t>(a)] > serial.joint_seconds[static_cast<std::size_t>(b)];
+    });
+    std::printf("  slowest joints (1 thread): id, seconds (skin, openings, remeshing), balls, reference -> output triangles\n");
+    double top = 0.0;
+    for (std::size_t k = 0; k < std::min<std::size_t>(5, order.size()); ++k) {
+      const auto j = static_cast<std::size_t>(order[k]);
+      const auto& in = serial.info[j];
+      top += serial.joint_seconds[j];
+      std::printf("    %5d  %6.2f s (%.2f, %.2f, %.2f)  %5d balls  %6d -> %6zu\n", order[k], serial.joint_seconds[j], in.seconds_skin,
+                  in.seconds_opening, in.seconds_remesh, in.balls, in.skin_triangles, serial.faces[j]);
+    }
+    std::printf("    these 5: %.1f%% of the 1-thread time\n", 100.0 * top / serial.seconds);
     const int threads = tbb::this_task_arena::max_concurrency();
     const Run par = run(model, count, true);
     std::printf("%d threads: %.2f s, %.1f joints/s, %zu triangles, %d failed%s\n", threads, par.seconds,

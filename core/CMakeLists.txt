@@ -1,5 +1,6 @@
 add_library(arbormesh_core
   src/error.cpp
+  src/largest_first.cpp
   src/log.cpp
   src/piece.cpp
   src/port.cpp
@@ -9,5 +10,6 @@ add_library(arbormesh_core
   src/units.cpp)
 add_library(arbormesh::core ALIAS arbormesh_core)
 target_include_directories(arbormesh_core PUBLIC include)
-target_link_libraries(arbormesh_core PUBLIC Eigen3::Eigen)
+find_package(TBB REQUIRED)
+target_link_libraries(arbormesh_core PUBLIC Eigen3::Eigen PRIVATE TBB::tbb)
 arbormesh_target_settings(arbormesh_core)

@@ -69,6 +69,10 @@ constexpr std::size_t kMaxValence = 100;
 /// Edges shorter than this x the target size join two vertices at one point (merge_coincident):
 /// collapsing one moves a vertex by at most a thousandth of an edge.
 constexpr double kCoincident = 1e-3;
+/// Edges shorter than this x the target size (CGAL's skin meshes are several times finer than
+/// the target) first try to collapse onto their kept end, which is on the surface already: no
+/// projection. Longer ones collapse to their projected middle.
+constexpr double kHalfedgeCollapse = 0.8;
 
 Vec tri_normal(const Vec& a, const Vec& b, const Vec& c) { return (b - a).cross(c - a); }
 
@@ -304,6 +308,10 @@ class Remesher {
         return std::min(after_a, after_b) >= std::min({kMinMoveAngle, before_a, before_b});
       };
       SkinProjector::Hit hit{pos(b), size_[b], normal_[b], hint_[b]};
+      if (!fixed_[b] && item.first < kHalfedgeCollapse && acceptable(hit)) {
+        collapse_into(e, b, hit);
+        continue;
+      }
       if (!fixed_[b]) {
         const Vec n = normal_[a] + normal_[b];
         const SkinProjector::Hit guess{0.5 * (pos(a) + pos(b)), 0.5 * (size_[a] + size_[b]),

@@ -1,12 +1,12 @@
 #include "arbormesh/volume/assemble.h"
 
 #include <tbb/global_control.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <optional>
 
 #include "arbormesh/core/error.h"
+#include "arbormesh/core/largest_first.h"
 #include "arbormesh/core/port_disk.h"
 
 namespace arbormesh::volume {
@@ -168,7 +168,9 @@ core::TetMesh mesh_volume(const std::vector<core::Piece>& pieces, const std::vec
   {
     std::optional<tbb::global_control> limit;
     if (options.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(options.threads));
-    tbb::parallel_for(std::size_t(0), pieces.size(), mesh_piece);
+    std::vector<double> cost(pieces.size());
+    for (std::size_t pi = 0; pi < pieces.size(); ++pi) cost[pi] = static_cast<double>(pieces[pi].surface.triangles.size());
+    core::run_largest_first(cost, mesh_piece);
   }
   for (std::size_t pi = 0; pi < pieces.size(); ++pi)
     if (!errors[pi].empty()) throw core::MeshingError(errors[pi]);
