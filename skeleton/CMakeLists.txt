@@ -18,5 +18,6 @@ add_library(arbormesh_skeleton
   src/write_trees.cpp)
 add_library(arbormesh::skeleton ALIAS arbormesh_skeleton)
 target_include_directories(arbormesh_skeleton PUBLIC include PRIVATE src)
-target_link_libraries(arbormesh_skeleton PUBLIC arbormesh::core)
+find_package(TBB REQUIRED)
+target_link_libraries(arbormesh_skeleton PUBLIC arbormesh::core PRIVATE TBB::tbb)
 arbormesh_target_settings(arbormesh_skeleton)

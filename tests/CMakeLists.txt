@@ -2,6 +2,7 @@ if(NOT ARBORMESH_BUILD_TESTS)
   return()
 endif()
 find_package(GTest REQUIRED)
+find_package(TBB REQUIRED)
 include(GoogleTest)
 
 # One test executable per module.
@@ -39,7 +40,7 @@ arbormesh_add_test_executable(arbormesh_skeleton_tests
     skeleton/qsm_test.cpp
     skeleton/real_files_test.cpp
     skeleton/lsystem_test.cpp
-  LIBS arbormesh::skeleton arbormesh_lsystem)
+  LIBS arbormesh::skeleton arbormesh_lsystem TBB::tbb)
 
 # Thousands of corrupted versions of the real files must each give a clean error or a valid tree.
 arbormesh_add_test_executable(arbormesh_mutation_tests

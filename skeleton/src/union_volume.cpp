@@ -1,8 +1,10 @@
 #include "arbormesh/skeleton/union_volume.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
-#include <random>
 #include <unordered_map>
 #include <vector>
 
@@ -24,16 +26,69 @@ struct Capsule {
   }
 };
 
-/// Cells of a uniform grid holding the shapes whose bounding boxes meet them.
+/// SplitMix64 (Steele, Lea and Flood 2014): a small, fast generator, good enough for sampling
+/// and cheap to seed once per shape.
+struct SplitMix {
+  std::uint64_t state;
+  std::uint64_t next() {
+    std::uint64_t z = (state += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+  }
+  /// Uniform in [-1, 1).
+  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-52 - 1.0; }
+};
+
+/// A hierarchy of uniform grids: level L has cells of `cell` x 4^L, and a shape goes into the
+/// cells of the finest level whose cells are at least as large as its bounding box (at most
+/// 3 x 3 x 3 of them), so a trunk capsule costs a few cells, not millions of a twig's size.
 struct Grid {
+  static constexpr int kLevels = 16;
   double cell = 1.0;
   Vec origin = Vec::Zero();
   std::unordered_map<std::uint64_t, std::vector<int>> cells;
-  std::uint64_t key(long i, long j, long k) const {
-    return (static_cast<std::uint64_t>(i & 0x1fffff) << 42) | (static_cast<std::uint64_t>(j & 0x1fffff) << 21) |
-           static_cast<std::uint64_t>(k & 0x1fffff);
+  std::vector<int> levels;  ///< the levels that hold shapes, increasing
+  double sizes[kLevels] = {};  ///< cell size per level (set_cell)
+  void set_cell(double c) {
+    cell = c;
+    for (int l = 0; l < kLevels; ++l) sizes[l] = c * std::pow(4.0, l);
   }
-  long coord(double x, int axis) const { return static_cast<long>(std::floor((x - origin[axis]) / cell)); }
+  double size(int level) const { return sizes[level]; }
+  std::uint64_t key(int level, long i, long j, long k) const {
+    return (static_cast<std::uint64_t>(level) << 60) | (static_cast<std::uint64_t>(i & 0xfffff) << 40) |
+           (static_cast<std::uint64_t>(j & 0xfffff) << 20) | static_cast<std::uint64_t>(k & 0xfffff);
+  }
+  long coord(double x, int axis, int level) const { return static_cast<long>(std::floor((x - origin[axis]) / size(level))); }
+  int level_of(double extent) const {
+    int level = 0;
+    while (level + 1 < kLevels && size(level) < extent) ++level;
+    return level;
+  }
+  void insert(int shape, const Vec& lo, const Vec& hi) {
+    const int level = level_of((hi - lo).maxCoeff());
+    if (std::find(levels.begin(), levels.end(), level) == levels.end()) {
+      levels.push_back(level);
+      std::sort(levels.begin(), levels.end());
+    }
+    for (long i = coord(lo.x(), 0, level); i <= coord(hi.x(), 0, level); ++i)
+      for (long j = coord(lo.y(), 1, level); j <= coord(hi.y(), 1, level); ++j)
+        for (long k = coord(lo.z(), 2, level); k <= coord(hi.z(), 2, level); ++k) cells[key(level, i, j, k)].push_back(shape);
+  }
+  /// True when test(o) holds for a shape o < before whose cells hold p (lists are in shape
+  /// order, so each level's list is read only up to `before`).
+  template <class Test>
+  bool any_before(const Vec& p, std::size_t before, Test&& test) const {
+    for (const int level : levels) {
+      const auto it = cells.find(key(level, coord(p.x(), 0, level), coord(p.y(), 1, level), coord(p.z(), 2, level)));
+      if (it == cells.end()) continue;
+      for (const int o : it->second) {
+        if (static_cast<std::size_t>(o) >= before) break;
+        if (test(o)) return true;
+      }
+    }
+    return false;
+  }
 };
 
 }  // namespace
@@ -48,7 +103,7 @@ UnionVolume skeleton_union_volume(const TreeModel& model, int samples, std::uint
   UnionVolume out;
   if (shapes.empty()) return out;
 
-  // Grid cell: the median shape extent, so most shapes touch a few cells.
+  // Finest cells: the median shape extent (twigs' balls and capsules); larger shapes go up.
   std::vector<double> extent;
   Vec lo = shapes[0].a, hi = shapes[0].a;
   for (const Capsule& c : shapes) {
@@ -59,45 +114,44 @@ UnionVolume skeleton_union_volume(const TreeModel& model, int samples, std::uint
   }
   std::nth_element(extent.begin(), extent.begin() + static_cast<std::ptrdiff_t>(extent.size() / 2), extent.end());
   Grid g;
-  g.cell = std::max(extent[extent.size() / 2], 1e-12 * (hi - lo).norm());
+  g.set_cell(std::max(extent[extent.size() / 2], 1e-12 * (hi - lo).norm()));
   g.origin = lo;
   for (std::size_t s = 0; s < shapes.size(); ++s) {
     const Capsule& c = shapes[s];
-    const Vec a = c.a.cwiseMin(c.b).array() - c.r, b = c.a.cwiseMax(c.b).array() + c.r;
-    for (long i = g.coord(a.x(), 0); i <= g.coord(b.x(), 0); ++i)
-      for (long j = g.coord(a.y(), 1); j <= g.coord(b.y(), 1); ++j)
-        for (long k = g.coord(a.z(), 2); k <= g.coord(b.z(), 2); ++k) g.cells[g.key(i, j, k)].push_back(static_cast<int>(s));
+    g.insert(static_cast<int>(s), c.a.cwiseMin(c.b).array() - c.r, c.a.cwiseMax(c.b).array() + c.r);
   }
 
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  // Each shape draws from a generator of its own (seeded by the seed and its index), so the
+  // shapes are sampled in parallel and the sum, taken in shape order, is the same on any
+  // number of threads.
+  std::vector<double> owned_volume(shapes.size(), 0.0), variance(shapes.size(), 0.0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, shapes.size(), 64), [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t s = range.begin(); s != range.end(); ++s) {
+      SplitMix rng{seed * 0x9e3779b97f4a7c15ull + s};
+      const Capsule& c = shapes[s];
+      const double v = c.volume();
+      const Vec lo_s = c.a.cwiseMin(c.b).array() - c.r, hi_s = c.a.cwiseMax(c.b).array() + c.r;
+      const Vec half = 0.5 * (hi_s - lo_s);
+      int owned = 0, drawn = 0;
+      while (drawn < samples) {
+        const double x = rng.uniform(), y = rng.uniform(), z = rng.uniform();  // in this order
+        const Vec p = lo_s + half + Vec(x * half.x(), y * half.y(), z * half.z());
+        if (!c.contains(p)) continue;  // rejection: uniform inside the capsule
+        ++drawn;
+        // Owned unless an earlier shape contains p.
+        const bool earlier = g.any_before(p, s, [&](int o) { return shapes[static_cast<std::size_t>(o)].contains(p); });
+        owned += earlier ? 0 : 1;
+      }
+      const double f = static_cast<double>(owned) / samples;
+      owned_volume[s] = v * f;
+      variance[s] = v * v * f * (1.0 - f) / samples;
+    }
+  });
   double var = 0.0;
   for (std::size_t s = 0; s < shapes.size(); ++s) {
-    const Capsule& c = shapes[s];
-    const double v = c.volume();
-    out.sum += v;
-    const Vec lo_s = c.a.cwiseMin(c.b).array() - c.r, hi_s = c.a.cwiseMax(c.b).array() + c.r;
-    const Vec half = 0.5 * (hi_s - lo_s);
-    int owned = 0, drawn = 0;
-    while (drawn < samples) {
-      const Vec p = lo_s + half + Vec(u(rng) * half.x(), u(rng) * half.y(), u(rng) * half.z());
-      if (!c.contains(p)) continue;  // rejection: uniform inside the capsule
-      ++drawn;
-      bool earlier = false;
-      const auto it = g.cells.find(g.key(g.coord(p.x(), 0), g.coord(p.y(), 1), g.coord(p.z(), 2)));
-      if (it != g.cells.end())
-        for (int o : it->second) {
-          if (static_cast<std::size_t>(o) >= s) break;  // cell lists are in shape order
-          if (shapes[static_cast<std::size_t>(o)].contains(p)) {
-            earlier = true;
-            break;
-          }
-        }
-      owned += earlier ? 0 : 1;
-    }
-    const double f = static_cast<double>(owned) / samples;
-    out.volume += v * f;
-    var += v * v * f * (1.0 - f) / samples;
+    out.sum += shapes[s].volume();
+    out.volume += owned_volume[s];
+    var += variance[s];
   }
   out.std_error = std::sqrt(var);
   return out;

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <tbb/global_control.h>
+
 #include <cmath>
 
 #include "lsystem_tree.h"
@@ -36,4 +38,31 @@ TEST(UnionVolume, SyntheticTreesAreBoundedAndDeterministic) {
     EXPECT_LE(a.volume, a.sum);
     EXPECT_GT(a.volume, 0.3 * a.sum);
   }
+}
+
+TEST(UnionVolume, SmallBallsInsideAThickCapsuleAddNothingOnAnyNumberOfThreads) {
+  // One capsule 50 times wider than the balls inside it: the balls sit in the finest grid
+  // level, the capsule several levels up; every sample of a ball must find the capsule.
+  skeleton::TreeModel model;
+  skeleton::ModelBranch trunk;
+  const double r = 1.0, len = 20.0;
+  trunk.path = {{0, 0, 0}, {0, 0, len}};
+  trunk.path_radius = {r, r};
+  model.branches.push_back(trunk);
+  skeleton::ModelJoint joint;
+  for (int i = 0; i < 200; ++i) {
+    const double t = 0.1 + 0.8 * i / 199.0;
+    joint.balls.push_back(skeleton::Ball{{0.5 * std::cos(7.0 * i), 0.5 * std::sin(7.0 * i), t * len}, 0.02, false, 0});
+  }
+  model.joints.push_back(joint);
+  const double capsule = M_PI * r * r * len + 4.0 / 3.0 * M_PI * r * r * r;
+  const auto all = skeleton::skeleton_union_volume(model, 512);
+  EXPECT_NEAR(all.volume, capsule, 4.0 * all.std_error + 1e-3 * capsule);
+  EXPECT_GT(all.sum, capsule);
+  // The balls own none of their samples: the estimate is the capsule's alone, exactly.
+  skeleton::TreeModel alone = model;
+  alone.joints.clear();
+  EXPECT_EQ(all.volume, skeleton::skeleton_union_volume(alone, 512).volume);
+  tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+  EXPECT_EQ(all.volume, skeleton::skeleton_union_volume(model, 512).volume);
 }

@@ -17,7 +17,8 @@ struct UnionVolume {
 };
 
 /// Estimates the union volume by ownership sampling: `samples` points drawn uniformly in each
-/// shape, each counted only when no earlier shape contains it. Deterministic for a given seed.
+/// shape, each counted only when no earlier shape contains it. Deterministic for a given seed,
+/// on any number of threads (each shape has a generator of its own).
 UnionVolume skeleton_union_volume(const TreeModel& model, int samples = 256, std::uint64_t seed = 1);
 
 }  // namespace arbormesh::skeleton
