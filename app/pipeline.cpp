@@ -94,7 +94,10 @@ std::vector<core::Piece> build_pieces(const skeleton::Tree& tree, const skeleton
   {
     core::Progress progress("joints", nj);
     // A merged joint of a thousand balls takes as long as a hundred small ones: start with the
-    // largest, so none is left to run alone at the end.
+    // largest, so none is left to run alone at the end, but never two of kExclusiveBalls or
+    // more at once (each holds some hundreds of MiB: mappleT_F_0's two largest, 1044 and 706
+    // balls, took the peak from 0.6 to 1.0 GiB together).
+    constexpr double kExclusiveBalls = 400;
     std::vector<double> cost(nj);
     for (std::size_t i = 0; i < nj; ++i) cost[i] = static_cast<double>(model.joints[i].balls.size());
     core::run_largest_first(cost, [&](std::size_t i) {
@@ -116,7 +119,7 @@ std::vector<core::Piece> build_pieces(const skeleton::Tree& tree, const skeleton
         }
       }
       progress.advance();
-    });
+    }, kExclusiveBalls);
   }
   times.add("joints", seconds_since(t0));
   t0 = std::chrono::steady_clock::now();

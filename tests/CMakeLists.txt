@@ -22,7 +22,7 @@ function(arbormesh_add_test_executable name)
 endfunction()
 
 arbormesh_add_test_executable(arbormesh_core_tests
-  SOURCES core/error_test.cpp core/port_disk_test.cpp core/units_test.cpp
+  SOURCES core/error_test.cpp core/largest_first_test.cpp core/port_disk_test.cpp core/units_test.cpp
   LIBS arbormesh::core)
 
 arbormesh_add_test_executable(arbormesh_skeleton_tests
