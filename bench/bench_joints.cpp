@@ -140,6 +140,17 @@ int main(int argc, char** argv) {
                   in.seconds_opening, in.seconds_remesh, in.balls, in.skin_triangles, serial.faces[j]);
     }
     std::printf("    these 5: %.1f%% of the 1-thread time\n", 100.0 * top / serial.seconds);
+    double retried = 0.0;
+    std::string ids;
+    for (int j = 0; j < count; ++j)
+      if (serial.info[static_cast<std::size_t>(j)].routes > 1 || serial.info[static_cast<std::size_t>(j)].skin_attempts > 1) {
+        retried += serial.joint_seconds[static_cast<std::size_t>(j)];
+        const auto& in = serial.info[static_cast<std::size_t>(j)];
+        ids += " " + std::to_string(j) + " (" + std::to_string(in.routes) + " routes, " + std::to_string(in.skin_attempts) +
+               " CGAL runs)";
+      }
+    std::printf("  joints retried (second route, finer skin or perturbed balls):%s; %.1f%% of the 1-thread time\n",
+                ids.empty() ? " none" : ids.c_str(), 100.0 * retried / serial.seconds);
     const int threads = tbb::this_task_arena::max_concurrency();
     const Run par = run(model, count, true);
     std::printf("%d threads: %.2f s, %.1f joints/s, %zu triangles, %d failed%s\n", threads, par.seconds,
