@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <map>
 #include <unordered_map>
 
 #include "arbormesh/core/error.h"
@@ -162,19 +161,26 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
     q.positions[e] = 0.5 * (mesh.positions[static_cast<std::size_t>(edges[e][0])] +
                             mesh.positions[static_cast<std::size_t>(edges[e][1])]);
 
-  // Piece of each boundary face: the tag of the tetrahedron it bounds.
-  std::map<std::array<int, 3>, int> face_piece_of;
-  auto sorted = [](std::array<int, 3> f) {
-    std::sort(f.begin(), f.end());
-    return f;
-  };
-  for (const auto& f : mesh.boundary) face_piece_of.emplace(sorted(f), -1);
-  for (std::size_t t = 0; t < mesh.tets.size(); ++t) {
-    const auto& e = mesh.tets[t];
-    const std::array<std::array<int, 3>, 4> fs{{{e[0], e[1], e[2]}, {e[0], e[1], e[3]}, {e[0], e[2], e[3]}, {e[1], e[2], e[3]}}};
-    for (const auto& f : fs) {
-      const auto it = face_piece_of.find(sorted(f));
-      if (it != face_piece_of.end()) it->second = mesh.tet_tags[t];
+  // Piece of each boundary face: the tag of the tetrahedron it bounds, found among the
+  // tetrahedra around its first corner.
+  std::vector<int> face_piece(mesh.boundary.size(), -1);
+  {
+    std::vector<int> first(static_cast<std::size_t>(nv) + 1, 0), around_vertex(4 * mesh.tets.size());
+    for (const auto& e : mesh.tets)
+      for (const int v : e) ++first[static_cast<std::size_t>(v) + 1];
+    for (int v = 0; v < nv; ++v) first[static_cast<std::size_t>(v) + 1] += first[static_cast<std::size_t>(v)];
+    std::vector<int> fill(first.begin(), first.end() - 1);
+    for (std::size_t t = 0; t < mesh.tets.size(); ++t)
+      for (const int v : mesh.tets[t]) around_vertex[static_cast<std::size_t>(fill[static_cast<std::size_t>(v)]++)] = static_cast<int>(t);
+    for (std::size_t f = 0; f < mesh.boundary.size(); ++f) {
+      const auto& tri = mesh.boundary[f];
+      for (int i = first[static_cast<std::size_t>(tri[0])]; i < first[static_cast<std::size_t>(tri[0]) + 1]; ++i) {
+        const auto& e = mesh.tets[static_cast<std::size_t>(around_vertex[static_cast<std::size_t>(i)])];
+        if (std::find(e.begin(), e.end(), tri[1]) != e.end() && std::find(e.begin(), e.end(), tri[2]) != e.end()) {
+          face_piece[f] = mesh.tet_tags[static_cast<std::size_t>(around_vertex[static_cast<std::size_t>(i)])];
+          break;
+        }
+      }
     }
   }
 
@@ -197,7 +203,7 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
   for (std::size_t f = 0; f < mesh.boundary.size(); ++f) {
     const auto& tri = mesh.boundary[f];
     const bool bark = mesh.boundary_tags[f] != SurfaceTag::base;
-    const int piece = face_piece_of[sorted(tri)];
+    const int piece = face_piece[f];
     const Vec& p0 = mesh.positions[static_cast<std::size_t>(tri[0])];
     const Vec fn = (mesh.positions[static_cast<std::size_t>(tri[1])] - p0).cross(mesh.positions[static_cast<std::size_t>(tri[2])] - p0);
     const Vec unit = fn.norm() > 0.0 ? Vec(fn.normalized()) : Vec::Zero();
@@ -308,19 +314,35 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
   // Curving the inside first: the mid-edge nodes of a folded element's interior edges follow
   // its curved boundary (ascent on the worst Jacobian of the elements around the node), so
   // that the boundary nodes can stay on the true surface.
+  // The elements around each node (where any are folded): a node's move changes only those,
+  // so only those are checked again.
+  std::vector<int> start, around;
   if (!bad.empty()) {
-    std::vector<char> interior(ne, 1);
-    for (const auto& [e, be] : bedge) interior[static_cast<std::size_t>(e)] = 0;
-    std::vector<int> start(ne + 1, 0), around;
+    start.assign(ne + 1, 0);
     for (const auto& te : q.tet_edges)
       for (const int g : te) ++start[static_cast<std::size_t>(g - nv) + 1];
     for (std::size_t e = 0; e < ne; ++e) start[e + 1] += start[e];
     around.resize(static_cast<std::size_t>(start[ne]));
-    {
-      std::vector<int> fill(start.begin(), start.end() - 1);
-      for (std::size_t t = 0; t < q.tet_edges.size(); ++t)
-        for (const int g : q.tet_edges[t]) around[static_cast<std::size_t>(fill[static_cast<std::size_t>(g - nv)]++)] = static_cast<int>(t);
-    }
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (std::size_t t = 0; t < q.tet_edges.size(); ++t)
+      for (const int g : q.tet_edges[t]) around[static_cast<std::size_t>(fill[static_cast<std::size_t>(g - nv)]++)] = static_cast<int>(t);
+  }
+  // The folded elements among `bad` and those around the nodes in `changed`.
+  auto recheck = [&](const std::vector<std::size_t>& changed, const std::vector<std::size_t>& previous) {
+    std::vector<std::size_t> candidates = previous;
+    for (const std::size_t e : changed)
+      for (int i = start[e]; i < start[e + 1]; ++i) candidates.push_back(static_cast<std::size_t>(around[static_cast<std::size_t>(i)]));
+    std::sort(candidates.begin(), candidates.end());
+    candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
+    std::vector<std::size_t> still;
+    for (const std::size_t t : candidates)
+      if (quadratic_jacobian_ratio(nodes_of(t)) < kMinRatio) still.push_back(t);
+    return still;
+  };
+
+  if (!bad.empty()) {
+    std::vector<char> interior(ne, 1);
+    for (const auto& [e, be] : bedge) interior[static_cast<std::size_t>(e)] = 0;
     // Around node e: the penalty sum over the elements' evaluation points of
     // (kCurvedRatio - ratio)^2 where the ratio is below kCurvedRatio, and its gradient with
     // respect to the node (a smooth stand-in for the worst ratio: ties do not stall it).
@@ -346,6 +368,7 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
     constexpr int kCurveRounds = 2, kCurveSteps = 8;
     std::vector<char> moved(ne, 0);
     for (int round = 0; round < kCurveRounds && !bad.empty(); ++round) {
+      std::vector<std::size_t> changed;
       for (const std::size_t t : bad)
         for (int k = 0; k < 6; ++k) {
           const auto e = static_cast<std::size_t>(q.tet_edges[t][static_cast<std::size_t>(k)] - nv);
@@ -365,13 +388,11 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
               q.positions[e] = from;
               break;
             }
+            if (!moved[e]) changed.push_back(e);
             moved[e] = 1;
           }
         }
-      std::vector<std::size_t> still;
-      for (std::size_t t = 0; t < mesh.tets.size(); ++t)
-        if (quadratic_jacobian_ratio(nodes_of(t)) < kMinRatio) still.push_back(t);
-      bad = std::move(still);
+      bad = recheck(changed, bad);
     }
     // A moved inside node goes back with the boundary nodes when those are relaxed below.
     for (std::size_t e = 0; e < ne; ++e)
@@ -384,7 +405,9 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
   // Rounds: first only the node whose displacement lowers the worst Jacobian most is halved,
   // then every node of a folded element, and at last its nodes go straight.
   constexpr int kSelectiveRounds = 24, kHalvingRounds = 10, kRelaxRounds = kSelectiveRounds + kHalvingRounds + 2;
+  std::vector<std::size_t> changed;
   auto relax = [&](std::size_t e, double factor) {
+    changed.push_back(e);
     weight[e] *= factor;
     if (bedge.count(static_cast<int>(e)) > 0) relaxed[e] = 1;
     apply(e);
@@ -412,15 +435,8 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
         if (weight[e] > 0.0) relax(e, round < kSelectiveRounds + kHalvingRounds ? 0.5 : 0.0);
       }
     }
-    std::vector<std::size_t> still;
-    for (std::size_t t : bad)
-      if (quadratic_jacobian_ratio(nodes_of(t)) < kMinRatio) still.push_back(t);
-    // Neighbours of a moved node may have changed too: recheck everything once settled.
-    if (still.empty()) {
-      for (std::size_t t = 0; t < mesh.tets.size(); ++t)
-        if (quadratic_jacobian_ratio(nodes_of(t)) < kMinRatio) still.push_back(t);
-    }
-    bad = std::move(still);
+    bad = recheck(changed, bad);
+    changed.clear();
   }
   double min_ratio = std::numeric_limits<double>::infinity();
   for (std::size_t t = 0; t < mesh.tets.size(); ++t) min_ratio = std::min(min_ratio, quadratic_jacobian_ratio(nodes_of(t)));
