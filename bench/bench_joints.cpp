@@ -59,11 +59,6 @@ Run run(const arbormesh::skeleton::TreeModel& model, int count, bool parallel) {
   std::vector<double> seconds(static_cast<std::size_t>(count), 0.0);
   auto one = [&](int j) {
     const auto start = Clock::now();
-    struct Stamp {
-      double& out;
-      Clock::time_point start;
-      ~Stamp() { out = std::chrono::duration<double>(Clock::now() - start).count(); }
-    } stamp{seconds[static_cast<std::size_t>(j)], start};
     try {
       const arbormesh::core::SurfaceMesh m =
           arbormesh::joints::build_joint_surface(model, j, {}, &info[static_cast<std::size_t>(j)]);
@@ -72,6 +67,7 @@ Run run(const arbormesh::skeleton::TreeModel& model, int count, bool parallel) {
     } catch (const std::exception&) {
       failed[static_cast<std::size_t>(j)] = 1;
     }
+    seconds[static_cast<std::size_t>(j)] = std::chrono::duration<double>(Clock::now() - start).count();
   };
   const auto t0 = Clock::now();
   if (parallel)

@@ -18,6 +18,9 @@ struct Capsule {
   Vec a, b;
   double r = 0.0;
   double volume() const { return kPi * r * r * (b - a).norm() + 4.0 / 3.0 * kPi * r * r * r; }
+  /// Corners of the bounding box.
+  Vec lo() const { return a.cwiseMin(b).array() - r; }
+  Vec hi() const { return a.cwiseMax(b).array() + r; }
   bool contains(const Vec& p) const {
     const Vec d = b - a;
     const double l2 = d.squaredNorm();
@@ -40,18 +43,16 @@ struct SplitMix {
   double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-52 - 1.0; }
 };
 
-/// A hierarchy of uniform grids: level L has cells of `cell` x 4^L, and a shape goes into the
+/// A hierarchy of uniform grids: level L has cells of the finest size x 4^L, and a shape goes into the
 /// cells of the finest level whose cells are at least as large as its bounding box (at most
 /// 3 x 3 x 3 of them), so a trunk capsule costs a few cells, not millions of a twig's size.
 struct Grid {
   static constexpr int kLevels = 16;
-  double cell = 1.0;
   Vec origin = Vec::Zero();
   std::unordered_map<std::uint64_t, std::vector<int>> cells;
   std::vector<int> levels;  ///< the levels that hold shapes, increasing
   double sizes[kLevels] = {};  ///< cell size per level (set_cell)
   void set_cell(double c) {
-    cell = c;
     for (int l = 0; l < kLevels; ++l) sizes[l] = c * std::pow(4.0, l);
   }
   double size(int level) const { return sizes[level]; }
@@ -108,9 +109,8 @@ UnionVolume skeleton_union_volume(const TreeModel& model, int samples, std::uint
   Vec lo = shapes[0].a, hi = shapes[0].a;
   for (const Capsule& c : shapes) {
     extent.push_back((c.b - c.a).norm() + 2 * c.r);
-    const Vec clo = c.a.cwiseMin(c.b).array() - c.r, chi = c.a.cwiseMax(c.b).array() + c.r;
-    lo = lo.cwiseMin(clo);
-    hi = hi.cwiseMax(chi);
+    lo = lo.cwiseMin(c.lo());
+    hi = hi.cwiseMax(c.hi());
   }
   std::nth_element(extent.begin(), extent.begin() + static_cast<std::ptrdiff_t>(extent.size() / 2), extent.end());
   Grid g;
@@ -118,7 +118,7 @@ UnionVolume skeleton_union_volume(const TreeModel& model, int samples, std::uint
   g.origin = lo;
   for (std::size_t s = 0; s < shapes.size(); ++s) {
     const Capsule& c = shapes[s];
-    g.insert(static_cast<int>(s), c.a.cwiseMin(c.b).array() - c.r, c.a.cwiseMax(c.b).array() + c.r);
+    g.insert(static_cast<int>(s), c.lo(), c.hi());
   }
 
   // Each shape draws from a generator of its own (seeded by the seed and its index), so the
@@ -130,7 +130,7 @@ UnionVolume skeleton_union_volume(const TreeModel& model, int samples, std::uint
       SplitMix rng{seed * 0x9e3779b97f4a7c15ull + s};
       const Capsule& c = shapes[s];
       const double v = c.volume();
-      const Vec lo_s = c.a.cwiseMin(c.b).array() - c.r, hi_s = c.a.cwiseMax(c.b).array() + c.r;
+      const Vec lo_s = c.lo(), hi_s = c.hi();
       const Vec half = 0.5 * (hi_s - lo_s);
       int owned = 0, drawn = 0;
       while (drawn < samples) {

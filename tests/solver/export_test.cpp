@@ -118,6 +118,12 @@ core::TetMesh split_corner_tet() {
   return m;
 }
 
+/// No surface point given on any boundary edge (NaN), to be filled in per test.
+std::vector<std::array<Eigen::Vector3d, 3>> no_given_nodes(const core::TetMesh& m) {
+  const Eigen::Vector3d nan = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  return std::vector<std::array<Eigen::Vector3d, 3>>(m.boundary.size(), {nan, nan, nan});
+}
+
 std::vector<volume::PieceInfo> one_joint() {
   volume::PieceInfo j;
   j.kind = core::PieceKind::joint;
@@ -129,8 +135,7 @@ std::vector<volume::PieceInfo> one_joint() {
 
 TEST(SecondOrder, OnlyTheNodeThatFoldsAnElementIsMovedOffTheSurface) {
   const core::TetMesh m = split_corner_tet();
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  std::vector<std::array<Eigen::Vector3d, 3>> given(4, {Eigen::Vector3d::Constant(nan), Eigen::Vector3d::Constant(nan), Eigen::Vector3d::Constant(nan)});
+  std::vector<std::array<Eigen::Vector3d, 3>> given = no_given_nodes(m);
   // Face 0 (z = 0), edges (0,2) (2,1) (1,0): two bulge outwards a little, the third is pulled
   // inside past the centroid's height (0.25), deeper than curved inside edges can follow.
   constexpr double kDeep = 0.3;
@@ -151,8 +156,7 @@ TEST(SecondOrder, OnlyTheNodeThatFoldsAnElementIsMovedOffTheSurface) {
 
 TEST(SecondOrder, InsideNodesFollowAConcaveFaceSoItsNodesStayOnTheSurface) {
   const core::TetMesh m = split_corner_tet();
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  std::vector<std::array<Eigen::Vector3d, 3>> given(4, {Eigen::Vector3d::Constant(nan), Eigen::Vector3d::Constant(nan), Eigen::Vector3d::Constant(nan)});
+  std::vector<std::array<Eigen::Vector3d, 3>> given = no_given_nodes(m);
   // A concave face: its three nodes pulled in by 0.15, 60% of the way to the centroid. The
   // straight inside edges would fold the element under it; curved, they make room.
   given[0] = {Eigen::Vector3d(0, 0.5, 0.15), Eigen::Vector3d(0.5, 0.5, 0.15), Eigen::Vector3d(0.5, 0, 0.15)};

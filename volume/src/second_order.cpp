@@ -65,11 +65,13 @@ bool is_tube(const PieceInfo& p) {
   return p.kind != core::PieceKind::joint && p.centre_line.size() >= 2 && p.centre_radius.size() == p.centre_line.size();
 }
 
-/// Derivatives of the 10 shape functions with respect to (xi1, xi2, xi3) at a point.
-double jacobian_det(const std::array<Vec, 10>& x, double x1, double x2, double x3) {
+/// dL_i/dxi_k for the barycentric coordinates L0 = 1 - xi1 - xi2 - xi3, L_k = xi_k.
+double dl(int i, int k) { return i == 0 ? -1.0 : (i == k + 1 ? 1.0 : 0.0); }
+
+/// The Jacobian matrix of the 10-node map at reference point (x1, x2, x3): column k is the
+/// derivative with respect to xi_k.
+Eigen::Matrix3d jacobian(const std::array<Vec, 10>& x, double x1, double x2, double x3) {
   const double l[4] = {1.0 - x1 - x2 - x3, x1, x2, x3};
-  // dL_i/dxi_k: L0 -> -1, L_k -> 1 for k = 1..3.
-  auto dl = [](int i, int k) { return i == 0 ? -1.0 : (i == k + 1 ? 1.0 : 0.0); };
   Eigen::Matrix3d j = Eigen::Matrix3d::Zero();
   for (int k = 0; k < 3; ++k) {
     Vec col = Vec::Zero();
@@ -80,7 +82,11 @@ double jacobian_det(const std::array<Vec, 10>& x, double x1, double x2, double x
     }
     j.col(k) = col;
   }
-  return j.determinant();
+  return j;
+}
+
+double jacobian_det(const std::array<Vec, 10>& x, double x1, double x2, double x3) {
+  return jacobian(x, x1, x2, x3).determinant();
 }
 
 /// The evaluation points of quadratic_jacobian_ratio: the 10 nodes and the 4-point Gauss rule.
@@ -97,34 +103,44 @@ constexpr double kJacobianPoints[14][3] = {
 /// two columns of J.
 Vec jacobian_gradient(const std::array<Vec, 10>& x, const double* p, int edge) {
   const double l[4] = {1.0 - p[0] - p[1] - p[2], p[0], p[1], p[2]};
-  auto dl = [](int i, int k) { return i == 0 ? -1.0 : (i == k + 1 ? 1.0 : 0.0); };
-  Vec col[3];
-  for (int k = 0; k < 3; ++k) {
-    col[k] = Vec::Zero();
-    for (int i = 0; i < 4; ++i) col[k] += (4.0 * l[i] - 1.0) * dl(i, k) * x[static_cast<std::size_t>(i)];
-    for (int e = 0; e < 6; ++e) {
-      const int a = kTetEdge[e][0], b = kTetEdge[e][1];
-      col[k] += 4.0 * (dl(a, k) * l[b] + l[a] * dl(b, k)) * x[static_cast<std::size_t>(4 + e)];
-    }
-  }
+  const Eigen::Matrix3d j = jacobian(x, p[0], p[1], p[2]);
   const int a = kTetEdge[edge][0], b = kTetEdge[edge][1];
   Vec g = Vec::Zero();
   for (int k = 0; k < 3; ++k) {
     const double dn = 4.0 * (dl(a, k) * l[b] + l[a] * dl(b, k));
-    g += dn * col[(k + 1) % 3].cross(col[(k + 2) % 3]);
+    g += dn * Vec(j.col((k + 1) % 3)).cross(Vec(j.col((k + 2) % 3)));
   }
   return g;
 }
 
-/// The worst evaluation point of an element: its index in kJacobianPoints and det J there.
-std::pair<int, double> worst_point(const std::array<Vec, 10>& x) {
-  std::pair<int, double> w{0, std::numeric_limits<double>::infinity()};
+/// The worst evaluation point of an element: its row in kJacobianPoints.
+int worst_point(const std::array<Vec, 10>& x) {
+  int worst = 0;
+  double lowest = std::numeric_limits<double>::infinity();
   for (int i = 0; i < 14; ++i) {
     const double d = jacobian_det(x, kJacobianPoints[i][0], kJacobianPoints[i][1], kJacobianPoints[i][2]);
-    if (d < w.second) w = {i, d};
+    if (d < lowest) lowest = d, worst = i;
   }
-  return w;
+  return worst;
 }
+
+/// Incidence lists in compressed rows: for each id in [0, n), the items (indices into `items`)
+/// whose entries, minus `offset`, name it.
+struct Incidence {
+  std::vector<int> start, items;
+  template <std::size_t K>
+  Incidence(const std::vector<std::array<int, K>>& lists, int offset, std::size_t n) : start(n + 1, 0), items(K * lists.size()) {
+    for (const auto& l : lists)
+      for (const int id : l) ++start[static_cast<std::size_t>(id - offset) + 1];
+    for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (std::size_t t = 0; t < lists.size(); ++t)
+      for (const int id : lists[t]) items[static_cast<std::size_t>(fill[static_cast<std::size_t>(id - offset)]++)] = static_cast<int>(t);
+  }
+  int begin(std::size_t id) const { return start[id]; }
+  int end(std::size_t id) const { return start[id + 1]; }
+  std::size_t at(int i) const { return static_cast<std::size_t>(items[static_cast<std::size_t>(i)]); }
+};
 
 }  // namespace
 
@@ -156,28 +172,23 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
       q.tet_edges[t][static_cast<std::size_t>(e)] = nv + it->second;
     }
   const std::size_t ne = edges.size();
+  auto end_point = [&](std::size_t e, int k) -> const Vec& { return mesh.positions[static_cast<std::size_t>(edges[e][static_cast<std::size_t>(k)])]; };
+  auto midpoint = [&](std::size_t e) -> Vec { return 0.5 * (end_point(e, 0) + end_point(e, 1)); };
+  auto edge_length = [&](std::size_t e) { return (end_point(e, 0) - end_point(e, 1)).norm(); };
   q.positions.resize(ne);
-  for (std::size_t e = 0; e < ne; ++e)
-    q.positions[e] = 0.5 * (mesh.positions[static_cast<std::size_t>(edges[e][0])] +
-                            mesh.positions[static_cast<std::size_t>(edges[e][1])]);
+  for (std::size_t e = 0; e < ne; ++e) q.positions[e] = midpoint(e);
 
   // Piece of each boundary face: the tag of the tetrahedron it bounds, found among the
   // tetrahedra around its first corner.
   std::vector<int> face_piece(mesh.boundary.size(), -1);
   {
-    std::vector<int> first(static_cast<std::size_t>(nv) + 1, 0), around_vertex(4 * mesh.tets.size());
-    for (const auto& e : mesh.tets)
-      for (const int v : e) ++first[static_cast<std::size_t>(v) + 1];
-    for (int v = 0; v < nv; ++v) first[static_cast<std::size_t>(v) + 1] += first[static_cast<std::size_t>(v)];
-    std::vector<int> fill(first.begin(), first.end() - 1);
-    for (std::size_t t = 0; t < mesh.tets.size(); ++t)
-      for (const int v : mesh.tets[t]) around_vertex[static_cast<std::size_t>(fill[static_cast<std::size_t>(v)]++)] = static_cast<int>(t);
+    const Incidence tets_at(mesh.tets, 0, static_cast<std::size_t>(nv));
     for (std::size_t f = 0; f < mesh.boundary.size(); ++f) {
       const auto& tri = mesh.boundary[f];
-      for (int i = first[static_cast<std::size_t>(tri[0])]; i < first[static_cast<std::size_t>(tri[0]) + 1]; ++i) {
-        const auto& e = mesh.tets[static_cast<std::size_t>(around_vertex[static_cast<std::size_t>(i)])];
+      for (int i = tets_at.begin(static_cast<std::size_t>(tri[0])); i < tets_at.end(static_cast<std::size_t>(tri[0])); ++i) {
+        const auto& e = mesh.tets[tets_at.at(i)];
         if (std::find(e.begin(), e.end(), tri[1]) != e.end() && std::find(e.begin(), e.end(), tri[2]) != e.end()) {
-          face_piece[f] = mesh.tet_tags[static_cast<std::size_t>(around_vertex[static_cast<std::size_t>(i)])];
+          face_piece[f] = mesh.tet_tags[tets_at.at(i)];
           break;
         }
       }
@@ -295,7 +306,7 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
     }
     weight[static_cast<std::size_t>(e)] = 1.0;
   }
-  auto apply = [&](std::size_t e) { q.positions[e] = 0.5 * (mesh.positions[static_cast<std::size_t>(edges[e][0])] + mesh.positions[static_cast<std::size_t>(edges[e][1])]) + weight[e] * displacement[e]; };
+  auto apply = [&](std::size_t e) { q.positions[e] = midpoint(e) + weight[e] * displacement[e]; };
   for (std::size_t e = 0; e < ne; ++e) apply(e);
 
   // Element validity: pull boundary nodes back towards the chord where an element would fold.
@@ -311,27 +322,16 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
   for (std::size_t t = 0; t < mesh.tets.size(); ++t)
     if (quadratic_jacobian_ratio(nodes_of(t)) < kMinRatio) bad.push_back(t);
 
-  // Curving the inside first: the mid-edge nodes of a folded element's interior edges follow
-  // its curved boundary (ascent on the worst Jacobian of the elements around the node), so
-  // that the boundary nodes can stay on the true surface.
-  // The elements around each node (where any are folded): a node's move changes only those,
-  // so only those are checked again.
-  std::vector<int> start, around;
-  if (!bad.empty()) {
-    start.assign(ne + 1, 0);
-    for (const auto& te : q.tet_edges)
-      for (const int g : te) ++start[static_cast<std::size_t>(g - nv) + 1];
-    for (std::size_t e = 0; e < ne; ++e) start[e + 1] += start[e];
-    around.resize(static_cast<std::size_t>(start[ne]));
-    std::vector<int> fill(start.begin(), start.end() - 1);
-    for (std::size_t t = 0; t < q.tet_edges.size(); ++t)
-      for (const int g : q.tet_edges[t]) around[static_cast<std::size_t>(fill[static_cast<std::size_t>(g - nv)]++)] = static_cast<int>(t);
-  }
+  // The elements around each node (built when any element is folded): a node's move changes
+  // only those, so only those are checked again.
+  const Incidence tets_around = bad.empty() ? Incidence(std::vector<std::array<int, 6>>{}, 0, 0) : Incidence(q.tet_edges, nv, ne);
+  std::vector<char> on_boundary(ne, 0);
+  for (const auto& [e, be] : bedge) on_boundary[static_cast<std::size_t>(e)] = 1;
   // The folded elements among `bad` and those around the nodes in `changed`.
   auto recheck = [&](const std::vector<std::size_t>& changed, const std::vector<std::size_t>& previous) {
     std::vector<std::size_t> candidates = previous;
     for (const std::size_t e : changed)
-      for (int i = start[e]; i < start[e + 1]; ++i) candidates.push_back(static_cast<std::size_t>(around[static_cast<std::size_t>(i)]));
+      for (int i = tets_around.begin(e); i < tets_around.end(e); ++i) candidates.push_back(tets_around.at(i));
     std::sort(candidates.begin(), candidates.end());
     candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
     std::vector<std::size_t> still;
@@ -340,9 +340,10 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
     return still;
   };
 
+  // Curving the inside first: the mid-edge nodes of a folded element's interior edges follow
+  // its curved boundary (descent on a penalty of the Jacobians around each node), so that the
+  // boundary nodes can stay on the true surface.
   if (!bad.empty()) {
-    std::vector<char> interior(ne, 1);
-    for (const auto& [e, be] : bedge) interior[static_cast<std::size_t>(e)] = 0;
     // Around node e: the penalty sum over the elements' evaluation points of
     // (kCurvedRatio - ratio)^2 where the ratio is below kCurvedRatio, and its gradient with
     // respect to the node (a smooth stand-in for the worst ratio: ties do not stall it).
@@ -350,8 +351,8 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
     auto penalty = [&](std::size_t e, Vec* gradient) {
       double sum = 0.0;
       if (gradient) gradient->setZero();
-      for (int i = start[e]; i < start[e + 1]; ++i) {
-        const auto t = static_cast<std::size_t>(around[static_cast<std::size_t>(i)]);
+      for (int i = tets_around.begin(e); i < tets_around.end(e); ++i) {
+        const std::size_t t = tets_around.at(i);
         const std::array<Vec, 10> x = nodes_of(t);
         const double v6 = (x[1] - x[0]).dot((x[2] - x[0]).cross(x[3] - x[0]));
         int local = 0;
@@ -372,8 +373,8 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
       for (const std::size_t t : bad)
         for (int k = 0; k < 6; ++k) {
           const auto e = static_cast<std::size_t>(q.tet_edges[t][static_cast<std::size_t>(k)] - nv);
-          if (!interior[e]) continue;
-          const double len = (mesh.positions[static_cast<std::size_t>(edges[e][0])] - mesh.positions[static_cast<std::size_t>(edges[e][1])]).norm();
+          if (on_boundary[e]) continue;
+          const double len = edge_length(e);
           for (int step = 0; step < kCurveSteps; ++step) {
             Vec g;
             const double before = penalty(e, &g);
@@ -397,7 +398,7 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
     // A moved inside node goes back with the boundary nodes when those are relaxed below.
     for (std::size_t e = 0; e < ne; ++e)
       if (moved[e]) {
-        displacement[e] = q.positions[e] - 0.5 * (mesh.positions[static_cast<std::size_t>(edges[e][0])] + mesh.positions[static_cast<std::size_t>(edges[e][1])]);
+        displacement[e] = q.positions[e] - midpoint(e);
         weight[e] = 1.0;
         ++rep.interior_curved;
       }
@@ -409,14 +410,14 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
   auto relax = [&](std::size_t e, double factor) {
     changed.push_back(e);
     weight[e] *= factor;
-    if (bedge.count(static_cast<int>(e)) > 0) relaxed[e] = 1;
+    if (on_boundary[e]) relaxed[e] = 1;
     apply(e);
   };
   for (int round = 0; round < kRelaxRounds && !bad.empty(); ++round) {
     for (std::size_t t : bad) {
       if (round < kSelectiveRounds) {
         const std::array<Vec, 10> x = nodes_of(t);
-        const double* p = kJacobianPoints[worst_point(x).first];
+        const double* p = kJacobianPoints[worst_point(x)];
         int pick = -1;
         double lowest = 0.0;
         for (int k = 0; k < 6; ++k) {
@@ -447,7 +448,7 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
   rep.relaxed = static_cast<std::size_t>(std::count(relaxed.begin(), relaxed.end(), 1));
   for (std::size_t e = 0; e < ne; ++e)
     if (relaxed[e]) {
-      const double len = (mesh.positions[static_cast<std::size_t>(edges[e][0])] - mesh.positions[static_cast<std::size_t>(edges[e][1])]).norm();
+      const double len = edge_length(e);
       if (len > 0.0) rep.max_relaxed_offset = std::max(rep.max_relaxed_offset, (1.0 - weight[e]) * displacement[e].norm() / len);
     }
   rep.min_jacobian_ratio = min_ratio;
