@@ -173,6 +173,10 @@ nlohmann::json mesh_tree(const skeleton::Tree& input, std::size_t k, std::size_t
       }
   rep["pieces"]["handles"] = handles;  // the whole surface's genus
   rep["pieces"]["joints_with_handles"] = with_handles;
+  nlohmann::json raised = nlohmann::json::array();
+  for (const auto& p : pieces)
+    if (p.kind == core::PieceKind::joint && p.skin_shrink > o.pipeline.joint.shrink) raised.push_back(p.name);
+  rep["pieces"]["joints_with_raised_shrink"] = raised;  // their skins would have bulged
   if (want_surface) {
     t0 = std::chrono::steady_clock::now();
     auto s = std::make_shared<volume::AssembledSurface>();
@@ -197,11 +201,7 @@ nlohmann::json mesh_tree(const skeleton::Tree& input, std::size_t k, std::size_t
     rep["surface"] = {{"vertices", s->mesh.positions.size()}, {"triangles", s->mesh.triangles.size()}};
     if (o.pipeline.parts == Parts::all) {
       // The closed surface's volume against the skeleton's (union of capsules and balls).
-      double enclosed = 0.0;
-      for (const auto& t : s->mesh.triangles)
-        enclosed += s->mesh.positions[static_cast<std::size_t>(t[0])].dot(
-                        s->mesh.positions[static_cast<std::size_t>(t[1])].cross(s->mesh.positions[static_cast<std::size_t>(t[2])])) /
-                    6.0;
+      const double enclosed = core::enclosed_volume(s->mesh);
       const skeleton::UnionVolume uv = skeleton::skeleton_union_volume(model);
       rep["surface"]["enclosed_volume"] = enclosed;
       rep["surface"]["skeleton_union_volume"] = uv.volume;
@@ -332,6 +332,15 @@ CommandRunner add_mesh_command(CLI::App& app) {
       ->check(CLI::Range(6, 400))
       ->group(sizing);
   cmd->add_option("--shrink", o->pipeline.joint.shrink, "Skin surface shrink factor (paper: 0.25)")
+      ->check(CLI::Range(0.05, 0.95))
+      ->group(sizing);
+  cmd->add_option("--max-skin-excess", o->pipeline.joint.max_skin_excess,
+                  "Largest excess of a joint's closed skin over its balls' union volume (0.2: 1.2 x) before "
+                  "its shrink factor is raised in steps of 0.1 (crowded joints bulge at 0.25); 0 keeps --shrink")
+      ->check(CLI::Range(0.0, 10.0))
+      ->group(sizing);
+  cmd->add_option("--max-shrink", o->pipeline.joint.max_shrink,
+                  "Largest shrink factor --max-skin-excess may raise a joint's to")
       ->check(CLI::Range(0.05, 0.95))
       ->group(sizing);
   add_regularize_options(*cmd, o->regularize);

@@ -108,6 +108,7 @@ std::vector<core::Piece> build_pieces(const skeleton::Tree& tree, const skeleton
       try {
         pieces[i] = joint_piece(model, id, joints::build_joint_surface(model, id, joint_options, &info));
         pieces[i].edge_nodes = std::move(info.edge_nodes);
+        pieces[i].skin_shrink = info.shrink;
       } catch (const core::Error& e) {
         errors[i] = e.what();
       }

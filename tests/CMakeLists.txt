@@ -107,9 +107,18 @@ elseif(arbormesh_no_meshio EQUAL 0)
            COMMAND ${ARBORMESH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/volume/synthetic_trees.py $<TARGET_FILE:arbormesh>
                    $<TARGET_FILE:arbormesh-lsystem> ${CMAKE_CURRENT_BINARY_DIR}/scratch/synthetic_folded seeds:17
                    --surface-check $<TARGET_FILE:arbormesh_surface_check>)
+  # The surface issue's hundred synthetic trees (seeds 0-99, 1 to 20 joints after merging):
+  # closed, one piece, outward, tagged, no self-intersection (CGAL), volume within 10% of the
+  # skeleton's union (crowded merged joints raise their shrink, joints/README.md).
+  add_test(NAME ReadBack.HundredSyntheticTreeSurfaces
+           COMMAND ${ARBORMESH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/volume/synthetic_trees.py $<TARGET_FILE:arbormesh>
+                   $<TARGET_FILE:arbormesh-lsystem> ${CMAKE_CURRENT_BINARY_DIR}/scratch/synthetic_hundred 100
+                   --max-joints 20 --surface-check $<TARGET_FILE:arbormesh_surface_check>)
   set_tests_properties(ReadBack.StraightTrunk ReadBack.StraightTrunkGmsh ReadBack.SyntheticTrees
-                       ReadBack.SyntheticTreesFoldedJoints PROPERTIES
-                       PASS_REGULAR_EXPRESSION " 0 failed" TIMEOUT 600)
+                       ReadBack.SyntheticTreesFoldedJoints ReadBack.HundredSyntheticTreeSurfaces PROPERTIES
+                       PASS_REGULAR_EXPRESSION " 0 failed" TIMEOUT 1200)
+  # The longest test (~6 min): started first, so the rest of the suite runs beside it.
+  set_tests_properties(ReadBack.HundredSyntheticTreeSurfaces PROPERTIES COST 10000)
   # Whole-tree surfaces of real files, read back by CGAL: closed, outward, no self-intersection
   # between pieces (walnut has sibling twigs crossing each other further out: pruned).
   add_test(NAME ReadBack.WholeSurfaceRealFiles

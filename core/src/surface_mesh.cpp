@@ -1,10 +1,19 @@
 #include "arbormesh/core/surface_mesh.h"
 
+#include <Eigen/Geometry>
 #include <fstream>
 #include <ios>
 #include <ostream>
 
 namespace arbormesh::core {
+
+double enclosed_volume(const SurfaceMesh& mesh) {
+  double v = 0.0;
+  for (const auto& t : mesh.triangles)
+    v += mesh.positions[static_cast<std::size_t>(t[0])].dot(
+        mesh.positions[static_cast<std::size_t>(t[1])].cross(mesh.positions[static_cast<std::size_t>(t[2])]));
+  return v / 6.0;
+}
 
 void write_off(std::ostream& out, const SurfaceMesh& mesh, const std::string& comment) {
   const std::streamsize precision = out.precision(17);

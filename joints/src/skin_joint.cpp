@@ -16,6 +16,7 @@
 #include <array>
 #include <chrono>
 #include <cstdint>
+#include <cstdio>
 #include <iterator>
 #include <cmath>
 #include <limits>
@@ -26,6 +27,7 @@
 #include "arbormesh/core/log.h"
 #include "arbormesh/core/piece.h"
 #include "arbormesh/joints/surface_checks.h"
+#include "arbormesh/skeleton/union_volume.h"
 #include "mesh_topology.h"
 #include "opening.h"
 #include "remesh.h"
@@ -60,6 +62,8 @@ double seconds_since(Clock::time_point t0) {
 void check_options(const JointOptions& o) {
   auto bad = [](const std::string& what) { throw core::InputError("joint options: " + what); };
   if (!(o.shrink > 0.0 && o.shrink < 1.0)) bad("shrink must be in (0, 1)");
+  if (!(o.max_skin_excess >= 0.0 && o.max_skin_excess <= 10.0)) bad("max_skin_excess must be in [0, 10]");
+  if (!(o.max_shrink > 0.0 && o.max_shrink < 1.0)) bad("max_shrink must be in (0, 1)");
   if (o.subdivisions < 0 || o.subdivisions > 4) bad("subdivisions must be in [0, 4]");
   if (!(o.size_gradation > 0.0 && o.size_gradation <= 1.0)) bad("size_gradation must be in (0, 1]");
   if (!(o.max_edge_ratio >= 0.1 && o.max_edge_ratio <= 10.0)) bad("max_edge_ratio must be in [0.1, 10]");
@@ -67,6 +71,16 @@ void check_options(const JointOptions& o) {
   if (o.remesh_iterations < 1 || o.remesh_iterations > 50) bad("remesh_iterations must be in [1, 50]");
   if (!(o.collar_length > 0.0 && o.collar_length <= 1.0)) bad("collar_length must be in (0, 1]");
   if (!(o.max_port_deviation >= 0.0 && o.max_port_deviation <= 2.0)) bad("max_port_deviation must be in [0, 2]");
+}
+
+/// Step of the shrink factor where a joint's skin bulges (JointOptions::max_skin_excess).
+constexpr double kShrinkStep = 0.1;
+
+/// Three significant digits, for log lines.
+std::string format_ratio(double x) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3g", x);
+  return text;
 }
 
 std::string joint_name(const skeleton::ModelJoint& j) {
@@ -515,23 +529,39 @@ Attempt scored(Candidate built, const std::vector<core::Port>& ports) {
 }
 
 /// Skin -> openings -> the two remeshing routes, from one CGAL skin mesh with `subdivisions`
-/// steps. @throws core::MeshingError when no route gives a surface
-Attempt build_from_skin(const std::vector<detail::SkinBall>& balls, const std::vector<PortFrame>& ports,
-                        const Frame& frame, const skeleton::TreeModel& model, const JointOptions& options,
-                        int subdivisions, const std::string& who, JointSurfaceInfo& inf) {
+/// steps, at the shrink factor inf.shrink, which this raises (see JointOptions::max_skin_excess)
+/// while the closed skin encloses more than (1 + max_skin_excess) x `balls_volume`, the union
+/// of the balls. @throws core::MeshingError when no route gives a surface
+Attempt build_from_skin(const std::vector<detail::SkinBall>& balls, double balls_volume,
+                        const std::vector<PortFrame>& ports, const Frame& frame, const skeleton::TreeModel& model,
+                        const JointOptions& options, int subdivisions, const std::string& who,
+                        JointSurfaceInfo& inf) {
   // --- skin
   auto t0 = Clock::now();
   detail::SkinMeshes skin;
-  try {
-    skin = detail::mesh_skin_surface(balls, options.shrink, subdivisions);
-  } catch (const core::ExternalToolError& e) {
-    throw core::ExternalToolError(who + ": " + e.what());
+  for (;;) {
+    try {
+      skin = detail::SkinMeshes();  // a bulging skin goes before the next is built
+      skin = detail::mesh_skin_surface(balls, inf.shrink, subdivisions);
+    } catch (const core::ExternalToolError& e) {
+      throw core::ExternalToolError(who + ": " + e.what());
+    }
+    inf.skin_attempts += skin.attempts;
+    inf.skin_volume_ratio = balls_volume > 0.0 ? core::enclosed_volume(skin.fine) / balls_volume : 0.0;
+    if (options.max_skin_excess <= 0.0 || inf.skin_volume_ratio <= 1.0 + options.max_skin_excess ||
+        inf.shrink >= options.max_shrink)
+      break;
+    const double raised = std::min(options.max_shrink, inf.shrink + kShrinkStep);
+    core::log_info("joints", who + ": the skin encloses " + format_ratio(inf.skin_volume_ratio) +
+                                 " x its balls' volume at shrink " + format_ratio(inf.shrink) +
+                                 " (limit " + format_ratio(1.0 + options.max_skin_excess) + "); shrink raised to " +
+                                 format_ratio(raised));
+    inf.shrink = raised;
   }
   if (options.keep_stages) {
     inf.skin = skin.coarse;
     for (Eigen::Vector3d& x : inf.skin.positions) x = frame.to_model(x);
   }
-  inf.skin_attempts += skin.attempts;
   inf.seconds_skin += seconds_since(t0);
 
   // --- openings
@@ -691,6 +721,8 @@ core::SurfaceMesh build_joint_surface(const skeleton::TreeModel& model, int join
   frame.origin /= static_cast<double>(joint.balls.size());
   frame.scale = std::ldexp(1.0, -static_cast<int>(std::lround(std::log2(r_min))));
 
+  inf.shrink = options.shrink;
+  const double balls_volume = skeleton::balls_union_volume(joint.balls).volume * std::pow(frame.scale, 3);
   std::vector<detail::SkinBall> balls;
   balls.reserve(joint.balls.size());
   for (const skeleton::Ball& b : joint.balls) balls.push_back({frame.to_local(b.centre), b.radius * frame.scale});
@@ -723,7 +755,7 @@ core::SurfaceMesh build_joint_surface(const skeleton::TreeModel& model, int join
   const int last = std::min(4, options.subdivisions + 1);
   for (int subdivisions = options.subdivisions; subdivisions <= last && best.score != 0; ++subdivisions) {
     try {
-      Attempt a = build_from_skin(balls, ports, frame, model, options, subdivisions, who, inf);
+      Attempt a = build_from_skin(balls, balls_volume, ports, frame, model, options, subdivisions, who, inf);
       if (a.better_than(best)) best = std::move(a);
     } catch (const core::MeshingError& e) {
       if (failure.empty()) failure = e.what();

@@ -259,15 +259,6 @@ core::SurfaceMesh to_surface_mesh(const Polyhedron& p) {
   return m;
 }
 
-/// Six times the signed volume enclosed by a closed triangle mesh.
-double signed_volume6(const core::SurfaceMesh& m) {
-  double v = 0.0;
-  for (const auto& t : m.triangles)
-    v += m.positions[static_cast<std::size_t>(t[0])].dot(
-        m.positions[static_cast<std::size_t>(t[1])].cross(m.positions[static_cast<std::size_t>(t[2])]));
-  return v;
-}
-
 /// Renumbers vertices in lexicographic order of their coordinates and sorts the faces (each
 /// rotated to start at its smallest vertex), permuting `per_face` alike. Not what makes the
 /// output deterministic (that is the address-ordered arena above: without it the vertex
@@ -361,10 +352,10 @@ SkinMeshes mesh_skin_surface(const std::vector<SkinBall>& balls, double shrink, 
         out.fine_cell.push_back(std::max(0, cell_index.find(&*f->tmc_ch)));
       }
       // Marching tetrahedra orients facets consistently; make them face outwards.
-      if (signed_volume6(out.fine) < 0.0) flip_all(out.fine);
+      if (core::enclosed_volume(out.fine) < 0.0) flip_all(out.fine);
       canonicalize(out.fine, &out.fine_cell);
       if (subdivisions > 0) {
-        if (signed_volume6(out.coarse) < 0.0) flip_all(out.coarse);
+        if (core::enclosed_volume(out.coarse) < 0.0) flip_all(out.coarse);
         canonicalize(out.coarse, nullptr);
       } else {
         out.coarse = out.fine;  // no subdivision: the same mesh

@@ -92,15 +92,8 @@ struct Grid {
   }
 };
 
-}  // namespace
-
-UnionVolume skeleton_union_volume(const TreeModel& model, int samples, std::uint64_t seed) {
-  std::vector<Capsule> shapes;
-  for (const ModelBranch& b : model.branches)
-    for (std::size_t i = 0; i + 1 < b.path.size(); ++i)
-      shapes.push_back({b.path[i], b.path[i + 1], 0.5 * (b.path_radius[i] + b.path_radius[i + 1])});
-  for (const ModelJoint& j : model.joints)
-    for (const Ball& ball : j.balls) shapes.push_back({ball.centre, ball.centre, ball.radius});
+/// Ownership sampling over `shapes` (see union_volume.h).
+UnionVolume union_of(const std::vector<Capsule>& shapes, int samples, std::uint64_t seed) {
   UnionVolume out;
   if (shapes.empty()) return out;
 
@@ -155,6 +148,25 @@ UnionVolume skeleton_union_volume(const TreeModel& model, int samples, std::uint
   }
   out.std_error = std::sqrt(var);
   return out;
+}
+
+}  // namespace
+
+UnionVolume skeleton_union_volume(const TreeModel& model, int samples, std::uint64_t seed) {
+  std::vector<Capsule> shapes;
+  for (const ModelBranch& b : model.branches)
+    for (std::size_t i = 0; i + 1 < b.path.size(); ++i)
+      shapes.push_back({b.path[i], b.path[i + 1], 0.5 * (b.path_radius[i] + b.path_radius[i + 1])});
+  for (const ModelJoint& j : model.joints)
+    for (const Ball& ball : j.balls) shapes.push_back({ball.centre, ball.centre, ball.radius});
+  return union_of(shapes, samples, seed);
+}
+
+UnionVolume balls_union_volume(const std::vector<Ball>& balls, int samples, std::uint64_t seed) {
+  std::vector<Capsule> shapes;
+  shapes.reserve(balls.size());
+  for (const Ball& ball : balls) shapes.push_back({ball.centre, ball.centre, ball.radius});
+  return union_of(shapes, samples, seed);
 }
 
 }  // namespace arbormesh::skeleton

@@ -307,6 +307,48 @@ TEST(SkinJoint, DegenerateSymmetricLayouts) {
   EXPECT_EQ(check_joint(model, 0), "") << "balls on a line";
 }
 
+/// Many thin branches leaving close together (the crown of a pollarded or pruned stem): at the
+/// paper's shrink 0.25 the skin fills the crotches between them into one lump. The joint's
+/// shrink is raised until its closed skin encloses at most 1.2 x its balls' union (or reaches
+/// max_shrink), and the surface is still valid, rings exact.
+test::JointSpec crowded_crown() {
+  test::JointSpec s;
+  s.name = "crowded crown";
+  test::BranchingPoint p;
+  p.directions.push_back(Eigen::Vector3d(0, 0, -1));
+  p.radii.push_back(1.0);
+  constexpr int kChildren = 10;
+  for (int i = 0; i < kChildren; ++i) {
+    const double a = 2.0 * 3.14159265358979323846 * i / kChildren;
+    p.directions.push_back(Eigen::Vector3d(0.4 * std::cos(a), 0.4 * std::sin(a), 1.0));
+    p.radii.push_back(0.3);
+  }
+  s.points.push_back(p);
+  return s;
+}
+
+TEST(SkinJoint, CrowdedJointRaisesItsShrinkSoTheSkinDoesNotBulge) {
+  const auto model = test::make_joint_model(crowded_crown());
+  joints::JointOptions paper;
+  paper.max_skin_excess = 0.0;  // the paper's constant shrink
+  joints::JointSurfaceInfo at_paper, raised;
+  joints::build_joint_surface(model, 0, paper, &at_paper);
+  EXPECT_EQ(at_paper.shrink, 0.25);
+  EXPECT_GT(at_paper.skin_volume_ratio, 1.2) << "the test joint does not bulge at shrink 0.25";
+
+  const joints::JointOptions defaults;
+  joints::build_joint_surface(model, 0, defaults, &raised);
+  EXPECT_GT(raised.shrink, 0.25);
+  EXPECT_LE(raised.shrink, defaults.max_shrink);
+  EXPECT_TRUE(raised.skin_volume_ratio <= 1.2 || raised.shrink == defaults.max_shrink)
+      << "ratio " << raised.skin_volume_ratio << " at shrink " << raised.shrink;
+  EXPECT_LT(raised.skin_volume_ratio, at_paper.skin_volume_ratio);
+  EXPECT_GE(raised.skin_volume_ratio, 0.95) << "the skin contains its balls' union (up to CGAL's chords)";
+  EXPECT_EQ(check_joint(model, 0, nullptr, defaults), "");
+  std::cout << "crowded joint: skin / balls " << at_paper.skin_volume_ratio << " at shrink 0.25, "
+            << raised.skin_volume_ratio << " at " << raised.shrink << "\n";
+}
+
 TEST(SkinJoint, RejectsBadArguments) {
   const auto model = test::make_joint_model(y_fork(1.0));
   EXPECT_THROW(joints::build_joint_surface(model, 1), core::InputError);
@@ -314,6 +356,9 @@ TEST(SkinJoint, RejectsBadArguments) {
   joints::JointOptions bad;
   bad.shrink = 1.5;
   EXPECT_THROW(joints::build_joint_surface(model, 0, bad), core::InputError);
+  joints::JointOptions below;
+  below.max_shrink = 1.0;  // the union of the balls: not a smooth skin
+  EXPECT_THROW(joints::build_joint_surface(model, 0, below), core::InputError);
 }
 
 TEST(SkinJoint, Deterministic) {

@@ -8,6 +8,7 @@
 #include <tbb/global_control.h>
 
 #include <cmath>
+#include <vector>
 
 #include "lsystem_tree.h"
 #include "sketch_tree.h"
@@ -65,4 +66,15 @@ TEST(UnionVolume, SmallBallsInsideAThickCapsuleAddNothingOnAnyNumberOfThreads) {
   EXPECT_EQ(all.volume, skeleton::skeleton_union_volume(alone, 512).volume);
   tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
   EXPECT_EQ(all.volume, skeleton::skeleton_union_volume(model, 512).volume);
+}
+
+TEST(UnionVolume, TwoOverlappingBallsMatchTheLensFormula) {
+  // Two unit balls d apart: 2 x (4/3 pi) minus the lens pi (4 + d)(2 - d)^2 / 12.
+  const double d = 1.2;
+  const std::vector<skeleton::Ball> balls{{{0, 0, 0}, 1.0, true, 0}, {{d, 0, 0}, 1.0, false, -1}};
+  const auto v = skeleton::balls_union_volume(balls, 20000);
+  const double exact = 8.0 / 3.0 * M_PI - M_PI * (4.0 + d) * (2.0 - d) * (2.0 - d) / 12.0;
+  EXPECT_NEAR(v.volume, exact, 4.0 * v.std_error);
+  EXPECT_NEAR(v.sum, 8.0 / 3.0 * M_PI, 1e-12);
+  EXPECT_LT(v.std_error, 0.01 * exact);
 }

@@ -82,7 +82,7 @@ def main():
     extra = [a for a in rest if a != "--volume"]
     os.makedirs(work, exist_ok=True)
     import meshio
-    handled = 0
+    handled = raised = 0
     for seed in seeds:
         joints = 1 + (seed * 7) % max_joints
         tag = "seed %d (%d joints)" % (seed, joints)
@@ -106,6 +106,7 @@ def main():
         rep = json.load(open(stem + ".json"))["trees"][0]
         handles = rep["pieces"]["handles"]
         handled += handles > 0
+        raised += len(rep["pieces"].get("joints_with_raised_shrink", []))
         vol = check_surface(tag, ply.points, tris, kind, handles)
         if tool:
             c = subprocess.run([tool, stem + ".ply"], capture_output=True, text=True)
@@ -120,7 +121,7 @@ def main():
                            np.cross(p[tets[:, 2]] - p[tets[:, 0]], p[tets[:, 3]] - p[tets[:, 0]])) / 6.0
             check(tv.min() > 0, "%s: every tetrahedron has a positive volume" % tag)
             check(abs(tv.sum() / vol - 1) < 1e-9, "%s: meshed volume %.12g == surface volume %.12g" % (tag, tv.sum(), vol))
-    print("%d trees, %d with handles at a joint" % (len(seeds), handled))
+    print("%d trees, %d with handles at a joint, %d joints with a raised shrink" % (len(seeds), handled, raised))
 
 
 if __name__ == "__main__":

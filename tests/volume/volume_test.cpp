@@ -90,13 +90,6 @@ SplitTrunk split_trunk(double length, double radius, int n) {
   return st;
 }
 
-double enclosed_volume(const core::SurfaceMesh& s) {
-  double v = 0;
-  for (const auto& t : s.triangles)
-    v += s.positions[t[0]].dot(s.positions[t[1]].cross(s.positions[t[2]])) / 6.0;
-  return v;
-}
-
 }  // namespace
 
 TEST(Tetrahedralize, KeepsTheBoundaryAndTheVolume) {
@@ -107,7 +100,7 @@ TEST(Tetrahedralize, KeepsTheBoundaryAndTheVolume) {
   const auto c = volume::check_conformity(m);
   EXPECT_TRUE(c.ok()) << c.nonconforming_faces << " bad faces, " << c.inverted << " inverted";
   EXPECT_EQ(m.boundary.size(), trunk.surface.triangles.size());
-  EXPECT_NEAR(c.volume / enclosed_volume(trunk.surface), 1.0, 1e-9);
+  EXPECT_NEAR(c.volume / core::enclosed_volume(trunk.surface), 1.0, 1e-9);
   // The surface vertices come first, unchanged.
   for (std::size_t i = 0; i < trunk.surface.positions.size(); ++i) ASSERT_TRUE(m.positions[i] == trunk.surface.positions[i]);
   std::size_t base = 0;
@@ -158,7 +151,7 @@ TEST(Stitching, TwoPiecesSharingAPortBecomeOneConformingSolid) {
   for (int t : m.tet_tags) (t == 0 ? t0 : t1) += 1;
   EXPECT_GT(t0, 0u);
   EXPECT_GT(t1, 0u);
-  const double v = enclosed_volume(st.pieces[0].surface) + enclosed_volume(st.pieces[1].surface);
+  const double v = core::enclosed_volume(st.pieces[0].surface) + core::enclosed_volume(st.pieces[1].surface);
   // Each open piece's "enclosed volume" misses its disk's cone from the origin; the disk lies
   // in a plane through the axis' point (0, 0, 1) and the two cones cancel.
   EXPECT_NEAR(c.volume / v, 1.0, 1e-9);
@@ -216,7 +209,7 @@ TEST_P(BothMeshers, KeepTheBoundaryStitchAndAreThreadCountIndependent) {
   const auto c = volume::check_conformity(a);
   EXPECT_TRUE(c.ok());
   EXPECT_EQ(a.boundary.size(), trunk.surface.triangles.size());
-  EXPECT_NEAR(c.volume / enclosed_volume(trunk.surface), 1.0, 1e-9);
+  EXPECT_NEAR(c.volume / core::enclosed_volume(trunk.surface), 1.0, 1e-9);
   EXPECT_EQ(volume::measure_quality(a).below_5deg, 0u);
 
   const SplitTrunk st = split_trunk(2.0, 0.1, 12);

@@ -32,6 +32,9 @@ struct Piece {
   int branch_order = 0;
   double radius = 0.0;  ///< representative radius (branch radius, or the joint's largest port)
   Eigen::Vector3d fibre = Eigen::Vector3d::UnitZ();  ///< representative fibre direction
+  /// Joints: the skin shrink factor used (above the option's where the skin would have bulged,
+  /// see joints::JointOptions::max_skin_excess); 0 for branches.
+  double skin_shrink = 0.0;
   /// Empty, or per surface face the points of the true surface (the exact skin of a joint) on
   /// its edges (0,1) (1,2) (2,0), for the mid-edge nodes of second-order elements; NaN where
   /// the piece gives none.

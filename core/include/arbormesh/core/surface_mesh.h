@@ -21,6 +21,10 @@ struct SurfaceMesh {
   std::size_t num_faces() const { return triangles.size(); }
 };
 
+/// The signed volume a closed, consistently oriented mesh encloses (positive for outward
+/// faces); for an open mesh, the signed volume of the cone from the origin over its faces.
+double enclosed_volume(const SurfaceMesh& mesh);
+
 /// Writes `mesh` as ASCII OFF with 17 significant digits, with `comment` (when not empty) as a
 /// `#` line after the header keyword. The one OFF writer: surface output (volume/writers.h)
 /// and diagnostics (--debug-dir) both use it.

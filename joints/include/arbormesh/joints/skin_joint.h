@@ -17,6 +17,15 @@ namespace arbormesh::joints {
 struct JointOptions {
   /// Skin shrink factor s in (0, 1): smaller blends balls more widely. Paper §4.1.1: 0.25.
   double shrink = 0.25;
+  /// Largest accepted excess of the closed skin's volume over the union of the joint's balls,
+  /// as a fraction. Where many branches leave a merged joint close together, the skin at the
+  /// paper's shrink fills the crotches between them into one lump (synthetic seed 27: 1.32 x
+  /// its balls); beyond the bound the joint's shrink factor is raised (towards 1, the union of
+  /// the balls itself) in steps of 0.1, up to max_shrink. 0 disables. [0, 10].
+  double max_skin_excess = 0.2;
+  /// Largest shrink factor max_skin_excess may raise a joint's to (none is raised when it is
+  /// not above `shrink`). (0, 1).
+  double max_shrink = 0.5;
   /// CGAL subdivision steps of the reference skin mesh the remesher projects onto; each step
   /// quarters the triangles and halves the chordal error (2 steps: ~1% of a ball radius).
   /// [0, 4]. 0 by default: the remesher's projection (closest point on this mesh) costs about
@@ -52,6 +61,10 @@ struct JointOptions {
 /// What happened while building one joint surface (for reports and tests).
 struct JointSurfaceInfo {
   int balls = 0;
+  /// The shrink factor of the skin (JointOptions::shrink, or raised by max_skin_excess), and
+  /// the closed skin's volume over its balls' union (CGAL's mesh against a Monte Carlo estimate).
+  double shrink = 0.0;
+  double skin_volume_ratio = 0.0;
   int skin_attempts = 0;          ///< CGAL runs needed (perturbation retries + 1)
   int skin_triangles = 0;         ///< triangles of the reference skin mesh
   /// Surfaces built and checked: 1 when the first remeshing route passes; more when the

@@ -21,4 +21,7 @@ struct UnionVolume {
 /// on any number of threads (each shape has a generator of its own).
 UnionVolume skeleton_union_volume(const TreeModel& model, int samples = 256, std::uint64_t seed = 1);
 
+/// The same estimate for the union of a set of balls (a joint's, against its skin's volume).
+UnionVolume balls_union_volume(const std::vector<Ball>& balls, int samples = 256, std::uint64_t seed = 1);
+
 }  // namespace arbormesh::skeleton
