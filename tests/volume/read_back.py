@@ -31,11 +31,30 @@ def tet_volumes(points, tets):
     return np.einsum("ij,ij->i", a, np.cross(b, c)) / 6.0
 
 
+def min_dihedral_deg(points, tets):
+    """Smallest dihedral angle of each tetrahedron, degrees (from its four face normals)."""
+    p = points[tets]
+    normals = []
+    for k in range(4):
+        a, b, c = (p[:, (k + i) % 4] for i in (1, 2, 3))
+        n = np.cross(b - a, c - a)
+        n *= np.sign(np.einsum("ij,ij->i", n, a - p[:, k]))[:, None]  # away from the opposite corner
+        normals.append(n / np.linalg.norm(n, axis=1)[:, None])
+    angles = [180.0 - np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", normals[i], normals[j]), -1, 1)))
+              for i in range(4) for j in range(i + 1, 4)]
+    return np.min(angles, axis=0)
+
+
 def main():
     exe, inp, work = sys.argv[1:4]
     extra = sys.argv[4:]
     also_binary = "--also-binary" in extra
     extra = [a for a in extra if a != "--also-binary"]
+    max_slivers = None
+    if "--max-slivers" in extra:
+        i = extra.index("--max-slivers")
+        max_slivers = int(extra[i + 1])
+        extra = extra[:i] + extra[i + 2:]
     os.makedirs(work, exist_ok=True)
     stem = os.path.join(work, "mesh")
     cmd = [exe, "mesh", inp, "-o", stem + ".msh", "-o", stem + ".vtu", "-o", stem + ".ply",
@@ -86,6 +105,12 @@ def main():
     used = np.zeros(len(pts), bool)
     used[tets.ravel()] = True
     check(used.all(), "no unused node")
+    # Slivers, counted here from the file: the report's count, and at most --max-slivers.
+    slivers = int((min_dihedral_deg(pts, tets) < 5.0).sum())
+    check(slivers == report["trees"][0]["quality"]["tets_below_5deg"],
+          "%d tetrahedra below 5 degrees, as the report says" % slivers)
+    if max_slivers is not None:
+        check(slivers <= max_slivers, "%d tetrahedra below 5 degrees (at most %d)" % (slivers, max_slivers))
     # Volume against the written surface (independent file).
     sp = ply.points
     st = np.concatenate([c.data for c in ply.cells if c.type == "triangle"])

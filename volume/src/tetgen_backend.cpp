@@ -14,6 +14,7 @@
 
 #include "arbormesh/core/error.h"
 #include "arbormesh/core/log.h"
+#include "arbormesh/volume/quality.h"
 #include "tetgen_backend.h"
 
 namespace arbormesh::volume::detail {
@@ -126,18 +127,122 @@ std::optional<core::TetMesh> checked_tet_mesh(const core::SurfaceMesh& s, std::v
   return m;
 }
 
-std::optional<core::TetMesh> run_tetgen(const core::SurfaceMesh& s, const std::string& switches, std::string& why) {
-  tetgenio in, out;
+namespace {
+
+/// A tetrahedron with a dihedral angle under this is a sliver (the volume issue: none below 5
+/// degrees with the default settings).
+constexpr double kSliverDeg = 5.0;
+/// Re-runs of TetGen with points added at the slivers left by the previous run.
+constexpr int kSliverRounds = 4;
+/// Where an added point goes: this fraction of the sliver's mean edge length inside, halved
+/// until the point lies in a tetrahedron around the sliver, at most kInsideTries times.
+constexpr double kInwardOffset = 0.3;
+constexpr int kInsideTries = 4;
+
+std::vector<std::size_t> slivers_of(const core::TetMesh& m) {
+  std::vector<std::size_t> out;
+  for (std::size_t t = 0; t < m.tets.size(); ++t) {
+    double lo = 0.0, hi = 0.0;
+    dihedral_range_deg(m, t, lo, hi);
+    if (lo < kSliverDeg) out.push_back(t);
+  }
+  return out;
+}
+
+bool contains(const core::TetMesh& m, std::size_t t, const Eigen::Vector3d& x) {
+  const auto& e = m.tets[t];
+  const Eigen::Vector3d p[4] = {m.positions[static_cast<std::size_t>(e[0])], m.positions[static_cast<std::size_t>(e[1])],
+                                m.positions[static_cast<std::size_t>(e[2])], m.positions[static_cast<std::size_t>(e[3])]};
+  const double whole = (p[1] - p[0]).dot((p[2] - p[0]).cross(p[3] - p[0]));
+  for (int k = 0; k < 4; ++k) {
+    Eigen::Vector3d q[4] = {p[0], p[1], p[2], p[3]};
+    q[k] = x;
+    if ((q[1] - q[0]).dot((q[2] - q[0]).cross(q[3] - q[0])) < 1e-9 * whole) return false;
+  }
+  return true;
+}
+
+/// Points just inside each sliver. With -Y TetGen may not split a boundary face, so a flat
+/// tetrahedron whose corners all lie on the surface (two nearly coplanar bark triangles and
+/// the tetrahedron between them, or four bark vertices across a thin part) survives its
+/// refinement; a point inside it, given before the Delaunay tetrahedralization (-i), is in its
+/// circumsphere, so the surface triangles there are joined to that point instead. Each point
+/// goes from the sliver's centroid inwards (along the inward normals of its bark faces, or of
+/// the surface at its corners) and is kept only where it lies inside a tetrahedron around the
+/// sliver, away from that tetrahedron's corners.
+std::vector<Eigen::Vector3d> sliver_points(const core::TetMesh& m, const core::SurfaceMesh& s,
+                                           const std::vector<std::size_t>& slivers) {
+  const std::size_t n_in = s.positions.size();
+  std::vector<Eigen::Vector3d> normal(n_in, Eigen::Vector3d::Zero());  // outward, area-weighted
+  for (const auto& f : s.triangles) {
+    const Eigen::Vector3d& a = s.positions[static_cast<std::size_t>(f[0])];
+    const Eigen::Vector3d n = (s.positions[static_cast<std::size_t>(f[1])] - a).cross(s.positions[static_cast<std::size_t>(f[2])] - a);
+    for (int v : f) normal[static_cast<std::size_t>(v)] += n;
+  }
+  // Tetrahedra around each vertex of a sliver.
+  std::vector<char> wanted(m.positions.size(), 0);
+  for (std::size_t t : slivers)
+    for (int v : m.tets[t]) wanted[static_cast<std::size_t>(v)] = 1;
+  std::vector<std::vector<std::size_t>> around(m.positions.size());
+  for (std::size_t t = 0; t < m.tets.size(); ++t)
+    for (int v : m.tets[t])
+      if (wanted[static_cast<std::size_t>(v)]) around[static_cast<std::size_t>(v)].push_back(t);
+
+  std::vector<Eigen::Vector3d> out;
+  for (std::size_t t : slivers) {
+    const auto& e = m.tets[t];
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero(), inward = Eigen::Vector3d::Zero();
+    double length = 0.0;
+    for (int i = 0; i < 4; ++i) {
+      const Eigen::Vector3d& p = m.positions[static_cast<std::size_t>(e[static_cast<std::size_t>(i)])];
+      centre += 0.25 * p;
+      for (int j = i + 1; j < 4; ++j) length += (p - m.positions[static_cast<std::size_t>(e[static_cast<std::size_t>(j)])]).norm() / 6.0;
+      if (static_cast<std::size_t>(e[static_cast<std::size_t>(i)]) < n_in) inward -= normal[static_cast<std::size_t>(e[static_cast<std::size_t>(i)])];
+    }
+    if (inward.norm() > 0.0) inward.normalize();
+    std::vector<std::size_t> near;
+    for (int v : e) near.insert(near.end(), around[static_cast<std::size_t>(v)].begin(), around[static_cast<std::size_t>(v)].end());
+    std::sort(near.begin(), near.end());
+    near.erase(std::unique(near.begin(), near.end()), near.end());
+    double offset = kInwardOffset * length;
+    for (int attempt = 0; attempt < kInsideTries; ++attempt, offset *= 0.5) {
+      const Eigen::Vector3d x = centre + offset * inward;
+      const auto in = std::find_if(near.begin(), near.end(), [&](std::size_t k) { return contains(m, k, x); });
+      if (in == near.end()) continue;
+      bool clear = true;
+      for (int v : m.tets[*in])
+        clear = clear && (m.positions[static_cast<std::size_t>(v)] - x).norm() > 0.1 * length;
+      if (clear) {
+        out.push_back(x);
+        break;
+      }
+    }
+  }
+  return out;
+}
+
+std::optional<core::TetMesh> tetgen_once(const core::SurfaceMesh& s, const std::string& switches,
+                                         const std::vector<Eigen::Vector3d>& added, std::string& why) {
+  tetgenio in, out, add;
   surface_to_tetgenio(s, in);
-  std::vector<char> sw(switches.begin(), switches.end());
+  std::string all = switches;
+  if (!added.empty()) {
+    all += 'i';
+    add.firstnumber = 0;
+    add.numberofpoints = static_cast<int>(added.size());
+    add.pointlist = new REAL[3 * added.size()];
+    for (std::size_t i = 0; i < added.size(); ++i)
+      for (int k = 0; k < 3; ++k) add.pointlist[3 * i + static_cast<std::size_t>(k)] = added[i][k];
+  }
+  std::vector<char> sw(all.begin(), all.end());
   sw.push_back('\0');
   tetgenbehavior b;
   if (!b.parse_commandline(sw.data())) {
-    why = "bad TetGen switches '" + switches + "'";
+    why = "bad TetGen switches '" + all + "'";
     return std::nullopt;
   }
   try {
-    ::tetrahedralize(&b, &in, &out);
+    ::tetrahedralize(&b, &in, &out, added.empty() ? nullptr : &add);
   } catch (int code) {
     why = "TetGen: " + tetgen_error_text(code);
     return std::nullopt;
@@ -153,6 +258,34 @@ std::optional<core::TetMesh> run_tetgen(const core::SurfaceMesh& s, const std::s
   for (std::size_t t = 0; t < tets.size(); ++t)
     for (int k = 0; k < 4; ++k) tets[t][static_cast<std::size_t>(k)] = out.tetrahedronlist[4 * t + static_cast<std::size_t>(k)];
   return checked_tet_mesh(s, std::move(points), std::move(tets), "TetGen", why);
+}
+
+}  // namespace
+
+std::optional<core::TetMesh> run_tetgen(const core::SurfaceMesh& s, const std::string& switches, std::string& why) {
+  std::optional<core::TetMesh> best = tetgen_once(s, switches, {}, why);
+  if (!best) return best;
+  // Slivers TetGen leaves on the boundary: run again with points inside them (and inside the
+  // slivers of that run, the points accumulating), keep the run with the fewest. Deterministic:
+  // the points depend only on the previous run.
+  std::vector<std::size_t> slivers = slivers_of(*best);
+  std::size_t fewest = slivers.size();
+  std::optional<core::TetMesh> current = best;
+  std::vector<Eigen::Vector3d> added;
+  for (int round = 0; round < kSliverRounds && !slivers.empty(); ++round) {
+    const std::vector<Eigen::Vector3d> more = sliver_points(*current, s, slivers);
+    if (more.empty()) break;
+    added.insert(added.end(), more.begin(), more.end());
+    std::string ignored;
+    current = tetgen_once(s, switches, added, ignored);
+    if (!current) break;
+    slivers = slivers_of(*current);
+    if (slivers.size() < fewest) {
+      fewest = slivers.size();
+      best = current;
+    }
+  }
+  return best;
 }
 
 }  // namespace arbormesh::volume::detail
