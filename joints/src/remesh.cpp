@@ -76,6 +76,10 @@ constexpr double kHalfedgeCollapse = 0.8;
 
 Vec tri_normal(const Vec& a, const Vec& b, const Vec& c) { return (b - a).cross(c - a); }
 
+/// Two neighbouring faces whose normals are further apart than this are folded onto each
+/// other (repair_folds): 120 degrees.
+constexpr double kFoldTurn = 2.0 * 3.14159265358979323846 / 3.0;
+
 class Remesher {
  public:
   Remesher(const core::SurfaceMesh& initial, const std::vector<char>& fixed, const SkinProjector& surface,
@@ -468,6 +472,18 @@ class Remesher {
     for (int round = 0; round < 3; ++round) {
       std::vector<std::pair<FaceIndex, FaceIndex>> pairs;
       CGAL::Polygon_mesh_processing::self_intersections(mesh_, std::back_inserter(pairs));
+      // Neighbours folded onto each other (their normals more than kFoldTurn apart) do not
+      // cross, but no smooth skin turns that sharply between two faces, and TetGen can only
+      // put a flat tetrahedron into such a crease.
+      for (const EdgeIndex e : mesh_.edges()) {
+        if (mesh_.is_border(e)) continue;
+        const HalfedgeIndex h = mesh_.halfedge(e);
+        const FaceIndex f = mesh_.face(h), g = mesh_.face(mesh_.opposite(h));
+        const HalfedgeIndex hf = mesh_.halfedge(f), hg = mesh_.halfedge(g);
+        const Vec nf = tri_normal(pos(mesh_.source(hf)), pos(mesh_.target(hf)), pos(mesh_.target(mesh_.next(hf))));
+        const Vec ng = tri_normal(pos(mesh_.source(hg)), pos(mesh_.target(hg)), pos(mesh_.target(mesh_.next(hg))));
+        if (nf.dot(ng) < std::cos(kFoldTurn) * nf.norm() * ng.norm()) pairs.emplace_back(f, g);
+      }
       if (pairs.empty()) return;
       std::vector<char> mark(mesh_.number_of_vertices() + mesh_.number_of_removed_vertices(), 0);
       for (const auto& [f, g] : pairs)
