@@ -270,19 +270,22 @@ std::optional<core::TetMesh> run_tetgen(const core::SurfaceMesh& s, const std::s
   // the points depend only on the previous run.
   std::vector<std::size_t> slivers = slivers_of(*best);
   std::size_t fewest = slivers.size();
-  std::optional<core::TetMesh> current = best;
+  std::optional<core::TetMesh> last;  // the latest re-run when it is not the best (no copies)
   std::vector<Eigen::Vector3d> added;
   for (int round = 0; round < kSliverRounds && !slivers.empty(); ++round) {
-    const std::vector<Eigen::Vector3d> more = sliver_points(*current, s, slivers);
+    const std::vector<Eigen::Vector3d> more = sliver_points(last ? *last : *best, s, slivers);
     if (more.empty()) break;
     added.insert(added.end(), more.begin(), more.end());
     std::string ignored;
-    current = tetgen_once(s, switches, added, ignored);
-    if (!current) break;
-    slivers = slivers_of(*current);
+    std::optional<core::TetMesh> next = tetgen_once(s, switches, added, ignored);
+    if (!next) break;
+    slivers = slivers_of(*next);
     if (slivers.size() < fewest) {
       fewest = slivers.size();
-      best = current;
+      best = std::move(next);
+      last.reset();
+    } else {
+      last = std::move(next);
     }
   }
   return best;
