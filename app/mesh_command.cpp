@@ -219,7 +219,8 @@ nlohmann::json mesh_tree(const skeleton::Tree& input, std::size_t k, std::size_t
       throw core::InputError("--parts " + o.parts + " writes surfaces only (.obj, .ply, .stl, .off)");
     t0 = std::chrono::steady_clock::now();
     auto output = std::make_shared<volume::VolumeOutput>();
-    output->mesh = volume::mesh_volume(pieces, model.ports, o.volume);
+    std::vector<std::string> fallbacks;
+    output->mesh = volume::mesh_volume(pieces, model.ports, o.volume, &fallbacks);
     const core::TetMesh* mesh = &output->mesh;
     times.add("tetrahedralize", seconds_since(t0));
     t0 = std::chrono::steady_clock::now();
@@ -230,7 +231,8 @@ nlohmann::json mesh_tree(const skeleton::Tree& input, std::size_t k, std::size_t
                                " bad faces, " + std::to_string(c.inverted) + " inverted elements, " +
                                std::to_string(c.unused_nodes) + " unused nodes");
     rep["volume"] = {{"nodes", mesh->positions.size()}, {"tetrahedra", mesh->tets.size()},
-                     {"boundary_faces", mesh->boundary.size()}, {"volume", c.volume}};
+                     {"boundary_faces", mesh->boundary.size()}, {"volume", c.volume},
+                     {"pieces_meshed_after_a_failure", fallbacks}};
     t0 = std::chrono::steady_clock::now();
     const volume::QualityReport q = volume::measure_quality(*mesh);
     nlohmann::json per_piece = nlohmann::json::object();
@@ -368,7 +370,7 @@ CommandRunner add_mesh_command(CLI::App& app) {
   cmd->add_option("--debug-dir", o->volume.diagnostics_dir,
                   "Write diagnostics here: per joint its balls (joint_N.balls.csv, .balls.off) and its surface "
                   "before cutting, before remeshing and at the end (joint_N.skin.off, .cut.off, .surface.off); "
-                  "every piece that fails to tetrahedralize, closed with its port disks (NAME.off)")
+                  "every piece that fails to tetrahedralize or needs a fallback mesher, closed with its port disks (NAME.off)")
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--threads", o->pipeline.threads, "Worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--msh-version", o->msh_version, "MSH format version: 41 (4.1) or 22 (2.2)")

@@ -136,7 +136,7 @@ elseif(arbormesh_no_meshio EQUAL 0)
              COMMAND ${ARBORMESH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/volume/read_back.py $<TARGET_FILE:arbormesh>
                      "${arbormesh_archi}" ${CMAKE_CURRENT_BINARY_DIR}/scratch/read_back_archi
                      # 6 before TetGen was run again with points inside the slivers it left
-                     --max-slivers 2)
+                     --max-slivers 0 --no-fallbacks)
     set_tests_properties(ReadBack.ArchiQsm PROPERTIES PASS_REGULAR_EXPRESSION " 0 failed" TIMEOUT 900)
   endif()
 else()

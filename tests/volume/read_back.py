@@ -49,7 +49,10 @@ def main():
     exe, inp, work = sys.argv[1:4]
     extra = sys.argv[4:]
     also_binary = "--also-binary" in extra
-    extra = [a for a in extra if a != "--also-binary"]
+    # Every piece meshed by the first attempt (the chosen mesher with the asked quality): a
+    # fallback hides a mesher failure behind a coarser or different mesh.
+    no_fallbacks = "--no-fallbacks" in extra
+    extra = [a for a in extra if a not in ("--also-binary", "--no-fallbacks")]
     max_slivers = None
     if "--max-slivers" in extra:
         i = extra.index("--max-slivers")
@@ -111,6 +114,9 @@ def main():
           "%d tetrahedra below 5 degrees, as the report says" % slivers)
     if max_slivers is not None:
         check(slivers <= max_slivers, "%d tetrahedra below 5 degrees (at most %d)" % (slivers, max_slivers))
+    fallbacks = report["trees"][0]["volume"]["pieces_meshed_after_a_failure"]
+    if no_fallbacks:
+        check(not fallbacks, "every piece meshed at the first attempt: %s" % "; ".join(fallbacks))
     # Volume against the written surface (independent file).
     sp = ply.points
     st = np.concatenate([c.data for c in ply.cells if c.type == "triangle"])

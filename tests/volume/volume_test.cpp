@@ -220,6 +220,39 @@ TEST_P(BothMeshers, KeepTheBoundaryStitchAndAreThreadCountIndependent) {
 INSTANTIATE_TEST_SUITE_P(Volume, BothMeshers, ::testing::Values(volume::Mesher::tetgen, volume::Mesher::gmsh),
                          [](const auto& info) { return info.param == volume::Mesher::tetgen ? "TetGen" : "Gmsh"; });
 
+TEST(Tetrahedralize, APieceTetGensSortedInsertionCrashesOnIsMeshedAtTheAskedQuality) {
+  // agraf.mtg's branch_171 closed with its port disk: a short tube of two rings (8 and 6
+  // points, the tip cap flattened) whose cocircular points trip an assertion in TetGen 1.5.0's
+  // point location when it sorts them along its Hilbert curve. It used to fall back to Gmsh.
+  core::SurfaceMesh s;
+  s.positions = {
+      {-36.893829822030419, -87.998145172220589, 1749.960446163517},
+      {-36.188666649986246, -89.959004783258862, 1750.6052909713708},
+      {-35.368638981318362, -90.771219428060547, 1752.4562129937729},
+      {-34.914107902811232, -89.959004783258862, 1754.4289672128953},
+      {-35.091331555734264, -87.998145172220589, 1755.3679409624049},
+      {-35.796494727778438, -86.037285561182316, 1754.7230961545511},
+      {-36.616522396446321, -85.225070916380631, 1752.872174132149},
+      {-37.071053474953452, -86.037285561182316, 1750.8994199130266},
+      {-39.744430450008508, -89.833711562873077, 1752.0751430605542},
+      {-38.971933616932176, -90.814141368392228, 1753.657311205644},
+      {-38.640630196339444, -89.833711562873106, 1755.3865438215616},
+      {-39.081823608823058, -87.872851951834832, 1755.5336082923895},
+      {-39.854320441899397, -86.892422146315681, 1753.9514401472998},
+      {-40.185623862492122, -87.872851951834804, 1752.2222075313821},
+      {-40, -89, 1754},
+      {-35.992580688882342, -87.998145172220589, 1752.6641935629609}};
+  s.triangles = {{0, 8, 13}, {0, 1, 8}, {1, 2, 8}, {2, 9, 8}, {2, 3, 9}, {3, 10, 9}, {3, 4, 10}, {4, 11, 10}, {4, 5, 11}, {5, 6, 11}, {6, 12, 11}, {6, 7, 12}, {7, 13, 12}, {7, 0, 13}, {8, 9, 14}, {9, 10, 14}, {10, 11, 14}, {11, 12, 14}, {12, 13, 14}, {13, 8, 14}, {0, 15, 1}, {1, 15, 2}, {2, 15, 3}, {3, 15, 4}, {4, 15, 5}, {5, 15, 6}, {6, 15, 7}, {7, 15, 0}};
+  std::string fallback = "not set";
+  const core::TetMesh m = volume::tetrahedralize(s, {}, "branch_171", &fallback);
+  EXPECT_EQ(fallback, "") << "not meshed by TetGen at the asked quality";
+  const volume::ConformityReport c = volume::check_conformity(m);  // boundary = the given triangles
+  EXPECT_TRUE(c.ok());
+  EXPECT_EQ(c.boundary_faces, s.triangles.size());
+  for (std::size_t i = 0; i < s.positions.size(); ++i) EXPECT_EQ(m.positions[i], s.positions[i]);
+  EXPECT_NEAR(c.volume / core::enclosed_volume(s), 1.0, 1e-9);
+}
+
 TEST(Tetrahedralize, ASelfIntersectingPieceFailsWithBothBackendsAndNamesThePiece) {
   // Two tetrahedra-shaped shells crossing each other, glued into one "closed" surface.
   core::SurfaceMesh s;

@@ -121,7 +121,7 @@ ConformityReport check_conformity(const core::TetMesh& m) {
 }
 
 core::TetMesh mesh_volume(const std::vector<core::Piece>& pieces, const std::vector<core::Port>& ports,
-                          const VolumeOptions& options) {
+                          const VolumeOptions& options, std::vector<std::string>* fallbacks) {
   // Disks are built once per port; both pieces at a port use the same one.
   std::vector<std::optional<core::PortDisk>> disks(ports.size());
   for (const auto& piece : pieces)
@@ -131,7 +131,7 @@ core::TetMesh mesh_volume(const std::vector<core::Piece>& pieces, const std::vec
   // Close and tetrahedralize each piece on its own.
   std::vector<std::vector<std::vector<int>>> disk_local(pieces.size());  // per piece, per port: local ids of disk interior points
   std::vector<core::TetMesh> local(pieces.size());
-  std::vector<std::string> errors(pieces.size());
+  std::vector<std::string> errors(pieces.size()), fallback(pieces.size());
   auto mesh_piece = [&](std::size_t pi) {
     const core::Piece& piece = pieces[pi];
     core::SurfaceMesh s = piece.surface;
@@ -156,7 +156,9 @@ core::TetMesh mesh_volume(const std::vector<core::Piece>& pieces, const std::vec
       }
     }
     try {
-      local[pi] = tetrahedralize(s, options.tet, describe(piece));
+      local[pi] = tetrahedralize(s, options.tet, describe(piece), &fallback[pi]);
+      if (!fallback[pi].empty() && !options.diagnostics_dir.empty())
+        core::write_off(options.diagnostics_dir + "/" + piece.name + ".off", s);
     } catch (const core::Error& e) {
       errors[pi] = e.what();
       if (!options.diagnostics_dir.empty()) {
@@ -174,6 +176,9 @@ core::TetMesh mesh_volume(const std::vector<core::Piece>& pieces, const std::vec
   }
   for (std::size_t pi = 0; pi < pieces.size(); ++pi)
     if (!errors[pi].empty()) throw core::MeshingError(errors[pi]);
+  if (fallbacks)
+    for (std::size_t pi = 0; pi < pieces.size(); ++pi)
+      if (!fallback[pi].empty()) fallbacks->push_back(pieces[pi].name + ": " + fallback[pi]);
 
   // Stitch: port ring and disk points are shared by their port; everything else is per piece.
   core::TetMesh out;

@@ -148,11 +148,13 @@ std::optional<core::TetMesh> read_result(const std::string& message, const std::
   return m;
 }
 
-// A job is [u32 mesher][switches][i32 algorithm][f64 size factor][positions][triangles][tags].
+// A job is [u32 mesher][switches][u8 unsorted][i32 algorithm][f64 size factor][positions]
+// [triangles][tags].
 std::string job_message(const MeshJob& job, const core::SurfaceMesh& s) {
   Writer w;
   w.value(static_cast<std::uint32_t>(job.mesher));
   w.text(job.tetgen_switches);
+  w.value(static_cast<std::uint8_t>(job.tetgen_unsorted));
   w.value(static_cast<std::int32_t>(job.gmsh_algorithm));
   w.value(job.size_factor);
   w.vector(s.positions);
@@ -165,13 +167,17 @@ bool read_job(const std::string& message, MeshJob& job, core::SurfaceMesh& s) {
   Reader r{message};
   std::uint32_t mesher = 0;
   std::int32_t algorithm = 0;
-  if (!r.value(mesher) || !r.text(job.tetgen_switches) || !r.value(algorithm) || !r.value(job.size_factor) ||
+  std::uint8_t unsorted = 0;
+  if (!r.value(mesher) || !r.text(job.tetgen_switches) || !r.value(unsorted) || !r.value(algorithm) || !r.value(job.size_factor) ||
       !r.vector(s.positions) || !r.vector(s.triangles) || !r.vector(s.face_tags))
     return false;
   job.mesher = mesher == static_cast<std::uint32_t>(Mesher::gmsh) ? Mesher::gmsh : Mesher::tetgen;
   job.gmsh_algorithm = algorithm;
+  job.tetgen_unsorted = unsorted != 0;
   return true;
 }
+
+constexpr const char* kCrashed = " crashed (signal ";
 
 const char* mesher_name(const MeshJob& job) { return job.mesher == Mesher::tetgen ? "TetGen" : "Gmsh"; }
 
@@ -207,7 +213,7 @@ std::string run_in_child(const MeshJob& job, const core::SurfaceMesh& s) {
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
-  if (WIFSIGNALED(status)) return failure_message(name + " crashed (signal " + std::to_string(WTERMSIG(status)) + ")");
+  if (WIFSIGNALED(status)) return failure_message(name + kCrashed + std::to_string(WTERMSIG(status)) + ")");
   if (!received || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
     return failure_message(name + "'s process ended without a result");
   return message;
@@ -345,9 +351,11 @@ WorkerPool& pool() {
 }  // namespace
 
 std::optional<core::TetMesh> run_job_here(const MeshJob& job, const core::SurfaceMesh& surface, std::string& why) {
-  if (job.mesher == Mesher::tetgen) return run_tetgen(surface, job.tetgen_switches, why);
+  if (job.mesher == Mesher::tetgen) return run_tetgen(surface, job.tetgen_switches, job.tetgen_unsorted, why);
   return run_gmsh(surface, job.gmsh_algorithm, job.size_factor, why);
 }
+
+bool is_crash(const std::string& why) { return why.find(kCrashed) != std::string::npos; }
 
 std::optional<core::TetMesh> run_job(const MeshJob& job, const core::SurfaceMesh& surface, std::string& why) {
   const std::string message = pool().has_workers() ? pool().run(job, surface) : run_in_child(job, surface);

@@ -23,6 +23,10 @@ namespace arbormesh::volume::detail {
 struct MeshJob {
   Mesher mesher = Mesher::tetgen;
   std::string tetgen_switches;  ///< TetGen's command line switches
+  /// TetGen inserts the points in input order instead of sorting them along a Hilbert curve:
+  /// TetGen 1.5.0's sorted insertion trips an assertion in its point location on some small
+  /// pieces with many cocircular points (a short branch of two rings: agraf's branch_88).
+  bool tetgen_unsorted = false;
   int gmsh_algorithm = 1;       ///< Gmsh's Mesh.Algorithm3D (1 Delaunay, 10 HXT)
   double size_factor = 1.0;     ///< Gmsh's Mesh.MeshSizeFactor
 };
@@ -31,6 +35,10 @@ struct MeshJob {
 /// started, else in a child forked from this process. Returns nullopt with `why` set when the
 /// mesher fails, breaks a rule of checked_tet_mesh, or its process dies.
 std::optional<core::TetMesh> run_job(const MeshJob& job, const core::SurfaceMesh& surface, std::string& why);
+
+/// Whether a failure reason from run_job says that the mesher's process died (a crash or an
+/// assertion in the mesher) rather than that the mesher reported a failure.
+bool is_crash(const std::string& why);
 
 /// The same run in this process, unprotected (what the child process does).
 std::optional<core::TetMesh> run_job_here(const MeshJob& job, const core::SurfaceMesh& surface, std::string& why);

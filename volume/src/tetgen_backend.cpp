@@ -33,12 +33,18 @@ std::string tetgen_error_text(int code) {
 }
 
 /// Copies the surface into a tetgenio as a piecewise linear complex of triangles.
-void surface_to_tetgenio(const core::SurfaceMesh& s, tetgenio& in) {
+/// The surface as a TetGen PLC, with `isolated` points after the surface's: points of the PLC
+/// on no facet, which TetGen puts into its Delaunay tetrahedralization with the others and
+/// keeps where they lie inside.
+void surface_to_tetgenio(const core::SurfaceMesh& s, const std::vector<Eigen::Vector3d>& isolated, tetgenio& in) {
+  const std::size_t n = s.positions.size() + isolated.size();
   in.firstnumber = 0;
-  in.numberofpoints = static_cast<int>(s.positions.size());
-  in.pointlist = new REAL[3 * s.positions.size()];
-  for (std::size_t i = 0; i < s.positions.size(); ++i)
-    for (int k = 0; k < 3; ++k) in.pointlist[3 * i + static_cast<std::size_t>(k)] = s.positions[i][k];
+  in.numberofpoints = static_cast<int>(n);
+  in.pointlist = new REAL[3 * n];
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d& p = i < s.positions.size() ? s.positions[i] : isolated[i - s.positions.size()];
+    for (int k = 0; k < 3; ++k) in.pointlist[3 * i + static_cast<std::size_t>(k)] = p[k];
+  }
   in.numberoffacets = static_cast<int>(s.triangles.size());
   in.facetlist = new tetgenio::facet[s.triangles.size()];
   in.facetmarkerlist = new int[s.triangles.size()];
@@ -165,7 +171,7 @@ bool contains(const core::TetMesh& m, std::size_t t, const Eigen::Vector3d& x) {
 /// Points just inside each sliver. With -Y TetGen may not split a boundary face, so a flat
 /// tetrahedron whose corners all lie on the surface (two nearly coplanar bark triangles and
 /// the tetrahedron between them, or four bark vertices across a thin part) survives its
-/// refinement; a point inside it, given before the Delaunay tetrahedralization (-i), is in its
+/// refinement; a point inside it, given to the Delaunay tetrahedralization with the surface, is in its
 /// circumsphere, so the surface triangles there are joined to that point instead. Each point
 /// goes from the sliver's centroid inwards (along the inward normals of its bark faces, or of
 /// the surface at its corners) and is kept only where it lies inside a tetrahedron around the
@@ -221,28 +227,23 @@ std::vector<Eigen::Vector3d> sliver_points(const core::TetMesh& m, const core::S
   return out;
 }
 
-std::optional<core::TetMesh> tetgen_once(const core::SurfaceMesh& s, const std::string& switches,
+std::optional<core::TetMesh> tetgen_once(const core::SurfaceMesh& s, const std::string& switches, bool unsorted,
                                          const std::vector<Eigen::Vector3d>& added, std::string& why) {
-  tetgenio in, out, add;
-  surface_to_tetgenio(s, in);
-  std::string all = switches;
-  if (!added.empty()) {
-    all += 'i';
-    add.firstnumber = 0;
-    add.numberofpoints = static_cast<int>(added.size());
-    add.pointlist = new REAL[3 * added.size()];
-    for (std::size_t i = 0; i < added.size(); ++i)
-      for (int k = 0; k < 3; ++k) add.pointlist[3 * i + static_cast<std::size_t>(k)] = added[i][k];
-  }
-  std::vector<char> sw(all.begin(), all.end());
+  // The added points go in as isolated points of the PLC, not with -i: TetGen 1.5's insertion
+  // of -i points after carving starts its point location from a tetrahedron that may have been
+  // carved away, and crashes (seen on aRchi's joint_0 and branch_169).
+  tetgenio in, out;
+  surface_to_tetgenio(s, added, in);
+  std::vector<char> sw(switches.begin(), switches.end());
   sw.push_back('\0');
   tetgenbehavior b;
   if (!b.parse_commandline(sw.data())) {
-    why = "bad TetGen switches '" + all + "'";
+    why = "bad TetGen switches '" + switches + "'";
     return std::nullopt;
   }
+  if (unsorted) b.no_sort = 1;
   try {
-    ::tetrahedralize(&b, &in, &out, added.empty() ? nullptr : &add);
+    ::tetrahedralize(&b, &in, &out);
   } catch (int code) {
     why = "TetGen: " + tetgen_error_text(code);
     return std::nullopt;
@@ -262,8 +263,9 @@ std::optional<core::TetMesh> tetgen_once(const core::SurfaceMesh& s, const std::
 
 }  // namespace
 
-std::optional<core::TetMesh> run_tetgen(const core::SurfaceMesh& s, const std::string& switches, std::string& why) {
-  std::optional<core::TetMesh> best = tetgen_once(s, switches, {}, why);
+std::optional<core::TetMesh> run_tetgen(const core::SurfaceMesh& s, const std::string& switches, bool unsorted,
+                                        std::string& why) {
+  std::optional<core::TetMesh> best = tetgen_once(s, switches, unsorted, {}, why);
   if (!best) return best;
   // Slivers TetGen leaves on the boundary: run again with points inside them (and inside the
   // slivers of that run, the points accumulating), keep the run with the fewest. Deterministic:
@@ -277,7 +279,7 @@ std::optional<core::TetMesh> run_tetgen(const core::SurfaceMesh& s, const std::s
     if (more.empty()) break;
     added.insert(added.end(), more.begin(), more.end());
     std::string ignored;
-    std::optional<core::TetMesh> next = tetgen_once(s, switches, added, ignored);
+    std::optional<core::TetMesh> next = tetgen_once(s, switches, unsorted, added, ignored);
     if (!next) break;
     slivers = slivers_of(*next);
     if (slivers.size() < fewest) {

@@ -27,7 +27,9 @@ std::optional<core::TetMesh> checked_tet_mesh(const core::SurfaceMesh& surface, 
 std::optional<core::TetMesh> run_gmsh(const core::SurfaceMesh& surface, int algorithm, double size_factor,
                                       std::string& why);
 
-std::optional<core::TetMesh> run_tetgen(const core::SurfaceMesh& surface, const std::string& switches,
+/// TetGen on `surface` with `switches` (its boundary kept: -Y), run again with points inside
+/// the slivers it leaves; `unsorted`: points inserted in input order (MeshJob::tetgen_unsorted).
+std::optional<core::TetMesh> run_tetgen(const core::SurfaceMesh& surface, const std::string& switches, bool unsorted,
                                         std::string& why);
 
 }  // namespace arbormesh::volume::detail

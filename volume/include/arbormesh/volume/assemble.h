@@ -45,7 +45,8 @@ struct VolumeOptions {
   TetOptions tet;
   int threads = 0;  ///< 0 = all cores
   /// When not empty, a piece that fails is written there, closed with its disks, as
-  /// `<piece name>.off`, and the error message names that file.
+  /// `<piece name>.off`, and the error message names that file; so is a piece meshed only by a
+  /// later attempt (relaxed quality or the other mesher).
   std::string diagnostics_dir;
 };
 
@@ -54,9 +55,12 @@ struct VolumeOptions {
 /// index; boundary = every piece surface face, tagged bark or base, piece by piece in order
 /// and each piece's faces in order. Deterministic: the result does not depend on the thread
 /// count.
+/// @param[out] fallbacks  when not null: one entry per piece meshed only by a later attempt
+///                        (relaxed quality or the other mesher), "<name>: <what happened>", in
+///                        piece order
 /// @throws core::MeshingError naming the piece (and its skeleton nodes) that failed
 core::TetMesh mesh_volume(const std::vector<core::Piece>& pieces, const std::vector<core::Port>& ports,
-                          const VolumeOptions& options);
+                          const VolumeOptions& options, std::vector<std::string>* fallbacks = nullptr);
 
 /// The pieces' edge_nodes (core::Piece) in the order of mesh_volume's boundary faces, NaN
 /// where a piece gives none; empty when no piece gives any (make_second_order's `given`).

@@ -30,9 +30,12 @@ struct TetOptions {
 /// triangles of the result are exactly surface.triangles (each boundary tag = the face tag).
 /// No Steiner point is inserted on the boundary; a run that would need one is retried with
 /// relaxed quality and then reported.
-/// @param[in] what  names the piece and its skeleton nodes in error messages
+/// @param[in] what       names the piece and its skeleton nodes in error messages
+/// @param[out] fallback  when not null: empty when the first attempt (the chosen mesher with the
+///                       asked quality) gave the mesh, else which attempt did and why the first failed
 /// @throws core::MeshingError naming `what` when the piece cannot be meshed as required
-core::TetMesh tetrahedralize(const core::SurfaceMesh& surface, const TetOptions& options, const std::string& what);
+core::TetMesh tetrahedralize(const core::SurfaceMesh& surface, const TetOptions& options, const std::string& what,
+                             std::string* fallback = nullptr);
 
 /// Starts `count` mesher worker processes (0: one per core) to which tetrahedralize() hands
 /// its runs. Every run is in a process of its own (TetGen 1.5 can bring its process down after
