@@ -58,7 +58,7 @@ void tetgen_direct(const arbormesh::core::SurfaceMesh& s) {
   std::setvbuf(stdout, nullptr, _IONBF, 0);  // TetGen's own lines survive a crash
   const auto t0 = std::chrono::steady_clock::now();
   std::string why;
-  const auto m = arbormesh::volume::detail::run_tetgen(s, switches, false, why);
+  const auto m = arbormesh::volume::detail::run_tetgen(s, switches, false, false, why);
   const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!m) throw std::runtime_error(why);
   std::printf("triangles %zu tetrahedra %zu seconds %.2f tets_per_second %.0f\n", s.triangles.size(), m->tets.size(),
@@ -79,7 +79,9 @@ int main(int argc, char** argv) {
     }
     arbormesh::volume::start_mesher_workers(1);  // before the big allocation, as arbormesh does
     const auto t0 = std::chrono::steady_clock::now();
-    const arbormesh::core::TetMesh m = arbormesh::volume::tetrahedralize(s, {}, "the whole surface");
+    arbormesh::volume::TetOptions one_call;  // TetGen alone: no re-runs for its slivers
+    one_call.mend_slivers = false;
+    const arbormesh::core::TetMesh m = arbormesh::volume::tetrahedralize(s, one_call, "the whole surface");
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("triangles %zu tetrahedra %zu seconds %.2f tets_per_second %.0f\n", s.triangles.size(), m.tets.size(),
                 sec, static_cast<double>(m.tets.size()) / sec);

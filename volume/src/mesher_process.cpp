@@ -148,13 +148,14 @@ std::optional<core::TetMesh> read_result(const std::string& message, const std::
   return m;
 }
 
-// A job is [u32 mesher][switches][u8 unsorted][i32 algorithm][f64 size factor][positions]
-// [triangles][tags].
+// A job is [u32 mesher][switches][u8 unsorted][u8 mend slivers][i32 algorithm][f64 size factor]
+// [positions][triangles][tags].
 std::string job_message(const MeshJob& job, const core::SurfaceMesh& s) {
   Writer w;
   w.value(static_cast<std::uint32_t>(job.mesher));
   w.text(job.tetgen_switches);
   w.value(static_cast<std::uint8_t>(job.tetgen_unsorted));
+  w.value(static_cast<std::uint8_t>(job.tetgen_mend_slivers));
   w.value(static_cast<std::int32_t>(job.gmsh_algorithm));
   w.value(job.size_factor);
   w.vector(s.positions);
@@ -167,13 +168,14 @@ bool read_job(const std::string& message, MeshJob& job, core::SurfaceMesh& s) {
   Reader r{message};
   std::uint32_t mesher = 0;
   std::int32_t algorithm = 0;
-  std::uint8_t unsorted = 0;
-  if (!r.value(mesher) || !r.text(job.tetgen_switches) || !r.value(unsorted) || !r.value(algorithm) || !r.value(job.size_factor) ||
+  std::uint8_t unsorted = 0, mend = 0;
+  if (!r.value(mesher) || !r.text(job.tetgen_switches) || !r.value(unsorted) || !r.value(mend) || !r.value(algorithm) || !r.value(job.size_factor) ||
       !r.vector(s.positions) || !r.vector(s.triangles) || !r.vector(s.face_tags))
     return false;
   job.mesher = mesher == static_cast<std::uint32_t>(Mesher::gmsh) ? Mesher::gmsh : Mesher::tetgen;
   job.gmsh_algorithm = algorithm;
   job.tetgen_unsorted = unsorted != 0;
+  job.tetgen_mend_slivers = mend != 0;
   return true;
 }
 
@@ -351,7 +353,7 @@ WorkerPool& pool() {
 }  // namespace
 
 std::optional<core::TetMesh> run_job_here(const MeshJob& job, const core::SurfaceMesh& surface, std::string& why) {
-  if (job.mesher == Mesher::tetgen) return run_tetgen(surface, job.tetgen_switches, job.tetgen_unsorted, why);
+  if (job.mesher == Mesher::tetgen) return run_tetgen(surface, job.tetgen_switches, job.tetgen_unsorted, job.tetgen_mend_slivers, why);
   return run_gmsh(surface, job.gmsh_algorithm, job.size_factor, why);
 }
 

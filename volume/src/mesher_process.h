@@ -27,6 +27,7 @@ struct MeshJob {
   /// TetGen 1.5.0's sorted insertion trips an assertion in its point location on some small
   /// pieces with many cocircular points (a short branch of two rings: agraf's branch_88).
   bool tetgen_unsorted = false;
+  bool tetgen_mend_slivers = true;  ///< TetOptions::mend_slivers
   int gmsh_algorithm = 1;       ///< Gmsh's Mesh.Algorithm3D (1 Delaunay, 10 HXT)
   double size_factor = 1.0;     ///< Gmsh's Mesh.MeshSizeFactor
 };

@@ -264,9 +264,9 @@ std::optional<core::TetMesh> tetgen_once(const core::SurfaceMesh& s, const std::
 }  // namespace
 
 std::optional<core::TetMesh> run_tetgen(const core::SurfaceMesh& s, const std::string& switches, bool unsorted,
-                                        std::string& why) {
+                                        bool mend_slivers, std::string& why) {
   std::optional<core::TetMesh> best = tetgen_once(s, switches, unsorted, {}, why);
-  if (!best) return best;
+  if (!best || !mend_slivers) return best;
   // Slivers TetGen leaves on the boundary: run again with points inside them (and inside the
   // slivers of that run, the points accumulating), keep the run with the fewest. Deterministic:
   // the points depend only on the previous run.

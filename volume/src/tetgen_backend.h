@@ -27,9 +27,10 @@ std::optional<core::TetMesh> checked_tet_mesh(const core::SurfaceMesh& surface, 
 std::optional<core::TetMesh> run_gmsh(const core::SurfaceMesh& surface, int algorithm, double size_factor,
                                       std::string& why);
 
-/// TetGen on `surface` with `switches` (its boundary kept: -Y), run again with points inside
-/// the slivers it leaves; `unsorted`: points inserted in input order (MeshJob::tetgen_unsorted).
+/// TetGen on `surface` with `switches` (its boundary kept: -Y); `unsorted`: points inserted in
+/// input order (MeshJob::tetgen_unsorted); `mend_slivers`: run again with points inside the
+/// slivers it leaves (TetOptions::mend_slivers).
 std::optional<core::TetMesh> run_tetgen(const core::SurfaceMesh& surface, const std::string& switches, bool unsorted,
-                                        std::string& why);
+                                        bool mend_slivers, std::string& why);
 
 }  // namespace arbormesh::volume::detail

@@ -76,6 +76,7 @@ core::TetMesh tetrahedralize(const core::SurfaceMesh& surface, const TetOptions&
     if (a.mesher == Mesher::tetgen) {
       job.tetgen_switches = tetgen_switches(options, a.level, max_volume);
       job.tetgen_unsorted = unsorted;
+      job.tetgen_mend_slivers = options.mend_slivers;
       label = "TetGen -" + job.tetgen_switches + (unsorted ? " (points in input order)" : "");
     } else {
       job.gmsh_algorithm = a.level == 0 ? 1 : 10;  // Delaunay, then HXT
