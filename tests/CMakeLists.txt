@@ -90,11 +90,11 @@ elseif(arbormesh_no_meshio EQUAL 0)
   add_test(NAME ReadBack.StraightTrunk
            COMMAND ${ARBORMESH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/volume/read_back.py $<TARGET_FILE:arbormesh>
                    ${PROJECT_SOURCE_DIR}/examples/trees/straight_trunk.swc ${CMAKE_CURRENT_BINARY_DIR}/scratch/read_back_trunk
-                   --also-binary)
+                   --also-binary --no-fallbacks)
   add_test(NAME ReadBack.StraightTrunkGmsh
            COMMAND ${ARBORMESH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/volume/read_back.py $<TARGET_FILE:arbormesh>
                    ${PROJECT_SOURCE_DIR}/examples/trees/straight_trunk.swc
-                   ${CMAKE_CURRENT_BINARY_DIR}/scratch/read_back_trunk_gmsh --mesher gmsh)
+                   ${CMAKE_CURRENT_BINARY_DIR}/scratch/read_back_trunk_gmsh --mesher gmsh --no-fallbacks)
   # Whole trees with joints: closed genus-0 surfaces, volume near the skeleton's, conforming
   # tetrahedra (two small L-system trees; the joint stage is the slow one).
   add_test(NAME ReadBack.SyntheticTrees
