@@ -1,10 +1,14 @@
 #include "arbormesh/volume/second_order.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <unordered_map>
+#include <optional>
 
 #include "arbormesh/core/error.h"
 #include "arbormesh/volume/assemble.h"
@@ -18,10 +22,6 @@ using Vec = Eigen::Vector3d;
 constexpr int kTetEdge[6][2] = {{0, 1}, {1, 2}, {2, 0}, {0, 3}, {1, 3}, {2, 3}};
 constexpr int kFaceEdge[3][2] = {{0, 1}, {1, 2}, {2, 0}};
 
-std::uint64_t edge_key(int a, int b) {
-  if (a > b) std::swap(a, b);
-  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
-}
 
 /// Closest point of a polyline to q: the point, its arc length, the local radius (linear along
 /// arc length) and the unit direction of its segment.
@@ -142,6 +142,53 @@ struct Incidence {
   std::size_t at(int i) const { return static_cast<std::size_t>(items[static_cast<std::size_t>(i)]); }
 };
 
+/// The edges of a tetrahedral mesh, numbered in order of first appearance (tetrahedron by
+/// tetrahedron, local edges in kTetEdge order). Each vertex keeps the sorted list of its
+/// higher-numbered neighbours (from the tetrahedra around it), and each entry of those rows an
+/// edge id: a lookup is a search in a row of a few entries, with no hashing.
+class EdgeNumbering {
+ public:
+  EdgeNumbering(const std::vector<std::array<int, 4>>& tets, const Incidence& tets_at, std::size_t nv) : start_(nv + 1, 0) {
+    std::vector<int> higher;
+    for (std::size_t a = 0; a < nv; ++a) {
+      higher.clear();
+      for (int i = tets_at.begin(a); i < tets_at.end(a); ++i)
+        for (const int b : tets[tets_at.at(i)])
+          if (static_cast<std::size_t>(b) > a) higher.push_back(b);
+      std::sort(higher.begin(), higher.end());
+      higher.erase(std::unique(higher.begin(), higher.end()), higher.end());
+      neighbour_.insert(neighbour_.end(), higher.begin(), higher.end());
+      start_[a + 1] = static_cast<int>(neighbour_.size());
+    }
+    id_.assign(neighbour_.size(), -1);
+    for (const auto& t : tets)
+      for (int e = 0; e < 6; ++e) {
+        const int a = t[static_cast<std::size_t>(kTetEdge[e][0])], b = t[static_cast<std::size_t>(kTetEdge[e][1])];
+        int& id = id_[slot(a, b)];
+        if (id < 0) {
+          id = static_cast<int>(edges_.size());
+          edges_.push_back({a, b});
+        }
+      }
+  }
+  /// The id of edge ab (either order); ab must be an edge of a tetrahedron.
+  int id(int a, int b) const { return id_[slot(a, b)]; }
+  /// End points of each edge, as first met.
+  const std::vector<std::array<int, 2>>& edges() const { return edges_; }
+
+ private:
+  std::size_t slot(int a, int b) const {
+    if (a > b) std::swap(a, b);
+    const auto first = neighbour_.begin() + start_[static_cast<std::size_t>(a)];
+    const auto last = neighbour_.begin() + start_[static_cast<std::size_t>(a) + 1];
+    const auto it = std::lower_bound(first, last, b);
+    AM_ASSERT(it != last && *it == b, "an edge that is not an edge of any tetrahedron");
+    return static_cast<std::size_t>(it - neighbour_.begin());
+  }
+  std::vector<int> start_, neighbour_, id_;
+  std::vector<std::array<int, 2>> edges_;
+};
+
 }  // namespace
 
 double quadratic_jacobian_ratio(const std::array<Vec, 10>& x) {
@@ -159,18 +206,16 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
                              " faces of given edge nodes for " + std::to_string(mesh.boundary.size()) + " boundary faces");
   QuadraticNodes q;
   const int nv = static_cast<int>(mesh.positions.size());
-  std::unordered_map<std::uint64_t, int> edge_id;
-  edge_id.reserve(mesh.tets.size() * 2);
-  std::vector<std::array<int, 2>> edges;
+  // The tetrahedra around each vertex: for the edge numbering and the boundary faces' pieces.
+  std::optional<Incidence> tets_at_vertex(std::in_place, mesh.tets, 0, static_cast<std::size_t>(nv));
+  const Incidence& tets_at = *tets_at_vertex;
+  const EdgeNumbering numbering(mesh.tets, tets_at, static_cast<std::size_t>(nv));
+  const std::vector<std::array<int, 2>>& edges = numbering.edges();
   q.tet_edges.resize(mesh.tets.size());
   for (std::size_t t = 0; t < mesh.tets.size(); ++t)
-    for (int e = 0; e < 6; ++e) {
-      const int a = mesh.tets[t][static_cast<std::size_t>(kTetEdge[e][0])];
-      const int b = mesh.tets[t][static_cast<std::size_t>(kTetEdge[e][1])];
-      const auto [it, fresh] = edge_id.emplace(edge_key(a, b), static_cast<int>(edges.size()));
-      if (fresh) edges.push_back({a, b});
-      q.tet_edges[t][static_cast<std::size_t>(e)] = nv + it->second;
-    }
+    for (int e = 0; e < 6; ++e)
+      q.tet_edges[t][static_cast<std::size_t>(e)] =
+          nv + numbering.id(mesh.tets[t][static_cast<std::size_t>(kTetEdge[e][0])], mesh.tets[t][static_cast<std::size_t>(kTetEdge[e][1])]);
   const std::size_t ne = edges.size();
   auto end_point = [&](std::size_t e, int k) -> const Vec& { return mesh.positions[static_cast<std::size_t>(edges[e][static_cast<std::size_t>(k)])]; };
   auto midpoint = [&](std::size_t e) -> Vec { return 0.5 * (end_point(e, 0) + end_point(e, 1)); };
@@ -182,7 +227,6 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
   // tetrahedra around its first corner.
   std::vector<int> face_piece(mesh.boundary.size(), -1);
   {
-    const Incidence tets_at(mesh.tets, 0, static_cast<std::size_t>(nv));
     for (std::size_t f = 0; f < mesh.boundary.size(); ++f) {
       const auto& tri = mesh.boundary[f];
       for (int i = tets_at.begin(static_cast<std::size_t>(tri[0])); i < tets_at.end(static_cast<std::size_t>(tri[0])); ++i) {
@@ -194,13 +238,20 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
       }
     }
   }
+  tets_at_vertex.reset();
 
-  // Per boundary edge: bark faces seen, base faces seen, the pieces around it.
+  // Per boundary edge (numbered by first appearance in the boundary faces): bark faces seen,
+  // base faces seen, the pieces around it (a closed boundary has two faces at an edge, so at
+  // most two pieces), the first bark face giving the surface builder's point of the edge.
   struct BoundaryEdge {
+    int edge = -1;
     int bark = 0, base = 0;
-    std::vector<int> pieces;
+    std::array<int, 4> pieces{};
+    int piece_count = 0;
+    int given_face = -1, given_side = 0;
   };
-  std::unordered_map<int, BoundaryEdge> bedge;
+  std::vector<int> boundary_slot(ne, -1);
+  std::vector<BoundaryEdge> bedge;
   // Bark faces around each vertex, with their unit normals and corner angles: normals for the
   // Hermite interpolation are averaged over the faces on the edge's side of a crease only.
   struct Corner {
@@ -208,27 +259,43 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
     double angle;
   };
   std::vector<std::vector<Corner>> corners(static_cast<std::size_t>(nv));
-  std::unordered_map<int, std::vector<Vec>> edge_normals;  // bark face normals beside each edge
-  std::unordered_map<int, Vec> given_node;                  // the surface builder's point of each edge
+  auto face_normal = [&](std::size_t f) -> Vec {  // not normalized
+    const auto& tri = mesh.boundary[f];
+    const Vec& p0 = mesh.positions[static_cast<std::size_t>(tri[0])];
+    return (mesh.positions[static_cast<std::size_t>(tri[1])] - p0).cross(mesh.positions[static_cast<std::size_t>(tri[2])] - p0);
+  };
+  auto unit_normal = [&](std::size_t f) -> Vec {
+    const Vec fn = face_normal(f);
+    return fn.norm() > 0.0 ? Vec(fn.normalized()) : Vec::Zero();
+  };
+  auto is_bark = [&](std::size_t f) { return mesh.boundary_tags[f] != SurfaceTag::base; };
   q.face_edges.resize(mesh.boundary.size());
   for (std::size_t f = 0; f < mesh.boundary.size(); ++f) {
     const auto& tri = mesh.boundary[f];
-    const bool bark = mesh.boundary_tags[f] != SurfaceTag::base;
+    const bool bark = is_bark(f);
     const int piece = face_piece[f];
-    const Vec& p0 = mesh.positions[static_cast<std::size_t>(tri[0])];
-    const Vec fn = (mesh.positions[static_cast<std::size_t>(tri[1])] - p0).cross(mesh.positions[static_cast<std::size_t>(tri[2])] - p0);
-    const Vec unit = fn.norm() > 0.0 ? Vec(fn.normalized()) : Vec::Zero();
+    const Vec fn = face_normal(f);
+    const Vec unit = unit_normal(f);
     for (int e = 0; e < 3; ++e) {
-      const int a = tri[static_cast<std::size_t>(kFaceEdge[e][0])], b = tri[static_cast<std::size_t>(kFaceEdge[e][1])];
-      const auto it = edge_id.find(edge_key(a, b));
-      AM_ASSERT(it != edge_id.end(), "a boundary face edge is not an edge of any tetrahedron");
-      q.face_edges[f][static_cast<std::size_t>(e)] = nv + it->second;
-      BoundaryEdge& be = bedge[it->second];
+      const int id = numbering.id(tri[static_cast<std::size_t>(kFaceEdge[e][0])], tri[static_cast<std::size_t>(kFaceEdge[e][1])]);
+      q.face_edges[f][static_cast<std::size_t>(e)] = nv + id;
+      int& slot = boundary_slot[static_cast<std::size_t>(id)];
+      if (slot < 0) {
+        slot = static_cast<int>(bedge.size());
+        bedge.emplace_back();
+        bedge.back().edge = id;
+      }
+      BoundaryEdge& be = bedge[static_cast<std::size_t>(slot)];
       (bark ? be.bark : be.base) += 1;
-      if (piece >= 0 && std::find(be.pieces.begin(), be.pieces.end(), piece) == be.pieces.end()) be.pieces.push_back(piece);
-      if (bark) edge_normals[it->second].push_back(unit);
-      if (bark && !given.empty() && given[f][static_cast<std::size_t>(e)].allFinite())
-        given_node.emplace(it->second, given[f][static_cast<std::size_t>(e)]);
+      const auto pieces_end = be.pieces.begin() + be.piece_count;
+      if (piece >= 0 && std::find(be.pieces.begin(), pieces_end, piece) == pieces_end) {
+        AM_ASSERT(be.piece_count < static_cast<int>(be.pieces.size()), "a boundary edge of more than four pieces");
+        be.pieces[static_cast<std::size_t>(be.piece_count++)] = piece;
+      }
+      if (bark && be.given_face < 0 && !given.empty() && given[f][static_cast<std::size_t>(e)].allFinite()) {
+        be.given_face = static_cast<int>(f);
+        be.given_side = e;
+      }
     }
     if (!bark || fn.norm() <= 0.0) continue;
     for (int k = 0; k < 3; ++k) {
@@ -238,6 +305,21 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
       corners[static_cast<std::size_t>(tri[static_cast<std::size_t>(k)])].push_back({unit, std::atan2(u.cross(v).norm(), u.dot(v))});
     }
   }
+  // The bark faces beside each boundary edge, in face order (their unit normals: crease test
+  // and mean normal below).
+  std::vector<int> bark_start(bedge.size() + 1, 0), bark_faces;
+  for (std::size_t k = 0; k < bedge.size(); ++k) bark_start[k + 1] = bark_start[k] + bedge[k].bark;
+  bark_faces.resize(static_cast<std::size_t>(bark_start.back()));
+  {
+    std::vector<int> fill(bark_start.begin(), bark_start.end() - 1);
+    for (std::size_t f = 0; f < mesh.boundary.size(); ++f)
+      if (is_bark(f))
+        for (int e = 0; e < 3; ++e) {
+          const int slot = boundary_slot[static_cast<std::size_t>(q.face_edges[f][static_cast<std::size_t>(e)] - nv)];
+          bark_faces[static_cast<std::size_t>(fill[static_cast<std::size_t>(slot)]++)] = static_cast<int>(f);
+        }
+  }
+
   // Normal at vertex a seen from an edge whose faces have mean normal ne: the angle-weighted
   // mean over the faces around a within 45 degrees of ne (a crease, such as the rim of a flat
   // tip, keeps each side flat).
@@ -250,10 +332,13 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
 
   SecondOrderReport rep;
   rep.edges = ne;
+  std::vector<Vec> edge_normals;  // the bark faces' unit normals beside the edge at hand
   // Placed position of each boundary node and its weight (1 = fully placed, 0 = straight).
   std::vector<Vec> displacement(ne, Vec::Zero());
   std::vector<double> weight(ne, 0.0);
-  for (const auto& [e, be] : bedge) {
+  for (std::size_t slot = 0; slot < bedge.size(); ++slot) {
+    const BoundaryEdge& be = bedge[slot];
+    const int e = be.edge;
     if (be.bark == 0) {
       ++rep.straight_boundary;
       continue;
@@ -262,7 +347,8 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
     const Vec& b = mesh.positions[static_cast<std::size_t>(edges[static_cast<std::size_t>(e)][1])];
     const Vec m = 0.5 * (a + b);
     bool placed = false;
-    for (int pi : be.pieces) {
+    for (int k = 0; k < be.piece_count; ++k) {
+      const int pi = be.pieces[static_cast<std::size_t>(k)];
       const PieceInfo& piece = pieces.at(static_cast<std::size_t>(pi));
       if (!is_tube(piece) || !on_tube(piece, a) || !on_tube(piece, b)) continue;
       const LinePoint lp = closest_on_line(piece.centre_line, piece.centre_radius, m);
@@ -275,14 +361,16 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
       break;
     }
     if (!placed) {
-      const auto g = given_node.find(e);
-      if (g != given_node.end()) {
-        displacement[static_cast<std::size_t>(e)] = g->second - m;
+      if (be.given_face >= 0) {
+        displacement[static_cast<std::size_t>(e)] =
+            given[static_cast<std::size_t>(be.given_face)][static_cast<std::size_t>(be.given_side)] - m;
         placed = true;
         ++rep.given;
       }
     }
-    const std::vector<Vec>& en = edge_normals[e];
+    std::vector<Vec>& en = edge_normals;
+    en.clear();
+    for (int i = bark_start[slot]; i < bark_start[slot + 1]; ++i) en.push_back(unit_normal(static_cast<std::size_t>(bark_faces[static_cast<std::size_t>(i)])));
     const bool crease = en.size() == 2 && en[0].dot(en[1]) < 0.866;  // faces more than 30 degrees apart
     if (!placed && crease) {
       ++rep.straight_boundary;
@@ -318,15 +406,22 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
     return x;
   };
   std::vector<char> relaxed(ne, 0);
+  // Every element's Jacobian ratio, on all threads (each element on its own; the list of the
+  // folded ones is gathered in element order).
+  std::vector<char> folded(mesh.tets.size(), 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.tets.size(), 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t t = r.begin(); t != r.end(); ++t) folded[t] = quadratic_jacobian_ratio(nodes_of(t)) < kMinRatio ? 1 : 0;
+  });
   std::vector<std::size_t> bad;
   for (std::size_t t = 0; t < mesh.tets.size(); ++t)
-    if (quadratic_jacobian_ratio(nodes_of(t)) < kMinRatio) bad.push_back(t);
+    if (folded[t]) bad.push_back(t);
+  folded = {};
 
   // The elements around each node (built when any element is folded): a node's move changes
   // only those, so only those are checked again.
   const Incidence tets_around = bad.empty() ? Incidence(std::vector<std::array<int, 6>>{}, 0, 0) : Incidence(q.tet_edges, nv, ne);
   std::vector<char> on_boundary(ne, 0);
-  for (const auto& [e, be] : bedge) on_boundary[static_cast<std::size_t>(e)] = 1;
+  for (const BoundaryEdge& be : bedge) on_boundary[static_cast<std::size_t>(be.edge)] = 1;
   // The folded elements among `bad` and those around the nodes in `changed`.
   auto recheck = [&](const std::vector<std::size_t>& changed, const std::vector<std::size_t>& previous) {
     std::vector<std::size_t> candidates = previous;
@@ -439,8 +534,13 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
     bad = recheck(changed, bad);
     changed.clear();
   }
-  double min_ratio = std::numeric_limits<double>::infinity();
-  for (std::size_t t = 0; t < mesh.tets.size(); ++t) min_ratio = std::min(min_ratio, quadratic_jacobian_ratio(nodes_of(t)));
+  double min_ratio = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, mesh.tets.size(), 4096), std::numeric_limits<double>::infinity(),
+      [&](const tbb::blocked_range<std::size_t>& r, double lowest) {
+        for (std::size_t t = r.begin(); t != r.end(); ++t) lowest = std::min(lowest, quadratic_jacobian_ratio(nodes_of(t)));
+        return lowest;
+      },
+      [](double a, double b) { return std::min(a, b); });  // a minimum: the same in any order
   if (mesh.tets.empty()) min_ratio = 1.0;
   if (!(min_ratio > 0.0))
     throw core::MeshingError("second-order elements: an element has a non-positive Jacobian (ratio " +
