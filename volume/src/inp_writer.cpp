@@ -2,13 +2,13 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cstdio>
 #include <map>
 #include <set>
 #include <string>
 
 #include "arbormesh/core/error.h"
 #include "arbormesh/core/port.h"
+#include "text_out.h"
 
 namespace arbormesh::volume {
 namespace {
@@ -17,24 +17,12 @@ using Vec = Eigen::Vector3d;
 
 /// Coordinates with 14 significant digits: CalculiX reads at most 20 characters per number
 /// (Fortran f20.0), and "-1.2345678901234e-18" is 20.
-std::string num(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.14g", v);
-  return buf;
-}
+detail::Significant num(double v) { return {v, 14}; }
 /// Nine digits for unit vectors: an element's frame line (id + 6 numbers) fits 132 characters.
-std::string dir(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
-}
+detail::Significant dir(double v) { return {v, 9}; }
 
 /// Eight digits for material constants: the first *ELASTIC line holds eight of them.
-std::string con(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.8g", v);
-  return buf;
-}
+detail::Significant con(double v) { return {v, 8}; }
 
 /// Letters, digits and '_' only, unique without regard to case.
 class NameTable {
@@ -59,12 +47,12 @@ class NameTable {
 };
 
 /// Writes ids, 16 to a line (CalculiX reads at most 16 entries per data line).
-void write_ids(std::ostream& out, const std::vector<std::size_t>& ids) {
+void write_ids(detail::TextOut& out, const std::vector<std::size_t>& ids) {
   for (std::size_t i = 0; i < ids.size(); ++i) out << ids[i] << (i + 1 == ids.size() || i % 16 == 15 ? "\n" : ", ");
 }
 
 /// Contiguous runs [first, last] of sorted ids, as GENERATE lines.
-void write_ranges(std::ostream& out, const std::vector<std::pair<std::size_t, std::size_t>>& runs) {
+void write_ranges(detail::TextOut& out, const std::vector<std::pair<std::size_t, std::size_t>>& runs) {
   for (const auto& [a, b] : runs) out << a << ", " << b << ", 1\n";
 }
 
@@ -93,7 +81,8 @@ void material_frame(const PieceInfo& piece, const Vec& centroid, Vec& l, Vec& r)
   r = radial.norm() > 1e-9 * (1.0 + piece.radius) ? Vec(radial.normalized()) : core::any_perpendicular(l);
 }
 
-void write_inp(std::ostream& out, const VolumeOutput& v, const std::vector<PieceInfo>& pieces, const ExportOptions& o) {
+void write_inp(std::ostream& stream, const VolumeOutput& v, const std::vector<PieceInfo>& pieces, const ExportOptions& o) {
+  detail::TextOut out(stream);  // millions of lines: buffered, no stream call per number
   const core::TetMesh& m = v.mesh;
   const bool quad = !v.quadratic.empty();
   const std::size_t np = pieces.size();

@@ -15,6 +15,12 @@
 
 namespace arbormesh::volume::detail {
 
+/// A double written with `digits` significant digits, exactly as printf's %.<digits>g writes it.
+struct Significant {
+  double value;
+  int digits;
+};
+
 class TextOut {
  public:
   explicit TextOut(std::ostream& out) : out_(out) {}
@@ -49,6 +55,13 @@ class TextOut {
   TextOut& operator<<(double v) {
     reserve(kNumber);
     used_ = static_cast<std::size_t>(std::to_chars(buf_ + used_, buf_ + used_ + kNumber, v).ptr - buf_);
+    return *this;
+  }
+
+  TextOut& operator<<(Significant v) {
+    reserve(kNumber);
+    used_ = static_cast<std::size_t>(
+        std::to_chars(buf_ + used_, buf_ + used_ + kNumber, v.value, std::chars_format::general, v.digits).ptr - buf_);
     return *this;
   }
 
