@@ -230,8 +230,10 @@ nlohmann::json mesh_tree(const skeleton::Tree& input, std::size_t k, std::size_t
       throw core::MeshingError("the stitched mesh is not conforming: " + std::to_string(c.nonconforming_faces) +
                                " bad faces, " + std::to_string(c.inverted) + " inverted elements, " +
                                std::to_string(c.unused_nodes) + " unused nodes");
-    rep["volume"] = {{"nodes", mesh->positions.size()}, {"tetrahedra", mesh->tets.size()},
-                     {"boundary_faces", mesh->boundary.size()}, {"volume", c.volume},
+    rep["volume"] = {{"nodes", mesh->positions.size()},
+                     {"tetrahedra", mesh->tets.size()},
+                     {"boundary_faces", mesh->boundary.size()},
+                     {"volume", c.volume},
                      {"pieces_meshed_after_a_failure", fallbacks}};
     t0 = std::chrono::steady_clock::now();
     const volume::QualityReport q = volume::measure_quality(*mesh);
@@ -367,10 +369,12 @@ CommandRunner add_mesh_command(CLI::App& app) {
       ->check(CLI::Range(0.05, 10.0))
       ->capture_default_str()
       ->group(vol);
-  cmd->add_option("--debug-dir", o->volume.diagnostics_dir,
-                  "Write diagnostics here: per joint its balls (joint_N.balls.csv, .balls.off) and its surface "
-                  "before cutting, before remeshing and at the end (joint_N.skin.off, .cut.off, .surface.off); "
-                  "every piece that fails to tetrahedralize or needs a fallback mesher, closed with its port disks (NAME.off)")
+  cmd->add_option(
+         "--debug-dir", o->volume.diagnostics_dir,
+         "Write diagnostics here: per joint its balls (joint_N.balls.csv, .balls.off) and its surface "
+         "before cutting, before remeshing and at the end (joint_N.skin.off, .cut.off, .surface.off); "
+         "every piece that fails to tetrahedralize or needs a fallback mesher, closed with its port disks "
+         "(NAME.off)")
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--threads", o->pipeline.threads, "Worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--msh-version", o->msh_version, "MSH format version: 41 (4.1) or 22 (2.2)")

@@ -1,5 +1,3 @@
-#include "arbormesh/volume/inp.h"
-
 #include <algorithm>
 #include <cctype>
 #include <map>
@@ -8,6 +6,7 @@
 
 #include "arbormesh/core/error.h"
 #include "arbormesh/core/port.h"
+#include "arbormesh/volume/inp.h"
 #include "text_out.h"
 
 namespace arbormesh::volume {
@@ -81,7 +80,8 @@ void material_frame(const PieceInfo& piece, const Vec& centroid, Vec& l, Vec& r)
   r = radial.norm() > 1e-9 * (1.0 + piece.radius) ? Vec(radial.normalized()) : core::any_perpendicular(l);
 }
 
-void write_inp(std::ostream& stream, const VolumeOutput& v, const std::vector<PieceInfo>& pieces, const ExportOptions& o) {
+void write_inp(std::ostream& stream, const VolumeOutput& v, const std::vector<PieceInfo>& pieces,
+               const ExportOptions& o) {
   detail::TextOut out(stream);  // millions of lines: buffered, no stream call per number
   const core::TetMesh& m = v.mesh;
   const bool quad = !v.quadratic.empty();

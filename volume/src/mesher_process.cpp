@@ -169,8 +169,9 @@ bool read_job(const std::string& message, MeshJob& job, core::SurfaceMesh& s) {
   std::uint32_t mesher = 0;
   std::int32_t algorithm = 0;
   std::uint8_t unsorted = 0, mend = 0;
-  if (!r.value(mesher) || !r.text(job.tetgen_switches) || !r.value(unsorted) || !r.value(mend) || !r.value(algorithm) || !r.value(job.size_factor) ||
-      !r.vector(s.positions) || !r.vector(s.triangles) || !r.vector(s.face_tags))
+  if (!r.value(mesher) || !r.text(job.tetgen_switches) || !r.value(unsorted) || !r.value(mend) ||
+      !r.value(algorithm) || !r.value(job.size_factor) || !r.vector(s.positions) || !r.vector(s.triangles) ||
+      !r.vector(s.face_tags))
     return false;
   job.mesher = mesher == static_cast<std::uint32_t>(Mesher::gmsh) ? Mesher::gmsh : Mesher::tetgen;
   job.gmsh_algorithm = algorithm;
@@ -353,7 +354,8 @@ WorkerPool& pool() {
 }  // namespace
 
 std::optional<core::TetMesh> run_job_here(const MeshJob& job, const core::SurfaceMesh& surface, std::string& why) {
-  if (job.mesher == Mesher::tetgen) return run_tetgen(surface, job.tetgen_switches, job.tetgen_unsorted, job.tetgen_mend_slivers, why);
+  if (job.mesher == Mesher::tetgen)
+    return run_tetgen(surface, job.tetgen_switches, job.tetgen_unsorted, job.tetgen_mend_slivers, why);
   return run_gmsh(surface, job.gmsh_algorithm, job.size_factor, why);
 }
 

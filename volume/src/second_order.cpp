@@ -22,7 +22,6 @@ using Vec = Eigen::Vector3d;
 constexpr int kTetEdge[6][2] = {{0, 1}, {1, 2}, {2, 0}, {0, 3}, {1, 3}, {2, 3}};
 constexpr int kFaceEdge[3][2] = {{0, 1}, {1, 2}, {2, 0}};
 
-
 /// Closest point of a polyline to q: the point, its arc length, the local radius (linear along
 /// arc length) and the unit direction of its segment.
 struct LinePoint {
@@ -148,7 +147,8 @@ struct Incidence {
 /// edge id: a lookup is a search in a row of a few entries, with no hashing.
 class EdgeNumbering {
  public:
-  EdgeNumbering(const std::vector<std::array<int, 4>>& tets, const Incidence& tets_at, std::size_t nv) : start_(nv + 1, 0) {
+  EdgeNumbering(const std::vector<std::array<int, 4>>& tets, const Incidence& tets_at, std::size_t nv)
+      : start_(nv + 1, 0) {
     std::vector<int> higher;
     for (std::size_t a = 0; a < nv; ++a) {
       higher.clear();
@@ -163,7 +163,8 @@ class EdgeNumbering {
     id_.assign(neighbour_.size(), -1);
     for (const auto& t : tets)
       for (int e = 0; e < 6; ++e) {
-        const int a = t[static_cast<std::size_t>(kTetEdge[e][0])], b = t[static_cast<std::size_t>(kTetEdge[e][1])];
+        const int a = t[static_cast<std::size_t>(kTetEdge[e][0])],
+                  b = t[static_cast<std::size_t>(kTetEdge[e][1])];
         int& id = id_[slot(a, b)];
         if (id < 0) {
           id = static_cast<int>(edges_.size());
@@ -215,7 +216,8 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
   for (std::size_t t = 0; t < mesh.tets.size(); ++t)
     for (int e = 0; e < 6; ++e)
       q.tet_edges[t][static_cast<std::size_t>(e)] =
-          nv + numbering.id(mesh.tets[t][static_cast<std::size_t>(kTetEdge[e][0])], mesh.tets[t][static_cast<std::size_t>(kTetEdge[e][1])]);
+          nv + numbering.id(mesh.tets[t][static_cast<std::size_t>(kTetEdge[e][0])],
+                            mesh.tets[t][static_cast<std::size_t>(kTetEdge[e][1])]);
   const std::size_t ne = edges.size();
   auto end_point = [&](std::size_t e, int k) -> const Vec& { return mesh.positions[static_cast<std::size_t>(edges[e][static_cast<std::size_t>(k)])]; };
   auto midpoint = [&](std::size_t e) -> Vec { return 0.5 * (end_point(e, 0) + end_point(e, 1)); };
@@ -262,12 +264,11 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
   auto face_normal = [&](std::size_t f) -> Vec {  // not normalized
     const auto& tri = mesh.boundary[f];
     const Vec& p0 = mesh.positions[static_cast<std::size_t>(tri[0])];
-    return (mesh.positions[static_cast<std::size_t>(tri[1])] - p0).cross(mesh.positions[static_cast<std::size_t>(tri[2])] - p0);
+    return (mesh.positions[static_cast<std::size_t>(tri[1])] - p0)
+        .cross(mesh.positions[static_cast<std::size_t>(tri[2])] - p0);
   };
-  auto unit_normal = [&](std::size_t f) -> Vec {
-    const Vec fn = face_normal(f);
-    return fn.norm() > 0.0 ? Vec(fn.normalized()) : Vec::Zero();
-  };
+  auto unit_of = [](const Vec& fn) -> Vec { return fn.norm() > 0.0 ? Vec(fn.normalized()) : Vec::Zero(); };
+  auto unit_normal = [&](std::size_t f) { return unit_of(face_normal(f)); };
   auto is_bark = [&](std::size_t f) { return mesh.boundary_tags[f] != SurfaceTag::base; };
   q.face_edges.resize(mesh.boundary.size());
   for (std::size_t f = 0; f < mesh.boundary.size(); ++f) {
@@ -275,9 +276,10 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
     const bool bark = is_bark(f);
     const int piece = face_piece[f];
     const Vec fn = face_normal(f);
-    const Vec unit = unit_normal(f);
+    const Vec unit = unit_of(fn);
     for (int e = 0; e < 3; ++e) {
-      const int id = numbering.id(tri[static_cast<std::size_t>(kFaceEdge[e][0])], tri[static_cast<std::size_t>(kFaceEdge[e][1])]);
+      const int id = numbering.id(tri[static_cast<std::size_t>(kFaceEdge[e][0])],
+                                  tri[static_cast<std::size_t>(kFaceEdge[e][1])]);
       q.face_edges[f][static_cast<std::size_t>(e)] = nv + id;
       int& slot = boundary_slot[static_cast<std::size_t>(id)];
       if (slot < 0) {
@@ -289,7 +291,8 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
       (bark ? be.bark : be.base) += 1;
       const auto pieces_end = be.pieces.begin() + be.piece_count;
       if (piece >= 0 && std::find(be.pieces.begin(), pieces_end, piece) == pieces_end) {
-        AM_ASSERT(be.piece_count < static_cast<int>(be.pieces.size()), "a boundary edge of more than four pieces");
+        AM_ASSERT(be.piece_count < static_cast<int>(be.pieces.size()),
+                  "a boundary edge of more than four pieces");
         be.pieces[static_cast<std::size_t>(be.piece_count++)] = piece;
       }
       if (bark && be.given_face < 0 && !given.empty() && given[f][static_cast<std::size_t>(e)].allFinite()) {
@@ -315,7 +318,8 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
     for (std::size_t f = 0; f < mesh.boundary.size(); ++f)
       if (is_bark(f))
         for (int e = 0; e < 3; ++e) {
-          const int slot = boundary_slot[static_cast<std::size_t>(q.face_edges[f][static_cast<std::size_t>(e)] - nv)];
+          const int slot =
+              boundary_slot[static_cast<std::size_t>(q.face_edges[f][static_cast<std::size_t>(e)] - nv)];
           bark_faces[static_cast<std::size_t>(fill[static_cast<std::size_t>(slot)]++)] = static_cast<int>(f);
         }
   }
@@ -370,7 +374,8 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
     }
     std::vector<Vec>& en = edge_normals;
     en.clear();
-    for (int i = bark_start[slot]; i < bark_start[slot + 1]; ++i) en.push_back(unit_normal(static_cast<std::size_t>(bark_faces[static_cast<std::size_t>(i)])));
+    for (int i = bark_start[slot]; i < bark_start[slot + 1]; ++i)
+      en.push_back(unit_normal(static_cast<std::size_t>(bark_faces[static_cast<std::size_t>(i)])));
     const bool crease = en.size() == 2 && en[0].dot(en[1]) < 0.866;  // faces more than 30 degrees apart
     if (!placed && crease) {
       ++rep.straight_boundary;
@@ -409,9 +414,11 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
   // Every element's Jacobian ratio, on all threads (each element on its own; the list of the
   // folded ones is gathered in element order).
   std::vector<char> folded(mesh.tets.size(), 0);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.tets.size(), 4096), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t t = r.begin(); t != r.end(); ++t) folded[t] = quadratic_jacobian_ratio(nodes_of(t)) < kMinRatio ? 1 : 0;
-  });
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.tets.size(), 4096),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t t = r.begin(); t != r.end(); ++t)
+                        folded[t] = quadratic_jacobian_ratio(nodes_of(t)) < kMinRatio ? 1 : 0;
+                    });
   std::vector<std::size_t> bad;
   for (std::size_t t = 0; t < mesh.tets.size(); ++t)
     if (folded[t]) bad.push_back(t);
@@ -537,7 +544,8 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
   double min_ratio = tbb::parallel_reduce(
       tbb::blocked_range<std::size_t>(0, mesh.tets.size(), 4096), std::numeric_limits<double>::infinity(),
       [&](const tbb::blocked_range<std::size_t>& r, double lowest) {
-        for (std::size_t t = r.begin(); t != r.end(); ++t) lowest = std::min(lowest, quadratic_jacobian_ratio(nodes_of(t)));
+        for (std::size_t t = r.begin(); t != r.end(); ++t)
+          lowest = std::min(lowest, quadratic_jacobian_ratio(nodes_of(t)));
         return lowest;
       },
       [](double a, double b) { return std::min(a, b); });  // a minimum: the same in any order

@@ -32,11 +32,11 @@ std::string tetgen_error_text(int code) {
   }
 }
 
-/// Copies the surface into a tetgenio as a piecewise linear complex of triangles.
 /// The surface as a TetGen PLC, with `isolated` points after the surface's: points of the PLC
 /// on no facet, which TetGen puts into its Delaunay tetrahedralization with the others and
 /// keeps where they lie inside.
-void surface_to_tetgenio(const core::SurfaceMesh& s, const std::vector<Eigen::Vector3d>& isolated, tetgenio& in) {
+void surface_to_tetgenio(const core::SurfaceMesh& s, const std::vector<Eigen::Vector3d>& isolated,
+                         tetgenio& in) {
   const std::size_t n = s.positions.size() + isolated.size();
   in.firstnumber = 0;
   in.numberofpoints = static_cast<int>(n);
@@ -227,8 +227,9 @@ std::vector<Eigen::Vector3d> sliver_points(const core::TetMesh& m, const core::S
   return out;
 }
 
-std::optional<core::TetMesh> tetgen_once(const core::SurfaceMesh& s, const std::string& switches, bool unsorted,
-                                         const std::vector<Eigen::Vector3d>& added, std::string& why) {
+std::optional<core::TetMesh> tetgen_once(const core::SurfaceMesh& s, const std::string& switches,
+                                         bool unsorted, const std::vector<Eigen::Vector3d>& added,
+                                         std::string& why) {
   // The added points go in as isolated points of the PLC, not with -i: TetGen 1.5's insertion
   // of -i points after carving starts its point location from a tetrahedron that may have been
   // carved away, and crashes (seen on aRchi's joint_0 and branch_169).
@@ -263,8 +264,8 @@ std::optional<core::TetMesh> tetgen_once(const core::SurfaceMesh& s, const std::
 
 }  // namespace
 
-std::optional<core::TetMesh> run_tetgen(const core::SurfaceMesh& s, const std::string& switches, bool unsorted,
-                                        bool mend_slivers, std::string& why) {
+std::optional<core::TetMesh> run_tetgen(const core::SurfaceMesh& s, const std::string& switches,
+                                        bool unsorted, bool mend_slivers, std::string& why) {
   std::optional<core::TetMesh> best = tetgen_once(s, switches, unsorted, {}, why);
   if (!best || !mend_slivers) return best;
   // Slivers TetGen leaves on the boundary: run again with points inside them (and inside the

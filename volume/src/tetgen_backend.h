@@ -30,7 +30,7 @@ std::optional<core::TetMesh> run_gmsh(const core::SurfaceMesh& surface, int algo
 /// TetGen on `surface` with `switches` (its boundary kept: -Y); `unsorted`: points inserted in
 /// input order (MeshJob::tetgen_unsorted); `mend_slivers`: run again with points inside the
 /// slivers it leaves (TetOptions::mend_slivers).
-std::optional<core::TetMesh> run_tetgen(const core::SurfaceMesh& surface, const std::string& switches, bool unsorted,
-                                        bool mend_slivers, std::string& why);
+std::optional<core::TetMesh> run_tetgen(const core::SurfaceMesh& surface, const std::string& switches,
+                                        bool unsorted, bool mend_slivers, std::string& why);
 
 }  // namespace arbormesh::volume::detail

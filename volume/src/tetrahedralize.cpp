@@ -45,8 +45,8 @@ std::string tetgen_switches(const TetOptions& o, int attempt, double max_volume)
 
 }  // namespace
 
-core::TetMesh tetrahedralize(const core::SurfaceMesh& surface, const TetOptions& options, const std::string& what,
-                             std::string* fallback) {
+core::TetMesh tetrahedralize(const core::SurfaceMesh& surface, const TetOptions& options,
+                             const std::string& what, std::string* fallback) {
   // The attempts, in order: the chosen backend with the asked quality, then relaxed; then the
   // other backend. Every run happens in a process of its own (see mesher_process.h).
   struct Attempt {
@@ -66,6 +66,15 @@ core::TetMesh tetrahedralize(const core::SurfaceMesh& surface, const TetOptions&
     max_volume = h * h * h / (6.0 * std::sqrt(2.0));
   }
   std::string why, first_why;
+  auto run = [&](const detail::MeshJob& job, const std::string& label) {
+    std::optional<core::TetMesh> m = detail::run_job(job, surface, why);
+    if (!m) {
+      if (first_why.empty()) first_why = why;
+      core::log_debug("volume", what + ": " + label + " failed: " + why);
+    }
+    return m;
+  };
+  constexpr const char* kUnsortedLabel = " (points in input order)";
   bool unsorted = false;  // after a TetGen crash: TetGen inserts the points in input order
   for (std::size_t i = 0; i < attempts.size(); ++i) {
     const Attempt& a = attempts[i];
@@ -77,12 +86,19 @@ core::TetMesh tetrahedralize(const core::SurfaceMesh& surface, const TetOptions&
       job.tetgen_switches = tetgen_switches(options, a.level, max_volume);
       job.tetgen_unsorted = unsorted;
       job.tetgen_mend_slivers = options.mend_slivers;
-      label = "TetGen -" + job.tetgen_switches + (unsorted ? " (points in input order)" : "");
+      label = "TetGen -" + job.tetgen_switches + (unsorted ? kUnsortedLabel : "");
     } else {
       job.gmsh_algorithm = a.level == 0 ? 1 : 10;  // Delaunay, then HXT
       label = std::string("Gmsh ") + (job.gmsh_algorithm == 1 ? "Delaunay" : "HXT");
     }
-    std::optional<core::TetMesh> m = detail::run_job(job, surface, why);
+    std::optional<core::TetMesh> m = run(job, label);
+    // A TetGen crash is most often TetGen 1.5.0's sorted point insertion (MeshJob): the same
+    // attempt again with the points unsorted, before any relaxed one.
+    if (!m && a.mesher == Mesher::tetgen && !unsorted && detail::is_crash(why)) {
+      unsorted = job.tetgen_unsorted = true;
+      label += kUnsortedLabel;
+      m = run(job, label);
+    }
     if (m) {
       if (fallback) fallback->clear();
       if (i == 0 && unsorted)  // the asked quality all the same: not a fallback
@@ -93,14 +109,6 @@ core::TetMesh tetrahedralize(const core::SurfaceMesh& surface, const TetOptions&
         if (fallback) *fallback = note;
       }
       return std::move(*m);
-    }
-    if (first_why.empty()) first_why = why;
-    core::log_debug("volume", what + ": " + label + " failed: " + why);
-    // A TetGen crash is most often TetGen 1.5.0's sorted point insertion (MeshJob): the same
-    // attempt again with the points unsorted, before any relaxed one.
-    if (a.mesher == Mesher::tetgen && !unsorted && detail::is_crash(why)) {
-      unsorted = true;
-      --i;  // (wraps for the first attempt and comes back to 0 with the loop's ++i)
     }
   }
   throw core::MeshingError(what + ": " + first_why + (first_why == why ? "" : "; last attempt: " + why));

@@ -61,7 +61,9 @@ class TextOut {
   TextOut& operator<<(Significant v) {
     reserve(kNumber);
     used_ = static_cast<std::size_t>(
-        std::to_chars(buf_ + used_, buf_ + used_ + kNumber, v.value, std::chars_format::general, v.digits).ptr - buf_);
+        std::to_chars(buf_ + used_, buf_ + used_ + kNumber, v.value, std::chars_format::general, v.digits)
+            .ptr -
+        buf_);
     return *this;
   }
 

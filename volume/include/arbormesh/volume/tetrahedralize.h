@@ -38,8 +38,8 @@ struct TetOptions {
 /// @param[out] fallback  when not null: empty when the first attempt (the chosen mesher with the
 ///                       asked quality) gave the mesh, else which attempt did and why the first failed
 /// @throws core::MeshingError naming `what` when the piece cannot be meshed as required
-core::TetMesh tetrahedralize(const core::SurfaceMesh& surface, const TetOptions& options, const std::string& what,
-                             std::string* fallback = nullptr);
+core::TetMesh tetrahedralize(const core::SurfaceMesh& surface, const TetOptions& options,
+                             const std::string& what, std::string* fallback = nullptr);
 
 /// Starts `count` mesher worker processes (0: one per core) to which tetrahedralize() hands
 /// its runs. Every run is in a process of its own (TetGen 1.5 can bring its process down after
