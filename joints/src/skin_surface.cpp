@@ -11,6 +11,7 @@
 
 #include <cstddef>
 #include <cstdlib>
+#include <functional>
 #include <new>
 
 namespace arbormesh::joints::detail {
@@ -101,6 +102,76 @@ struct SkinArenaAllocator {
 #include <utility>
 
 #include "arbormesh/core/error.h"
+
+namespace CGAL {
+
+// CGAL's triangulated mixed complex keys std::maps by simplices of the regular triangulation
+// (and by pairs of them), and its operator< on Triangulation_simplex_3 first runs the full
+// operator== (for a facet: a neighbour lookup and an index search) before comparing the same
+// addresses again: a tenth of a joint's time. These non-template overloads for the one
+// triangulation used here are found by argument-dependent lookup and preferred to CGAL's
+// templates; they give the same order (dimension, then the smallest and the largest address
+// of the simplex's vertices, or of its two cells for a facet) with one pass, so the complex,
+// and every mesh built from it, is unchanged.
+using ArbormeshSkinSimplex =
+    Triangulation_simplex_3<Regular_triangulation_3<Skin_surface_traits_3<Exact_predicates_inexact_constructions_kernel>>>;
+
+namespace arbormesh_detail {
+struct SimplexKey {
+  int dimension;
+  const void* low;
+  const void* high;
+};
+inline SimplexKey key_of(const ArbormeshSkinSimplex& s) {
+  using Regular = Regular_triangulation_3<Skin_surface_traits_3<Exact_predicates_inexact_constructions_kernel>>;
+  const int d = s.dimension();
+  const void* a = nullptr;
+  const void* b = nullptr;
+  switch (d) {
+    case 0: {
+      const typename Regular::Vertex_handle v = s;
+      a = &*v;
+      break;
+    }
+    case 1: {
+      const typename Regular::Edge e = s;
+      a = &*e.first->vertex(e.second);
+      b = &*e.first->vertex(e.third);
+      break;
+    }
+    case 2: {
+      const typename Regular::Facet f = s;
+      a = &*f.first;
+      b = &*f.first->neighbor(f.second);
+      break;
+    }
+    default: {
+      const typename Regular::Cell_handle c = s;
+      a = &*c;
+      break;
+    }
+  }
+  if (std::less<const void*>()(b, a) && d != 0 && d != 3) std::swap(a, b);
+  return {d, a, b};
+}
+}  // namespace arbormesh_detail
+
+inline bool operator<(ArbormeshSkinSimplex s0, ArbormeshSkinSimplex s1) {
+  const arbormesh_detail::SimplexKey a = arbormesh_detail::key_of(s0);
+  const arbormesh_detail::SimplexKey b = arbormesh_detail::key_of(s1);
+  if (a.dimension != b.dimension) return a.dimension < b.dimension;
+  const std::less<const void*> less;
+  if (a.low != b.low) return less(a.low, b.low);
+  return less(a.high, b.high);
+}
+
+inline bool operator==(ArbormeshSkinSimplex s0, ArbormeshSkinSimplex s1) {
+  const arbormesh_detail::SimplexKey a = arbormesh_detail::key_of(s0);
+  const arbormesh_detail::SimplexKey b = arbormesh_detail::key_of(s1);
+  return a.dimension == b.dimension && a.low == b.low && a.high == b.high;
+}
+
+}  // namespace CGAL
 
 namespace arbormesh::joints::detail {
 
