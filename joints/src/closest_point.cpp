@@ -61,6 +61,9 @@ TriangleBvh::TriangleBvh(const core::SurfaceMesh& mesh) : mesh_(mesh) {
   nodes_.reserve(at(2 * n));
   nodes_.emplace_back();
   build(0, 0, n, centroids);
+  corners_.reserve(3 * at(n));
+  for (const int f : order_)
+    for (const int v : mesh.triangles[at(f)]) corners_.push_back(mesh.positions[at(v)]);
 }
 
 void TriangleBvh::build(int self, int begin, int end, const std::vector<Vec>& centroids) {
@@ -126,13 +129,11 @@ void TriangleBvh::search(const Vec& x, Hit& best) const {
     const Node& node = nodes_[at(n)];
     if (node.count > 0) {
       for (int i = node.first; i < node.first + node.count; ++i) {
-        const int f = order_[at(i)];
-        const auto& t = mesh_.triangles[at(f)];
+        const Vec* corner = &corners_[3 * at(i)];
         int feature = 6;
-        const Vec p = closest_on_triangle(x, mesh_.positions[at(t[0])], mesh_.positions[at(t[1])],
-                                          mesh_.positions[at(t[2])], &feature);
+        const Vec p = closest_on_triangle(x, corner[0], corner[1], corner[2], &feature);
         const double e = (x - p).squaredNorm();
-        if (e < best.squared_distance) best = {p, f, e};
+        if (e < best.squared_distance) best = {p, order_[at(i)], e};
       }
       continue;
     }

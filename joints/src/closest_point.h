@@ -43,6 +43,9 @@ class TriangleBvh {
 
   const core::SurfaceMesh& mesh_;
   std::vector<int> order_;  ///< face ids, grouped by leaf
+  /// The corners of face order_[i] at 3 i .. 3 i + 2: a leaf's triangles are read from one
+  /// contiguous run instead of through the face and vertex arrays.
+  std::vector<Eigen::Vector3d> corners_;
   std::vector<Node> nodes_;
 };
 

@@ -83,7 +83,7 @@ constexpr double kFoldTurn = 2.0 * 3.14159265358979323846 / 3.0;
 class Remesher {
  public:
   Remesher(const core::SurfaceMesh& initial, const std::vector<char>& fixed, const SkinProjector& surface,
-           std::size_t max_faces)
+           std::size_t max_faces, const std::vector<int>* hints)
       : surface_(surface), max_faces_(max_faces) {
     fixed_ = mesh_.add_property_map<VertexIndex, char>("v:fixed", 0).first;
     origin_ = mesh_.add_property_map<VertexIndex, int>("v:origin", -1).first;
@@ -109,7 +109,12 @@ class Remesher {
       if (mesh_.is_border(v) && !fixed_[v])
         throw core::MeshingError("joint surface before remeshing has a boundary that is not a port ring");
     // Fixed vertices keep their position; they only take the size and normal found there.
-    for (const VertexIndex v : mesh_.vertices()) place(v, surface_.project(pos(v)), !fixed_[v]);
+    std::vector<int> hint_of(mesh_.number_of_vertices(), -1);
+    if (hints && hints->size() == initial.positions.size())
+      for (std::size_t i = 0; i < initial.positions.size(); ++i)
+        if (used[i]) hint_of[static_cast<std::size_t>(vmap[i].idx())] = (*hints)[i];
+    for (const VertexIndex v : mesh_.vertices())
+      place(v, surface_.project(pos(v), hint_of[static_cast<std::size_t>(v.idx())]), !fixed_[v]);
   }
 
   void run(int iterations) {
@@ -751,6 +756,18 @@ SkinProjector::Hit SkinProjector::Impl::project(const Vec& x, int hint, int* zon
 
 SkinProjector::Hit SkinProjector::project(const Vec& x, int hint) const { return impl_->project(x, hint, nullptr); }
 
+std::vector<int> SkinProjector::vertex_hints(const core::SurfaceMesh& mesh) const {
+  const Impl& m = *impl_;
+  std::vector<int> hints(mesh.positions.size(), -1);
+  const std::size_t n = std::min(mesh.positions.size(), m.reference.positions.size());
+  for (std::size_t v = 0; v < n; ++v) {
+    const int i = static_cast<int>(v);
+    if (mesh.positions[v] == m.reference.positions[v] && m.around.begin(i) < m.around.end(i))
+      hints[v] = m.around.face(m.around.begin(i));
+  }
+  return hints;
+}
+
 SkinProjector::Hit SkinProjector::project_exact(const Vec& x, int hint, bool* exact) const {
   const Impl& m = *impl_;
   if (exact) *exact = false;
@@ -778,9 +795,9 @@ SkinProjector::Hit SkinProjector::project_exact(const Vec& x, int hint, bool* ex
 
 core::SurfaceMesh remesh_graded(const core::SurfaceMesh& initial, const std::vector<char>& fixed,
                                 const SkinProjector& surface, int iterations, std::size_t max_faces,
-                                std::vector<int>* origin, RemeshStats* stats) {
+                                std::vector<int>* origin, RemeshStats* stats, const std::vector<int>* hints) {
   AM_ASSERT(fixed.size() == initial.positions.size(), "remesh_graded: one fixed flag per vertex");
-  Remesher r(initial, fixed, surface, max_faces);
+  Remesher r(initial, fixed, surface, max_faces, hints);
   r.run(std::max(1, iterations));
   if (stats) *stats = r.stats;
   return r.result(origin);

@@ -52,6 +52,10 @@ class SkinProjector {
   /// local target edge length of x (a point between two sheets of a quadric), returns
   /// project(x) and sets *exact to false.
   Hit project_exact(const Eigen::Vector3d& x, int hint = -1, bool* exact = nullptr) const;
+  /// Hints for projecting the vertices of `mesh`: for each vertex that is the reference vertex
+  /// of the same index (the same position), a reference face around it, -1 for the others.
+  /// Such a vertex is its own closest point, and with the hint its search ends at once.
+  std::vector<int> vertex_hints(const core::SurfaceMesh& mesh) const;
 
  private:
   struct Impl;
@@ -72,11 +76,13 @@ struct RemeshStats {
 /// @param[out] origin          for each output vertex, its index in `initial` if it was fixed,
 ///                             else -1
 /// @param[out] stats           optional counters
+/// @param[in] hints            optional: for each `initial` vertex a reference face near it
+///                             (SkinProjector::Hit::face) or -1; only bounds the first search
 /// @throws core::MeshingError when `initial` is not a manifold triangle mesh or the face
 ///         budget is exceeded
 core::SurfaceMesh remesh_graded(const core::SurfaceMesh& initial, const std::vector<char>& fixed,
                                 const SkinProjector& surface, int iterations, std::size_t max_faces,
-                                std::vector<int>* origin,
-                                RemeshStats* stats = nullptr);
+                                std::vector<int>* origin, RemeshStats* stats = nullptr,
+                                const std::vector<int>* hints = nullptr);
 
 }  // namespace arbormesh::joints::detail

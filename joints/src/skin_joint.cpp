@@ -302,11 +302,18 @@ Candidate open_and_remesh(core::SurfaceMesh initial, bool remesh_closed_first,
                                   JointSurfaceInfo& inf) {
   auto t0 = Clock::now();
   detail::RemeshStats stats;
-  for (Eigen::Vector3d& x : initial.positions) x = surface.project(x).point;
+  // Each vertex's reference face rides along as the hint of its next projection.
+  std::vector<int> hints = surface.vertex_hints(initial);
+  for (std::size_t v = 0; v < initial.positions.size(); ++v) {
+    const detail::SkinProjector::Hit hit = surface.project(initial.positions[v], hints[v]);
+    initial.positions[v] = hit.point;
+    hints[v] = hit.face;
+  }
   if (remesh_closed_first) {
     std::vector<int> unused;
     initial = detail::remesh_graded(initial, std::vector<char>(initial.positions.size(), 0), surface,
-                                    options.remesh_iterations, max_faces, &unused, &stats);
+                                    options.remesh_iterations, max_faces, &unused, &stats, &hints);
+    hints.assign(initial.positions.size(), -1);
     inf.splits += stats.splits;
     inf.collapses += stats.collapses;
     inf.flips += stats.flips;
@@ -338,10 +345,14 @@ Candidate open_and_remesh(core::SurfaceMesh initial, bool remesh_closed_first,
   }
   std::vector<int> map;
   detail::remove_unused_vertices(initial, &map);
-  std::vector<int> compact(initial.positions.size(), -1);
-  for (std::size_t v = 0; v < map.size(); ++v)
-    if (map[v] >= 0) compact[at(map[v])] = v < ring_origin.size() ? ring_origin[v] : -1;
+  std::vector<int> compact(initial.positions.size(), -1), compact_hints(initial.positions.size(), -1);
+  for (std::size_t v = 0; v < map.size(); ++v) {
+    if (map[v] < 0) continue;
+    compact[at(map[v])] = v < ring_origin.size() ? ring_origin[v] : -1;
+    compact_hints[at(map[v])] = v < hints.size() ? hints[v] : -1;  // cut and ring vertices: none
+  }
   ring_origin = std::move(compact);
+  hints = std::move(compact_hints);
   inf.seconds_opening += seconds_since(t0);
   if (options.keep_stages) {
     inf.cut = initial;
@@ -354,7 +365,8 @@ Candidate open_and_remesh(core::SurfaceMesh initial, bool remesh_closed_first,
   for (std::size_t v = 0; v < fixed.size(); ++v) fixed[v] = ring_origin[v] >= 0 ? 1 : 0;
   std::vector<int> origin;
   const int iterations = remesh_closed_first ? std::max(2, options.remesh_iterations / 2) : options.remesh_iterations;
-  core::SurfaceMesh out = detail::remesh_graded(initial, fixed, surface, iterations, max_faces, &origin, &stats);
+  core::SurfaceMesh out =
+      detail::remesh_graded(initial, fixed, surface, iterations, max_faces, &origin, &stats, &hints);
   inf.splits += stats.splits;
   inf.collapses += stats.collapses;
   inf.flips += stats.flips;
