@@ -181,6 +181,47 @@ double refine_on_ray(const MixedComplex& skin, int cell, const Eigen::Vector3d& 
   return std::abs(exact - rho) < 0.1 * rho ? exact : rho;
 }
 
+/// The boundary loops of `mesh` made only of vertices marked in `on`, as boundary_loops gives
+/// them (in the direction of the faces, from the loop's smallest vertex; a vertex with several
+/// boundary out-edges follows the smallest), from the faces with a marked corner alone: every
+/// edge into or out of a marked vertex lies in one. Loops that leave the marked vertices or do
+/// not close are left out. Far cheaper than boundary_loops on a whole skin mesh per port.
+std::vector<std::vector<int>> boundary_loops_within(const core::SurfaceMesh& mesh, const std::vector<char>& on) {
+  std::vector<std::pair<int, int>> edges;  // directed edges (a, b) of the faces with a marked corner
+  for (const auto& t : mesh.triangles) {
+    if (!on[at(t[0])] && !on[at(t[1])] && !on[at(t[2])]) continue;
+    for (std::size_t k = 0; k < 3; ++k) edges.emplace_back(t[k], t[(k + 1) % 3]);
+  }
+  std::sort(edges.begin(), edges.end());
+  std::vector<int> next_of(mesh.positions.size(), -1);
+  std::vector<int> starts;  // marked vertices with edges, increasing
+  for (const auto& [a, b] : edges) {
+    if (!on[at(a)]) continue;
+    if (starts.empty() || starts.back() != a) starts.push_back(a);
+    if (next_of[at(a)] >= 0 && next_of[at(a)] <= b) continue;
+    if (!std::binary_search(edges.begin(), edges.end(), std::make_pair(b, a))) next_of[at(a)] = b;
+  }
+  std::vector<char> done(mesh.positions.size(), 0);
+  std::vector<std::vector<int>> loops;
+  for (const int s : starts) {
+    if (next_of[at(s)] < 0 || done[at(s)]) continue;
+    std::vector<int> loop;
+    bool inside = true;
+    for (int v = s; !done[at(v)];) {
+      done[at(v)] = 1;
+      loop.push_back(v);
+      if (!on[at(v)]) {
+        inside = false;
+        break;
+      }
+      if (next_of[at(v)] < 0) break;
+      v = next_of[at(v)];
+    }
+    if (inside && next_of[at(loop.back())] == loop.front()) loops.push_back(std::move(loop));
+  }
+  return loops;
+}
+
 }  // namespace
 
 double PortFrame::angle(const Eigen::Vector3d& x) const {
@@ -352,12 +393,13 @@ std::vector<int> clip_port_cap(core::SurfaceMesh& mesh, const PortFrame& port, d
     const Eigen::Vector3d& x = mesh.positions[at(v)];
     return std::abs(port.axial(x) - offset) <= 1e-9 * (r + std::abs(offset)) && port.radial(x).norm() < 3.0 * r;
   };
+  std::vector<char> on(mesh.positions.size(), 0);
+  for (std::size_t v = 0; v < on.size(); ++v) on[v] = on_this_plane(static_cast<int>(v)) ? 1 : 0;
   std::vector<int> found;
   int count = 0;
-  for (const std::vector<int>& loop : boundary_loops(mesh)) {
-    if (!std::all_of(loop.begin(), loop.end(), on_this_plane)) continue;
+  for (std::vector<int>& loop : boundary_loops_within(mesh, on)) {
     ++count;
-    found = loop;
+    found = std::move(loop);
   }
   if (count != 1 || found.size() < 3)
     throw core::MeshingError(port_name(port) + ": clipping the port cap left " + std::to_string(count) +
