@@ -9,6 +9,8 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <tbb/global_control.h>
 
 #include "arbormesh/core/error.h"
 #include "arbormesh/core/log.h"
@@ -435,7 +437,13 @@ CommandRunner add_mesh_command(CLI::App& app) {
       report["trees"].push_back(t);
     }
     const auto tw = std::chrono::steady_clock::now();
-    for (const auto& write : writes) write();
+    {
+      // The .msh writer formats on all threads; --threads bounds it as it bounds the stages.
+      std::optional<tbb::global_control> limit;
+      if (o->pipeline.threads > 0)
+        limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(o->pipeline.threads));
+      for (const auto& write : writes) write();
+    }
     report["seconds_export"] = seconds_since(tw);
     report["seconds_total"] = seconds_since(t0);
     report["peak_memory_mib"] = peak_memory_mib();

@@ -23,7 +23,9 @@ struct Significant {
 
 class TextOut {
  public:
-  explicit TextOut(std::ostream& out) : out_(out) {}
+  explicit TextOut(std::ostream& out) : out_(&out) {}
+  /// Appends to a string instead (a chunk formatted on a worker thread).
+  explicit TextOut(std::string& out) : text_(&out) {}
   ~TextOut() { flush(); }
   TextOut(const TextOut&) = delete;
   TextOut& operator=(const TextOut&) = delete;
@@ -31,7 +33,7 @@ class TextOut {
   TextOut& operator<<(std::string_view s) {
     if (s.size() > kRoom) {
       flush();
-      out_.write(s.data(), static_cast<std::streamsize>(s.size()));
+      emit(s.data(), s.size());
       return *this;
     }
     reserve(s.size());
@@ -77,7 +79,7 @@ class TextOut {
   }
 
   void flush() {
-    if (used_ > 0) out_.write(buf_, static_cast<std::streamsize>(used_));
+    if (used_ > 0) emit(buf_, used_);
     used_ = 0;
   }
 
@@ -88,7 +90,12 @@ class TextOut {
   void reserve(std::size_t n) {
     if (used_ + n > kSize) flush();
   }
-  std::ostream& out_;
+  void emit(const char* p, std::size_t n) {
+    if (text_) text_->append(p, n);
+    else out_->write(p, static_cast<std::streamsize>(n));
+  }
+  std::ostream* out_ = nullptr;
+  std::string* text_ = nullptr;
   char buf_[kSize];
   std::size_t used_ = 0;
 };

@@ -8,6 +8,10 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <string_view>
+
+#include <tbb/parallel_pipeline.h>
+#include <tbb/task_arena.h>
 
 #include "arbormesh/core/error.h"
 #include "arbormesh/volume/inp.h"
@@ -230,19 +234,28 @@ void write_physical_names(TextOut& out, const VolumeOutput& v, const std::vector
 /// The numbers of an MSH 4.1 section, ASCII or binary, from one description: in ASCII each
 /// value is a token and line() ends the line; in binary the values are raw (sizes and tags of
 /// nodes and elements as size_t, entity tags and data indices as int, reals as double) and
-/// line() writes nothing.
+/// line() writes nothing. `inside_line` starts in the middle of a line (the next ASCII value
+/// gets its separating space): the text of a few values to repeat with raw().
 class MshNumbers {
  public:
-  MshNumbers(TextOut& out, bool binary) : out_(out), binary_(binary) {}
+  MshNumbers(TextOut& out, bool binary, bool inside_line = false)
+      : out_(out), binary_(binary), first_(!inside_line) {}
   MshNumbers& size(std::uint64_t v) { return put(v); }
   MshNumbers& tag(int v) { return put(static_cast<std::int32_t>(v)); }
   MshNumbers& real(double v) { return put(v); }
+  /// Values formatted beforehand by an `inside_line` MshNumbers of the same mode.
+  MshNumbers& raw(std::string_view formatted) {
+    out_ << formatted;
+    first_ = false;
+    return *this;
+  }
   void line() {
     if (!binary_) out_ << '\n';
     first_ = true;
   }
   /// `$EndName`; binary data ends with a line break of its own before it.
   void end(const char* name) { out_ << (binary_ ? "\n$End" : "$End") << name << '\n'; }
+  bool binary() const { return binary_; }
 
  private:
   template <class T>
@@ -258,7 +271,56 @@ class MshNumbers {
   }
   TextOut& out_;
   bool binary_;
-  bool first_ = true;
+  bool first_;
+};
+
+/// Writes the lines [0, n) of a section: `lines(num, begin, end)` writes lines [begin, end)
+/// through `num`. Chunks of lines are formatted on all threads and written in order, so the
+/// bytes are those of one pass; at most a few chunks are held at a time.
+template <class Lines>
+void write_lines(TextOut& out, bool binary, std::size_t n, const Lines& lines) {
+  constexpr std::size_t kChunk = 1 << 14;
+  const std::size_t chunks = (n + kChunk - 1) / kChunk;
+  if (chunks <= 1) {
+    MshNumbers num(out, binary);
+    lines(num, std::size_t(0), n);
+    return;
+  }
+  std::size_t next = 0;
+  const auto tokens = static_cast<std::size_t>(2 * tbb::this_task_arena::max_concurrency());
+  tbb::parallel_pipeline(
+      tokens,
+      tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order,
+                                          [&](tbb::flow_control& fc) -> std::size_t {
+                                            if (next == chunks) {
+                                              fc.stop();
+                                              return 0;
+                                            }
+                                            return next++;
+                                          }) &
+          tbb::make_filter<std::size_t, std::string>(tbb::filter_mode::parallel,
+                                                     [&](std::size_t c) {
+                                                       std::string text;
+                                                       {
+                                                         TextOut chunk(text);
+                                                         MshNumbers num(chunk, binary);
+                                                         lines(num, c * kChunk, std::min(n, (c + 1) * kChunk));
+                                                       }
+                                                       return text;
+                                                     }) &
+          tbb::make_filter<std::string, void>(tbb::filter_mode::serial_in_order,
+                                              [&](const std::string& text) { out << std::string_view(text); }));
+}
+
+/// Element-ordered blocks (bark faces, base faces, then each piece's tetrahedra): the first
+/// element of each and the block holding a given element.
+struct ElementBlocks {
+  std::vector<std::size_t> first;  // one per block, then the element count
+  static constexpr int kBark = -1, kBase = -2;
+  std::vector<int> piece;  // the piece of a block of tetrahedra, or kBark, kBase
+  std::size_t block_of(std::size_t e) const {
+    return static_cast<std::size_t>(std::upper_bound(first.begin(), first.end(), e) - first.begin()) - 1;
+  }
 };
 
 void write_msh41(std::ostream& stream, const VolumeOutput& v, const std::vector<PieceInfo>& pieces, const ExportOptions& o) {
@@ -303,65 +365,95 @@ void write_msh41(std::ostream& stream, const VolumeOutput& v, const std::vector<
   if (!l.base.empty()) entity(2, base_b, 2);
   for (std::size_t i = 0; i < np; ++i) entity(static_cast<int>(i) + 1, vb[i], physical_volume(v, i));
   num.end("Entities");
-  // All nodes in one block on the first volume entity.
+  // All nodes in one block on the first volume entity: their tags, then their coordinates.
+  const std::size_t nn = nodes.size();
   out << "$Nodes\n";
-  num.size(1).size(nodes.size()).size(1).size(nodes.size()).line();
-  num.tag(3).tag(1).tag(0).size(nodes.size()).line();
-  for (std::size_t i = 0; i < nodes.size(); ++i) num.size(i + 1).line();
-  for (const auto* p : nodes) num.real(p->x()).real(p->y()).real(p->z()).line();
+  num.size(1).size(nn).size(1).size(nn).line();
+  num.tag(3).tag(1).tag(0).size(nn).line();
+  write_lines(out, o.binary, 2 * nn, [&](MshNumbers& n, std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      if (i < nn) n.size(i + 1).line();
+      else n.real(nodes[i - nn]->x()).real(nodes[i - nn]->y()).real(nodes[i - nn]->z()).line();
+    }
+  });
   num.end("Nodes");
-  std::size_t blocks = static_cast<std::size_t>(n_surf), nel = l.bark.size() + l.base.size() + m.tets.size();
-  for (std::size_t i = 0; i < np; ++i) blocks += l.tets_of_piece[i].empty() ? 0 : 1;
+  // Elements in blocks: bark faces, base faces, then each piece's tetrahedra.
+  ElementBlocks blocks;
+  std::size_t nel = 0;
+  auto add_block = [&](std::size_t count, int piece) {
+    if (count == 0) return;
+    blocks.first.push_back(nel);
+    blocks.piece.push_back(piece);
+    nel += count;
+  };
+  add_block(l.bark.size(), ElementBlocks::kBark);
+  add_block(l.base.size(), ElementBlocks::kBase);
+  for (std::size_t i = 0; i < np; ++i) add_block(l.tets_of_piece[i].size(), static_cast<int>(i));
+  blocks.first.push_back(nel);
+  // fn(e, b, j) for elements [begin, end): element e is the j-th of block b.
+  auto each_element = [&](std::size_t begin, std::size_t end, const auto& fn) {
+    if (begin == end) return;
+    std::size_t b = blocks.block_of(begin);
+    for (std::size_t e = begin; e < end; ++e) {
+      while (e >= blocks.first[b + 1]) ++b;
+      fn(e, b, e - blocks.first[b]);
+    }
+  };
+  const std::vector<int> face_piece = boundary_pieces(m);
+  auto piece_of = [&](std::size_t b, std::size_t j) {
+    const int p = blocks.piece[b];
+    if (p == ElementBlocks::kBark) return static_cast<std::size_t>(face_piece[l.bark[j]]);
+    if (p == ElementBlocks::kBase) return static_cast<std::size_t>(face_piece[l.base[j]]);
+    return static_cast<std::size_t>(p);
+  };
   out << "$Elements\n";
-  num.size(blocks).size(nel).size(1).size(nel).line();
-  std::size_t tag = 1;
-  auto element = [&](const NodeList& nl) {
-    num.size(tag++);
-    for (int n : nl) num.size(static_cast<std::uint64_t>(n) + 1);
-    num.line();
-  };
-  auto faces = [&](int entity_tag, const std::vector<std::size_t>& list) {
-    if (list.empty()) return;
-    num.tag(2).tag(entity_tag).tag(quad ? 9 : 2).size(list.size()).line();
-    for (std::size_t f : list) element(face_nodes(v, f));
-  };
-  faces(1, l.bark);
-  faces(2, l.base);
-  for (std::size_t i = 0; i < np; ++i) {
-    if (l.tets_of_piece[i].empty()) continue;
-    num.tag(3).tag(static_cast<int>(i) + 1).tag(quad ? 11 : 4).size(l.tets_of_piece[i].size()).line();
-    for (std::size_t t : l.tets_of_piece[i]) element(tet_nodes(v, t, true));
-  }
+  num.size(blocks.piece.size()).size(nel).size(1).size(nel).line();
+  write_lines(out, o.binary, nel, [&](MshNumbers& n, std::size_t begin, std::size_t end) {
+    each_element(begin, end, [&](std::size_t e, std::size_t b, std::size_t j) {
+      const int p = blocks.piece[b];
+      const bool face = p < 0;
+      if (j == 0) {
+        const int entity = p == ElementBlocks::kBark ? 1 : p == ElementBlocks::kBase ? 2 : p + 1;
+        n.tag(face ? 2 : 3).tag(entity).tag(face ? (quad ? 9 : 2) : (quad ? 11 : 4));
+        n.size(blocks.first[b + 1] - blocks.first[b]).line();
+      }
+      const NodeList nl = p == ElementBlocks::kBark   ? face_nodes(v, l.bark[j])
+                          : p == ElementBlocks::kBase ? face_nodes(v, l.base[j])
+                                                      : tet_nodes(v, l.tets_of_piece[static_cast<std::size_t>(p)][j], true);
+      n.size(e + 1);
+      for (int k : nl) n.size(static_cast<std::uint64_t>(k) + 1);
+      n.line();
+    });
+  });
   num.end("Elements");
   // Per-element data on every element, in element-tag order (readers such as meshio expect a
-  // value for each element): a boundary face carries the data of the piece it bounds.
-  const std::vector<int> face_piece = boundary_pieces(m);
+  // value for each element): a boundary face carries the data of the piece it bounds. The
+  // values are the piece's, formatted once per piece.
   auto element_data = [&](const std::string& name, int comps, const auto& values) {
     out << "$ElementData\n1\n" << quoted(name) << "\n1\n0.0\n3\n0\n" << comps << '\n' << nel << '\n';
-    std::size_t etag = 1;
-    auto item = [&](std::size_t piece) {
-      num.tag(static_cast<int>(etag++));
-      values(piece);
-      num.line();
-    };
-    for (const auto* list : {&l.bark, &l.base})
-      for (std::size_t f : *list) item(static_cast<std::size_t>(face_piece[f]));
-    for (std::size_t i = 0; i < np; ++i)
-      for (std::size_t k = 0; k < l.tets_of_piece[i].size(); ++k) item(i);
+    std::vector<std::string> formatted(np);
+    for (std::size_t i = 0; i < np; ++i) {
+      TextOut text(formatted[i]);
+      MshNumbers values_of(text, o.binary, /*inside_line=*/true);
+      values(values_of, i);
+    }
+    write_lines(out, o.binary, nel, [&](MshNumbers& n, std::size_t begin, std::size_t end) {
+      each_element(begin, end, [&](std::size_t e, std::size_t b, std::size_t j) {
+        n.tag(static_cast<int>(e + 1)).raw(formatted[piece_of(b, j)]).line();
+      });
+    });
     num.end("ElementData");
   };
-  auto real = [&](double x) { num.real(x); };
-  element_data("part_id", 1, [&](std::size_t i) { real(static_cast<double>(i)); });
-  element_data("part_kind", 1, [&](std::size_t i) { real(static_cast<int>(pieces[i].kind)); });
-  element_data("branch_order", 1, [&](std::size_t i) { real(pieces[i].branch_order); });
-  element_data("radius", 1, [&](std::size_t i) { real(pieces[i].radius); });
-  element_data("fibre", 3, [&](std::size_t i) {
+  auto real = [](MshNumbers& n, double x) { n.real(x); };
+  element_data("part_id", 1, [&](MshNumbers& n, std::size_t i) { real(n, static_cast<double>(i)); });
+  element_data("part_kind", 1, [&](MshNumbers& n, std::size_t i) { real(n, static_cast<int>(pieces[i].kind)); });
+  element_data("branch_order", 1, [&](MshNumbers& n, std::size_t i) { real(n, pieces[i].branch_order); });
+  element_data("radius", 1, [&](MshNumbers& n, std::size_t i) { real(n, pieces[i].radius); });
+  element_data("fibre", 3, [&](MshNumbers& n, std::size_t i) {
     const auto& f = pieces[i].fibre;
-    real(f.x());
-    real(f.y());
-    real(f.z());
+    n.real(f.x()).real(f.y()).real(f.z());
   });
-  element_data("material_id", 1, [&](std::size_t i) { real(material_of(v, i)); });
+  element_data("material_id", 1, [&](MshNumbers& n, std::size_t i) { real(n, material_of(v, i)); });
 }
 
 void write_msh22(std::ostream& stream, const VolumeOutput& v, const std::vector<PieceInfo>& pieces, const ExportOptions& o) {
