@@ -53,7 +53,7 @@ arbormesh_add_test_executable(arbormesh_branches_tests
 
 arbormesh_add_test_executable(arbormesh_volume_tests
   SOURCES volume/volume_test.cpp
-  LIBS arbormesh::volume arbormesh::branches)
+  LIBS arbormesh::volume arbormesh::branches TBB::tbb)
 
 # An independent check of written surfaces (CGAL's OFF reader and self-intersection test), run
 # by the python read-back tests on the whole-tree surfaces.

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <map>
 
+#include <tbb/global_control.h>
+
 #include "arbormesh/branches/branch_surface.h"
 #include "arbormesh/core/error.h"
 #include "sketch_tree.h"
@@ -107,6 +109,43 @@ TEST(Tetrahedralize, KeepsTheBoundaryAndTheVolume) {
   for (int t : m.boundary_tags) base += t == volume::SurfaceTag::base;
   EXPECT_EQ(base, trunk.base_faces.size());
   EXPECT_GT(m.tets.size(), 100u);
+}
+
+TEST(Conformity, EachKindOfDefectIsFoundOnAnyThreadCount) {
+  const auto model = skeleton::build_tree_model(straight_trunk(5.0, 0.15));
+  const core::Piece trunk = trunk_piece(model);
+  const core::TetMesh good = volume::mesh_volume({trunk}, model.ports, {});
+  ASSERT_GT(good.positions.size(), 4096u);  // several vertex ranges for the parallel face walk
+  for (int threads : {1, 2}) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
+    const auto ok = volume::check_conformity(good);
+    ASSERT_TRUE(ok.ok());
+    EXPECT_EQ(ok.boundary_faces, good.boundary.size());
+    EXPECT_EQ(4 * good.tets.size(), 2 * ok.interior_faces + ok.boundary_faces);
+    const std::size_t late = good.tets.size() * 3 / 4;  // a tetrahedron among the high vertex ids
+    core::TetMesh m = good;
+    std::swap(m.tets[late][0], m.tets[late][1]);
+    EXPECT_EQ(volume::check_conformity(m).inverted, 1u) << "a flipped tetrahedron";
+    m = good;
+    m.tets.erase(m.tets.begin() + static_cast<long>(late));
+    m.tet_tags.erase(m.tet_tags.begin() + static_cast<long>(late));
+    EXPECT_GT(volume::check_conformity(m).nonconforming_faces, 0u) << "a hole: faces on one tetrahedron, not on the boundary";
+    m = good;
+    m.tets.push_back(m.tets[late]);
+    m.tet_tags.push_back(m.tet_tags[late]);
+    EXPECT_GT(volume::check_conformity(m).nonconforming_faces, 0u) << "a face in three tetrahedra";
+    m = good;
+    m.boundary.pop_back();
+    m.boundary_tags.pop_back();
+    EXPECT_GT(volume::check_conformity(m).nonconforming_faces, 0u) << "a boundary face missing from the list";
+    m = good;
+    m.boundary.push_back(m.boundary.front());
+    m.boundary_tags.push_back(m.boundary_tags.front());
+    EXPECT_GT(volume::check_conformity(m).nonconforming_faces, 0u) << "a boundary face listed twice";
+    m = good;
+    m.positions.push_back(Eigen::Vector3d(9, 9, 9));
+    EXPECT_EQ(volume::check_conformity(m).unused_nodes, 1u);
+  }
 }
 
 TEST(Tetrahedralize, OpenSurfaceIsAMeshingErrorNamingThePiece) {

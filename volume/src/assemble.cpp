@@ -1,8 +1,12 @@
 #include "arbormesh/volume/assemble.h"
 
 #include <tbb/global_control.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
+#include <limits>
 #include <optional>
 
 #include "arbormesh/core/error.h"
@@ -86,11 +90,24 @@ ConformityReport check_conformity(const core::TetMesh& m) {
   using Face = std::array<int, 3>;
   ConformityReport r;
   std::vector<char> used(m.positions.size(), 0);
-  for (std::size_t t = 0; t < m.tets.size(); ++t) {
-    const double v = core::tet_volume(m, t);
-    if (!(v > 0)) ++r.inverted;
-    r.volume += v;
-    for (int i : m.tets[t]) used[static_cast<std::size_t>(i)] = 1;
+  for (const auto& e : m.tets)
+    for (int i : e) used[static_cast<std::size_t>(i)] = 1;
+  // Volumes on all threads, summed per fixed block and then in block order: the same total
+  // for any thread count.
+  constexpr std::size_t kBlock = 1 << 14;
+  const std::size_t blocks = (m.tets.size() + kBlock - 1) / kBlock;
+  std::vector<double> block_volume(blocks, 0.0);
+  std::vector<std::size_t> block_inverted(blocks, 0);
+  tbb::parallel_for(std::size_t(0), blocks, [&](std::size_t b) {
+    for (std::size_t t = b * kBlock; t < std::min(m.tets.size(), (b + 1) * kBlock); ++t) {
+      const double v = core::tet_volume(m, t);
+      block_inverted[b] += !(v > 0);
+      block_volume[b] += v;
+    }
+  });
+  for (std::size_t b = 0; b < blocks; ++b) {
+    r.volume += block_volume[b];
+    r.inverted += block_inverted[b];
   }
   std::vector<Face> boundary;
   boundary.reserve(m.boundary.size());
@@ -100,21 +117,43 @@ ConformityReport check_conformity(const core::TetMesh& m) {
   }
   std::sort(boundary.begin(), boundary.end());
   const bool repeated = std::adjacent_find(boundary.begin(), boundary.end()) != boundary.end();
-  // Faces arrive in lexicographic order, as the boundary list is sorted: walk both together.
-  std::size_t j = 0;
-  core::visit_tet_faces(m.tets, m.positions.size(), [&](const Face& f, int c) {
-    while (j < boundary.size() && boundary[j] < f) ++j;
-    const bool on_boundary = j < boundary.size() && boundary[j] == f;
-    if (c == 2) {
-      ++r.interior_faces;
-      if (on_boundary) ++r.nonconforming_faces;
-    } else if (c == 1) {
-      ++r.boundary_faces;
-      if (!on_boundary) ++r.nonconforming_faces;
-    } else {
-      ++r.nonconforming_faces;
-    }
-  });
+  // Each vertex's faces on all threads (the counts are sums: the same in any order). Within a
+  // range of vertices the faces arrive in lexicographic order, as the boundary list is sorted:
+  // walk both together from the range's first boundary face.
+  struct Counts {
+    std::size_t interior = 0, boundary = 0, bad = 0;
+  };
+  core::TetFaceBuckets buckets(m.tets, m.positions.size());
+  const Counts counts = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, m.positions.size(), 1024), Counts{},
+      [&](const tbb::blocked_range<std::size_t>& range, Counts c) {
+        const Face from{static_cast<int>(range.begin()), std::numeric_limits<int>::min(), std::numeric_limits<int>::min()};
+        std::size_t j = static_cast<std::size_t>(std::lower_bound(boundary.begin(), boundary.end(), from) - boundary.begin());
+        for (std::size_t v = range.begin(); v != range.end(); ++v)
+          buckets.visit(v, [&](const Face& f, int n) {
+            while (j < boundary.size() && boundary[j] < f) ++j;
+            const bool on_boundary = j < boundary.size() && boundary[j] == f;
+            if (n == 2) {
+              ++c.interior;
+              if (on_boundary) ++c.bad;
+            } else if (n == 1) {
+              ++c.boundary;
+              if (!on_boundary) ++c.bad;
+            } else {
+              ++c.bad;
+            }
+          });
+        return c;
+      },
+      [](Counts a, const Counts& b) {
+        a.interior += b.interior;
+        a.boundary += b.boundary;
+        a.bad += b.bad;
+        return a;
+      });
+  r.interior_faces = counts.interior;
+  r.boundary_faces = counts.boundary;
+  r.nonconforming_faces += counts.bad;
   if (repeated || r.boundary_faces != boundary.size()) ++r.nonconforming_faces;
   for (char u : used) r.unused_nodes += u ? 0 : 1;
   return r;

@@ -5,6 +5,9 @@
 #include <cmath>
 #include <limits>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
+
 namespace arbormesh::volume {
 namespace {
 
@@ -35,17 +38,18 @@ void dihedral_range_deg(const core::TetMesh& mesh, std::size_t t, double& min_de
     const double len = m.norm();
     n[i] = len > 0 ? Vec(m / len) : Vec::Zero();
   }
-  min_deg = 180.0;
-  max_deg = 0.0;
+  // The dihedral angle at the edge shared by faces i and j is pi minus the angle between
+  // their outward normals: it grows with the normals' dot product, so the extreme angles come
+  // from the extreme dot products (two arc cosines instead of six).
+  double lo = 1.0, hi = -1.0;
   for (int i = 0; i < 4; ++i)
     for (int j = i + 1; j < 4; ++j) {
-      // The dihedral angle at the edge shared by faces i and j is pi minus the angle between
-      // their outward normals.
       const double c = std::clamp(n[i].dot(n[j]), -1.0, 1.0);
-      const double a = 180.0 - std::acos(c) * kDeg;
-      min_deg = std::min(min_deg, a);
-      max_deg = std::max(max_deg, a);
+      lo = std::min(lo, c);
+      hi = std::max(hi, c);
     }
+  min_deg = 180.0 - std::acos(lo) * kDeg;
+  max_deg = 180.0 - std::acos(hi) * kDeg;
 }
 
 double radius_edge_ratio(const core::TetMesh& mesh, std::size_t t) {
@@ -68,15 +72,24 @@ QualityReport measure_quality(const core::TetMesh& mesh) {
   q.tets = mesh.tets.size();
   if (q.tets == 0) return q;
   std::vector<double> mins(q.tets), ratios(q.tets);
+  // Per element on all threads; the largest dihedral angle is an exact maximum, the same in
+  // any order.
+  q.max_dihedral_deg = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, q.tets, 4096), 0.0,
+      [&](const tbb::blocked_range<std::size_t>& r, double largest) {
+        for (std::size_t t = r.begin(); t != r.end(); ++t) {
+          double hi = 0;
+          dihedral_range_deg(mesh, t, mins[t], hi);
+          largest = std::max(largest, hi);
+          ratios[t] = radius_edge_ratio(mesh, t);
+        }
+        return largest;
+      },
+      [](double a, double b) { return std::max(a, b); });
   q.min_dihedral_deg = 180.0;
   for (std::size_t t = 0; t < q.tets; ++t) {
-    double lo = 0, hi = 0;
-    dihedral_range_deg(mesh, t, lo, hi);
-    mins[t] = lo;
-    q.min_dihedral_deg = std::min(q.min_dihedral_deg, lo);
-    q.max_dihedral_deg = std::max(q.max_dihedral_deg, hi);
-    q.below_5deg += lo < 5.0;
-    ratios[t] = radius_edge_ratio(mesh, t);
+    q.min_dihedral_deg = std::min(q.min_dihedral_deg, mins[t]);
+    q.below_5deg += mins[t] < 5.0;
     q.max_radius_edge = std::max(q.max_radius_edge, ratios[t]);
     if (t < mesh.tet_tags.size() && mesh.tet_tags[t] >= 0) {
       const auto tag = static_cast<std::size_t>(mesh.tet_tags[t]);

@@ -29,34 +29,34 @@ inline double tet_volume(const TetMesh& m, std::size_t t) {
   return a.dot(b.cross(c)) / 6.0;
 }
 
-/// Calls visit(face, count) once for each distinct face of `tets`, with the face's vertices in
-/// increasing order and the number of tetrahedra that have it; faces come in lexicographic
-/// order. Faces are bucketed by their smallest vertex (linear time) and sorted within their
-/// bucket, so memory is 8 bytes per face, not a tree node per face. Vertex ids must be in
-/// [0, num_vertices).
-template <class Visit>
-void visit_tet_faces(const std::vector<std::array<int, 4>>& tets, std::size_t num_vertices, Visit&& visit) {
-  auto face = [](const std::array<int, 4>& e, int k) {
-    std::array<int, 3> f{};
-    for (int i = 0, n = 0; i < 4; ++i)
-      if (i != k) f[static_cast<std::size_t>(n++)] = e[static_cast<std::size_t>(i)];
-    std::sort(f.begin(), f.end());
-    return f;
-  };
-  std::vector<std::size_t> start(num_vertices + 1, 0);
-  for (const auto& e : tets)
-    for (int k = 0; k < 4; ++k) ++start[static_cast<std::size_t>(face(e, k)[0]) + 1];
-  for (std::size_t v = 0; v < num_vertices; ++v) start[v + 1] += start[v];
-  std::vector<std::size_t> at(start.begin(), start.end() - 1);
-  std::vector<std::array<int, 2>> rest(start[num_vertices]);
-  for (const auto& e : tets)
-    for (int k = 0; k < 4; ++k) {
-      const auto f = face(e, k);
-      rest[at[static_cast<std::size_t>(f[0])]++] = {f[1], f[2]};
-    }
-  for (std::size_t v = 0; v < num_vertices; ++v) {
-    const auto first = rest.begin() + static_cast<std::ptrdiff_t>(start[v]);
-    const auto last = rest.begin() + static_cast<std::ptrdiff_t>(start[v + 1]);
+/// The faces of a set of tetrahedra bucketed by their smallest vertex (linear time): bucket v
+/// holds the other two vertices of each face whose smallest vertex is v, once per tetrahedron
+/// having it. 8 bytes per face, not a tree node per face. Buckets are independent: different
+/// ones may be visited on different threads.
+class TetFaceBuckets {
+ public:
+  /// Vertex ids must be in [0, num_vertices).
+  TetFaceBuckets(const std::vector<std::array<int, 4>>& tets, std::size_t num_vertices) : start_(num_vertices + 1, 0) {
+    for (const auto& e : tets)
+      for (int k = 0; k < 4; ++k) ++start_[static_cast<std::size_t>(face(e, k)[0]) + 1];
+    for (std::size_t v = 0; v < num_vertices; ++v) start_[v + 1] += start_[v];
+    std::vector<std::size_t> at(start_.begin(), start_.end() - 1);
+    rest_.resize(start_[num_vertices]);
+    for (const auto& e : tets)
+      for (int k = 0; k < 4; ++k) {
+        const auto f = face(e, k);
+        rest_[at[static_cast<std::size_t>(f[0])]++] = {f[1], f[2]};
+      }
+  }
+  std::size_t num_vertices() const { return start_.size() - 1; }
+
+  /// Calls visit(face, count) once for each distinct face whose smallest vertex is v, with the
+  /// face's vertices in increasing order and the number of tetrahedra that have it, in
+  /// lexicographic order (sorts the bucket).
+  template <class Visit>
+  void visit(std::size_t v, Visit&& visit) {
+    const auto first = rest_.begin() + static_cast<std::ptrdiff_t>(start_[v]);
+    const auto last = rest_.begin() + static_cast<std::ptrdiff_t>(start_[v + 1]);
     std::sort(first, last);
     for (auto i = first; i != last;) {
       auto j = i + 1;
@@ -65,6 +65,26 @@ void visit_tet_faces(const std::vector<std::array<int, 4>>& tets, std::size_t nu
       i = j;
     }
   }
+
+ private:
+  static std::array<int, 3> face(const std::array<int, 4>& e, int k) {
+    std::array<int, 3> f{};
+    for (int i = 0, n = 0; i < 4; ++i)
+      if (i != k) f[static_cast<std::size_t>(n++)] = e[static_cast<std::size_t>(i)];
+    std::sort(f.begin(), f.end());
+    return f;
+  }
+  std::vector<std::size_t> start_;
+  std::vector<std::array<int, 2>> rest_;
+};
+
+/// Calls visit(face, count) once for each distinct face of `tets`, with the face's vertices in
+/// increasing order and the number of tetrahedra that have it; faces come in lexicographic
+/// order (TetFaceBuckets, one bucket after the other). Vertex ids must be in [0, num_vertices).
+template <class Visit>
+void visit_tet_faces(const std::vector<std::array<int, 4>>& tets, std::size_t num_vertices, Visit&& visit) {
+  TetFaceBuckets buckets(tets, num_vertices);
+  for (std::size_t v = 0; v < num_vertices; ++v) buckets.visit(v, visit);
 }
 
 }  // namespace arbormesh::core
