@@ -113,8 +113,8 @@ namespace CGAL {
 // templates; they give the same order (dimension, then the smallest and the largest address
 // of the simplex's vertices, or of its two cells for a facet) with one pass, so the complex,
 // and every mesh built from it, is unchanged.
-using ArbormeshSkinSimplex =
-    Triangulation_simplex_3<Regular_triangulation_3<Skin_surface_traits_3<Exact_predicates_inexact_constructions_kernel>>>;
+using ArbormeshSkinRegular = Regular_triangulation_3<Skin_surface_traits_3<Exact_predicates_inexact_constructions_kernel>>;
+using ArbormeshSkinSimplex = Triangulation_simplex_3<ArbormeshSkinRegular>;
 
 namespace arbormesh_detail {
 struct SimplexKey {
@@ -123,35 +123,36 @@ struct SimplexKey {
   const void* high;
 };
 inline SimplexKey key_of(const ArbormeshSkinSimplex& s) {
-  using Regular = Regular_triangulation_3<Skin_surface_traits_3<Exact_predicates_inexact_constructions_kernel>>;
+  const std::less<const void*> less;
   const int d = s.dimension();
   const void* a = nullptr;
   const void* b = nullptr;
   switch (d) {
     case 0: {
-      const typename Regular::Vertex_handle v = s;
+      const ArbormeshSkinRegular::Vertex_handle v = s;
       a = &*v;
       break;
     }
     case 1: {
-      const typename Regular::Edge e = s;
+      const ArbormeshSkinRegular::Edge e = s;
       a = &*e.first->vertex(e.second);
       b = &*e.first->vertex(e.third);
+      if (less(b, a)) std::swap(a, b);
       break;
     }
     case 2: {
-      const typename Regular::Facet f = s;
+      const ArbormeshSkinRegular::Facet f = s;
       a = &*f.first;
       b = &*f.first->neighbor(f.second);
+      if (less(b, a)) std::swap(a, b);
       break;
     }
     default: {
-      const typename Regular::Cell_handle c = s;
+      const ArbormeshSkinRegular::Cell_handle c = s;
       a = &*c;
       break;
     }
   }
-  if (std::less<const void*>()(b, a) && d != 0 && d != 3) std::swap(a, b);
   return {d, a, b};
 }
 }  // namespace arbormesh_detail
