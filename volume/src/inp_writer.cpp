@@ -109,30 +109,38 @@ void write_inp(std::ostream& stream, const VolumeOutput& v, const std::vector<Pi
       << nv + v.quadratic.positions.size() << ", pieces " << np << ", materials " << mats.materials.size() << "\n"
       << "** material axes: 1 = L (fibre, along the branch), 2 = R (radial), 3 = T (tangential)\n"
       << "*HEADING\narbormesh tree mesh\n";
+  // The long sections are formatted in chunks on all threads (detail::write_lines_in_order).
   out << "*NODE, NSET=NALL\n";
-  for (std::size_t i = 0; i < nv; ++i) {
-    const Vec& p = m.positions[i];
-    out << i + 1 << ", " << num(p.x()) << ", " << num(p.y()) << ", " << num(p.z()) << "\n";
-  }
-  for (std::size_t i = 0; i < v.quadratic.positions.size(); ++i) {
-    const Vec& p = v.quadratic.positions[i];
-    out << nv + i + 1 << ", " << num(p.x()) << ", " << num(p.y()) << ", " << num(p.z()) << "\n";
-  }
+  detail::write_lines_in_order(out, nv + v.quadratic.positions.size(), [&](detail::TextOut& text, std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      const Vec& p = i < nv ? m.positions[i] : v.quadratic.positions[i - nv];
+      text << i + 1 << ", " << num(p.x()) << ", " << num(p.y()) << ", " << num(p.z()) << "\n";
+    }
+  });
 
   NameTable names;
   std::vector<std::string> piece_set(np);
   for (std::size_t i = 0; i < np; ++i) piece_set[i] = names.make(pieces[i].name);
-  for (std::size_t i = 0; i < np; ++i) {
-    if (tets_of_piece[i].empty()) continue;
-    out << "*ELEMENT, TYPE=" << (quad ? "C3D10" : "C3D4") << ", ELSET=" << piece_set[i] << "\n";
-    for (std::size_t t : tets_of_piece[i]) {
-      out << element_id[t];
-      for (int n : m.tets[t]) out << ", " << n + 1;
-      if (quad)
-        for (int n : v.quadratic.tet_edges[t]) out << ", " << n + 1;
-      out << "\n";
+  // each_element(begin, end, fn): fn(t, piece, first) for elements [begin, end) (0-based ids),
+  // `first` on the first element of its piece.
+  auto each_element = [&](std::size_t begin, std::size_t end, const auto& fn) {
+    std::size_t i = 0;
+    while (i < np && (tets_of_piece[i].empty() || piece_run[i].second < begin + 1)) ++i;
+    for (std::size_t e = begin; e < end; ++e) {
+      while (tets_of_piece[i].empty() || piece_run[i].second < e + 1) ++i;
+      fn(tets_of_piece[i][e + 1 - piece_run[i].first], i, e + 1 == piece_run[i].first);
     }
-  }
+  };
+  detail::write_lines_in_order(out, m.tets.size(), [&](detail::TextOut& text, std::size_t begin, std::size_t end) {
+    each_element(begin, end, [&](std::size_t t, std::size_t i, bool first) {
+      if (first) text << "*ELEMENT, TYPE=" << (quad ? "C3D10" : "C3D4") << ", ELSET=" << piece_set[i] << "\n";
+      text << element_id[t];
+      for (int n : m.tets[t]) text << ", " << n + 1;
+      if (quad)
+        for (int n : v.quadratic.tet_edges[t]) text << ", " << n + 1;
+      text << "\n";
+    });
+  });
   out << "*ELSET, ELSET=EALL, GENERATE\n1, " << m.tets.size() << ", 1\n";
   std::vector<std::string> mat_name(mats.materials.size()), mat_set(mats.materials.size());
   for (std::size_t k = 0; k < mats.materials.size(); ++k) {
@@ -200,16 +208,17 @@ void write_inp(std::ostream& stream, const VolumeOutput& v, const std::vector<Pi
   // CalculiX 2.20 cannot interpret that card (a warning), so it is left to a comment.
   out << "** Abaqus: insert *DISTRIBUTION TABLE, NAME=FIBRE_TABLE / COORD3D, COORD3D and add TABLE=FIBRE_TABLE\n"
       << "*DISTRIBUTION, NAME=FIBRE_FRAMES, LOCATION=ELEMENT\n, 1., 0., 0., 0., 1., 0.\n";
-  for (std::size_t i = 0; i < np; ++i)
-    for (std::size_t t : tets_of_piece[i]) {
+  detail::write_lines_in_order(out, m.tets.size(), [&](detail::TextOut& text, std::size_t begin, std::size_t end) {
+    each_element(begin, end, [&](std::size_t t, std::size_t i, bool) {
       Vec c = Vec::Zero();
       for (int n : m.tets[t]) c += m.positions[static_cast<std::size_t>(n)];
       c /= 4.0;
       Vec l, r;
       material_frame(pieces[i], c, l, r);
-      out << element_id[t] << ", " << dir(l.x()) << ", " << dir(l.y()) << ", " << dir(l.z()) << ", " << dir(r.x()) << ", "
-          << dir(r.y()) << ", " << dir(r.z()) << "\n";
-    }
+      text << element_id[t] << ", " << dir(l.x()) << ", " << dir(l.y()) << ", " << dir(l.z()) << ", " << dir(r.x())
+           << ", " << dir(r.y()) << ", " << dir(r.z()) << "\n";
+    });
+  });
   out << "*ORIENTATION, NAME=FIBRE, SYSTEM=RECTANGULAR\nFIBRE_FRAMES\n";
   for (std::size_t k = 0; k < mats.materials.size(); ++k) {
     bool used = false;

@@ -4,6 +4,7 @@
 // as the same double, so ASCII meshes keep every coordinate exactly. Millions of elements go
 // through here: no allocation per number, no stream call per token.
 
+#include <algorithm>
 #include <charconv>
 #include <cstdint>
 #include <cstring>
@@ -12,6 +13,9 @@
 #include <string_view>
 #include <system_error>
 #include <type_traits>
+
+#include <tbb/parallel_pipeline.h>
+#include <tbb/task_arena.h>
 
 namespace arbormesh::volume::detail {
 
@@ -99,5 +103,42 @@ class TextOut {
   char buf_[kSize];
   std::size_t used_ = 0;
 };
+
+/// Writes lines [0, n) of a file: `lines(text, begin, end)` formats lines [begin, end) into
+/// `text`. Chunks of lines are formatted on all threads (within the current tbb limit) and
+/// written to `out` in order, so the bytes are those of one pass; a few chunks are held at a
+/// time. A few chunks' worth of lines or fewer are formatted straight into `out`.
+template <class Lines>
+void write_lines_in_order(TextOut& out, std::size_t n, const Lines& lines) {
+  constexpr std::size_t kChunk = 1 << 14;
+  const std::size_t chunks = (n + kChunk - 1) / kChunk;
+  if (chunks <= 1) {
+    lines(out, std::size_t(0), n);
+    return;
+  }
+  std::size_t next = 0;
+  const auto tokens = static_cast<std::size_t>(2 * tbb::this_task_arena::max_concurrency());
+  tbb::parallel_pipeline(
+      tokens,
+      tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order,
+                                          [&](tbb::flow_control& fc) -> std::size_t {
+                                            if (next == chunks) {
+                                              fc.stop();
+                                              return 0;
+                                            }
+                                            return next++;
+                                          }) &
+          tbb::make_filter<std::size_t, std::string>(tbb::filter_mode::parallel,
+                                                     [&](std::size_t c) {
+                                                       std::string text;
+                                                       {
+                                                         TextOut chunk(text);
+                                                         lines(chunk, c * kChunk, std::min(n, (c + 1) * kChunk));
+                                                       }
+                                                       return text;
+                                                     }) &
+          tbb::make_filter<std::string, void>(tbb::filter_mode::serial_in_order,
+                                              [&](const std::string& text) { out << std::string_view(text); }));
+}
 
 }  // namespace arbormesh::volume::detail

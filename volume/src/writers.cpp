@@ -10,9 +10,6 @@
 #include <functional>
 #include <string_view>
 
-#include <tbb/parallel_pipeline.h>
-#include <tbb/task_arena.h>
-
 #include "arbormesh/core/error.h"
 #include "arbormesh/volume/inp.h"
 #include "text_out.h"
@@ -274,42 +271,14 @@ class MshNumbers {
   bool first_;
 };
 
-/// Writes the lines [0, n) of a section: `lines(num, begin, end)` writes lines [begin, end)
-/// through `num`. Chunks of lines are formatted on all threads and written in order, so the
-/// bytes are those of one pass; at most a few chunks are held at a time.
+/// Writes the lines [0, n) of a section (detail::write_lines_in_order): `lines(num, begin,
+/// end)` writes lines [begin, end) through `num`.
 template <class Lines>
 void write_lines(TextOut& out, bool binary, std::size_t n, const Lines& lines) {
-  constexpr std::size_t kChunk = 1 << 14;
-  const std::size_t chunks = (n + kChunk - 1) / kChunk;
-  if (chunks <= 1) {
-    MshNumbers num(out, binary);
-    lines(num, std::size_t(0), n);
-    return;
-  }
-  std::size_t next = 0;
-  const auto tokens = static_cast<std::size_t>(2 * tbb::this_task_arena::max_concurrency());
-  tbb::parallel_pipeline(
-      tokens,
-      tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order,
-                                          [&](tbb::flow_control& fc) -> std::size_t {
-                                            if (next == chunks) {
-                                              fc.stop();
-                                              return 0;
-                                            }
-                                            return next++;
-                                          }) &
-          tbb::make_filter<std::size_t, std::string>(tbb::filter_mode::parallel,
-                                                     [&](std::size_t c) {
-                                                       std::string text;
-                                                       {
-                                                         TextOut chunk(text);
-                                                         MshNumbers num(chunk, binary);
-                                                         lines(num, c * kChunk, std::min(n, (c + 1) * kChunk));
-                                                       }
-                                                       return text;
-                                                     }) &
-          tbb::make_filter<std::string, void>(tbb::filter_mode::serial_in_order,
-                                              [&](const std::string& text) { out << std::string_view(text); }));
+  detail::write_lines_in_order(out, n, [&](TextOut& text, std::size_t begin, std::size_t end) {
+    MshNumbers num(text, binary);
+    lines(num, begin, end);
+  });
 }
 
 /// Element-ordered blocks (bark faces, base faces, then each piece's tetrahedra): the first
