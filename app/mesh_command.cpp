@@ -9,11 +9,10 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <optional>
-#include <tbb/global_control.h>
 
 #include "arbormesh/core/error.h"
 #include "arbormesh/core/log.h"
+#include "arbormesh/core/thread_limit.h"
 #include "arbormesh/skeleton/collisions.h"
 #include "arbormesh/skeleton/formats.h"
 #include "arbormesh/skeleton/union_volume.h"
@@ -439,9 +438,7 @@ CommandRunner add_mesh_command(CLI::App& app) {
     const auto tw = std::chrono::steady_clock::now();
     {
       // The .msh writer formats on all threads; --threads bounds it as it bounds the stages.
-      std::optional<tbb::global_control> limit;
-      if (o->pipeline.threads > 0)
-        limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(o->pipeline.threads));
+      const core::ThreadLimit limit(o->pipeline.threads);
       for (const auto& write : writes) write();
     }
     report["seconds_export"] = seconds_since(tw);

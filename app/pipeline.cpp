@@ -1,14 +1,13 @@
 #include "pipeline.h"
 
-#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
 #include <chrono>
-#include <optional>
 
 #include "arbormesh/core/error.h"
 #include "arbormesh/core/largest_first.h"
 #include "arbormesh/core/progress.h"
+#include "arbormesh/core/thread_limit.h"
 #include "joint_debug.h"
 
 namespace arbormesh::app {
@@ -82,9 +81,7 @@ core::Piece branch_piece(const skeleton::TreeModel& model, int id, branches::Bra
 std::vector<core::Piece> build_pieces(const skeleton::Tree& tree, const skeleton::TreeModel& model,
                                       const PipelineOptions& options, StageTimes& times) {
   (void)tree;
-  std::optional<tbb::global_control> limit;
-  if (options.threads > 0)
-    limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(options.threads));
+  const core::ThreadLimit limit(options.threads);
   const std::size_t nj = options.parts == Parts::branches ? 0 : model.joints.size();
   const std::size_t nb = options.parts == Parts::joints ? 0 : model.branches.size();
   std::vector<core::Piece> pieces(nj + nb);

@@ -7,6 +7,7 @@ add_library(arbormesh_core
   src/port_disk.cpp
   src/progress.cpp
   src/surface_mesh.cpp
+  src/thread_limit.cpp
   src/units.cpp)
 add_library(arbormesh::core ALIAS arbormesh_core)
 target_include_directories(arbormesh_core PUBLIC include)

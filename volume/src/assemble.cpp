@@ -1,6 +1,5 @@
 #include "arbormesh/volume/assemble.h"
 
-#include <tbb/global_control.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
@@ -12,6 +11,7 @@
 #include "arbormesh/core/error.h"
 #include "arbormesh/core/largest_first.h"
 #include "arbormesh/core/port_disk.h"
+#include "arbormesh/core/thread_limit.h"
 
 namespace arbormesh::volume {
 namespace {
@@ -207,8 +207,7 @@ core::TetMesh mesh_volume(const std::vector<core::Piece>& pieces, const std::vec
     }
   };
   {
-    std::optional<tbb::global_control> limit;
-    if (options.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(options.threads));
+    const core::ThreadLimit limit(options.threads);
     std::vector<double> cost(pieces.size());
     for (std::size_t pi = 0; pi < pieces.size(); ++pi) cost[pi] = static_cast<double>(pieces[pi].surface.triangles.size());
     core::run_largest_first(cost, mesh_piece);

@@ -125,7 +125,6 @@ void write_inp(std::ostream& stream, const VolumeOutput& v, const std::vector<Pi
   // `first` on the first element of its piece.
   auto each_element = [&](std::size_t begin, std::size_t end, const auto& fn) {
     std::size_t i = 0;
-    while (i < np && (tets_of_piece[i].empty() || piece_run[i].second < begin + 1)) ++i;
     for (std::size_t e = begin; e < end; ++e) {
       while (tets_of_piece[i].empty() || piece_run[i].second < e + 1) ++i;
       fn(tets_of_piece[i][e + 1 - piece_run[i].first], i, e + 1 == piece_run[i].first);

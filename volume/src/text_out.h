@@ -107,7 +107,7 @@ class TextOut {
 /// Writes lines [0, n) of a file: `lines(text, begin, end)` formats lines [begin, end) into
 /// `text`. Chunks of lines are formatted on all threads (within the current tbb limit) and
 /// written to `out` in order, so the bytes are those of one pass; a few chunks are held at a
-/// time. A few chunks' worth of lines or fewer are formatted straight into `out`.
+/// time. A single chunk's worth of lines or fewer is formatted straight into `out`.
 template <class Lines>
 void write_lines_in_order(TextOut& out, std::size_t n, const Lines& lines) {
   constexpr std::size_t kChunk = 1 << 14;

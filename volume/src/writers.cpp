@@ -252,7 +252,6 @@ class MshNumbers {
   }
   /// `$EndName`; binary data ends with a line break of its own before it.
   void end(const char* name) { out_ << (binary_ ? "\n$End" : "$End") << name << '\n'; }
-  bool binary() const { return binary_; }
 
  private:
   template <class T>
