@@ -143,10 +143,16 @@ int main(int argc, char** argv) {
         retried += serial.joint_seconds[static_cast<std::size_t>(j)];
         const auto& in = serial.info[static_cast<std::size_t>(j)];
         ids += " " + std::to_string(j) + " (" + std::to_string(in.routes) + " routes, " + std::to_string(in.skin_attempts) +
-               " CGAL runs)";
+               " skins" + (in.cgal_skins ? ", " + std::to_string(in.cgal_skins) + " by CGAL" : std::string()) + ")";
       }
     std::printf("  joints retried (second route, finer skin or perturbed balls):%s; %.1f%% of the 1-thread time\n",
                 ids.empty() ? " none" : ids.c_str(), 100.0 * retried / serial.seconds);
+    int skins = 0, cgal_skins = 0;
+    for (const auto& in : serial.info) {
+      skins += in.skin_attempts;
+      cgal_skins += in.cgal_skins;
+    }
+    std::printf("  skin complexes built: %d, of them by CGAL's Skin_surface_3: %d\n", skins, cgal_skins);
     const int threads = tbb::this_task_arena::max_concurrency();
     const Run par = run(model, count, true);
     std::printf("%d threads: %.2f s, %.1f joints/s, %zu triangles, %d failed%s\n", threads, par.seconds,

@@ -1,7 +1,7 @@
 # arbormesh::joints: skin-surface joint pieces (see README.md). CGAL stays private: only
-# skin_surface.cpp (Skin_surface_3), remesh.cpp (Surface_mesh) and
-# surface_checks.cpp (self-intersections) include it, so those three compile in parallel with
-# the plain C++ sources.
+# skin_complex.cpp (Regular_triangulation_3), skin_surface.cpp (Skin_surface_3), remesh.cpp
+# (Surface_mesh) and surface_checks.cpp (self-intersections) include it, so those compile in
+# parallel with the plain C++ sources.
 find_package(CGAL REQUIRED)
 
 add_library(arbormesh_joints
@@ -11,6 +11,7 @@ add_library(arbormesh_joints
   src/opening.cpp
   src/remesh.cpp
   src/size_field.cpp
+  src/skin_complex.cpp
   src/skin_joint.cpp
   src/skin_surface.cpp
   src/surface_checks.cpp)

@@ -10,6 +10,10 @@ int MixedComplex::locate(const Eigen::Vector3d& x, int start) const {
   int c = start, previous = -1;
   for (int step = 0; step < 2000; ++step) {
     const auto& t = cells[static_cast<std::size_t>(c)];
+    // Barycentric coordinates below -1e-12 count as outside: a point on an edge or a vertex
+    // shared by many cells (the skin mesh's vertices lie on cell edges) would otherwise walk
+    // round it on rounding noise.
+    const double tolerance = -1e-12 * (t[1] - t[0]).dot((t[2] - t[0]).cross(t[3] - t[0]));
     int next = -1;
     // Rotate the first face tested so that the walk cannot cycle on degenerate cells.
     for (int j = 0; j < 4 && next < 0; ++j) {
@@ -20,7 +24,7 @@ int MixedComplex::locate(const Eigen::Vector3d& x, int start) const {
       std::array<Eigen::Vector3d, 4> q = t;
       q[static_cast<std::size_t>(i)] = x;
       const double o = (q[1] - q[0]).dot((q[2] - q[0]).cross(q[3] - q[0]));
-      if (o < 0.0) next = n >= 0 ? n : -2;
+      if (o < tolerance) next = n >= 0 ? n : -2;
     }
     if (next == -1) return c;
     if (next == -2) return -1;

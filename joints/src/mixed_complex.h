@@ -1,7 +1,8 @@
 #pragma once
 /// @file mixed_complex.h
-/// Private to joints/: the exact skin surface, as exported from CGAL's triangulated mixed
-/// complex (skin_surface.cpp): cells with one quadric each, and Newton projection onto it.
+/// Private to joints/: the exact skin surface, as a triangulated mixed complex (built by
+/// skin_complex.cpp, or exported from CGAL's, skin_surface.cpp): cells with one quadric each,
+/// and Newton projection onto it.
 /// Plain C++, so the remesher's inner loop does not need CGAL's skin headers.
 
 #include <Eigen/Core>
@@ -31,7 +32,7 @@ struct Quadric {
   }
 };
 
-/// CGAL's triangulated mixed complex, flattened: every cell lies in one mixed cell, so the
+/// A triangulated mixed complex, flattened: every cell lies in one mixed cell, so the
 /// skin inside it is the zero set of one quadric. Used to evaluate the exact skin anywhere.
 class MixedComplex {
  public:

@@ -781,7 +781,11 @@ SkinProjector::Hit SkinProjector::project_exact(const Vec& x, int hint, bool* ex
   const Vec plain = collar ? collar->invert(x) : x;
   int cell = m.face_cell[static_cast<std::size_t>(fallback.face)];
   const Vec s = m.skin.snap(plain, &cell);
-  if (!s.allFinite() || (s - plain).norm() > fallback.size || m.skin.locate(s, cell) != cell) return fallback;
+  if (!s.allFinite() || (s - plain).norm() > fallback.size) return fallback;
+  // The cell holding the result (a neighbour of the last one when it ended on their common
+  // face), whose quadric must vanish there: the skin is continuous across cells.
+  cell = m.skin.locate(s, cell);
+  if (cell < 0) return fallback;
   // Settled: on the zero set of the quadric of the cell it ends in, to rounding.
   const Quadric& quadric = m.skin.quadrics[static_cast<std::size_t>(m.skin.quadric[static_cast<std::size_t>(cell)])];
   const Vec g = quadric.gradient(s);

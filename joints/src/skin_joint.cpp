@@ -244,6 +244,53 @@ bool remove_tent(core::SurfaceMesh& mesh, int v, std::vector<std::vector<int>>& 
   return true;
 }
 
+/// Neighbouring faces of the snapped surface whose normals turn by more than this are a crease
+/// TetGen can only fill with a flat tetrahedron (the remesher repairs such folds on its own
+/// surface, remesh.cpp's kFoldTurn; snapping can make new ones where the reference was coarse).
+constexpr double kMaxSnappedTurnDeg = 120.0;
+
+/// Puts the snapped vertices of faces meeting at more than kMaxSnappedTurnDeg back where the
+/// remesher left them, up to three rounds while such creases remain.
+void revert_sharp_turns(core::SurfaceMesh& mesh, const std::vector<Eigen::Vector3d>& unsnapped,
+                        std::vector<char>& on_skin, Candidate& c) {
+  const double limit = std::cos(kMaxSnappedTurnDeg * 3.14159265358979323846 / 180.0);
+  std::vector<std::pair<std::uint64_t, int>> edges;  // (edge key, face)
+  edges.reserve(3 * mesh.triangles.size());
+  for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
+    for (std::size_t k = 0; k < 3; ++k) {
+      const auto a = static_cast<std::uint64_t>(mesh.triangles[f][k]);
+      const auto b = static_cast<std::uint64_t>(mesh.triangles[f][(k + 1) % 3]);
+      edges.emplace_back(a < b ? (a << 32) | b : (b << 32) | a, static_cast<int>(f));
+    }
+  std::sort(edges.begin(), edges.end());
+  for (int round = 0; round < 3; ++round) {
+    auto normal = [&](int f) {
+      const auto& t = mesh.triangles[at(f)];
+      const Eigen::Vector3d& p = mesh.positions[at(t[0])];
+      return Eigen::Vector3d((mesh.positions[at(t[1])] - p).cross(mesh.positions[at(t[2])] - p));
+    };
+    std::vector<int> back;
+    for (std::size_t i = 0; i + 1 < edges.size(); ++i) {
+      if (edges[i].first != edges[i + 1].first) continue;
+      const Eigen::Vector3d nf = normal(edges[i].second), ng = normal(edges[i + 1].second);
+      if (!(nf.dot(ng) < limit * nf.norm() * ng.norm())) continue;
+      for (const int f : {edges[i].second, edges[i + 1].second})
+        for (const int v : mesh.triangles[at(f)])
+          if (mesh.positions[at(v)] != unsnapped[at(v)]) back.push_back(v);
+    }
+    if (back.empty()) return;
+    for (const int v : back) {
+      if (mesh.positions[at(v)] == unsnapped[at(v)]) continue;
+      mesh.positions[at(v)] = unsnapped[at(v)];
+      if (on_skin[at(v)]) {
+        on_skin[at(v)] = 0;
+        --c.exact_vertices;
+        ++c.inexact_vertices;
+      }
+    }
+  }
+}
+
 /// Two vertices can snap onto nearly one point (Newton from both sides of a fold the edges
 /// do not resolve, ending at the same place), or the remesher can leave a three-face tent on
 /// the other side of a thin fold: the surface touches itself there, which the
@@ -392,6 +439,7 @@ Candidate open_and_remesh(core::SurfaceMesh initial, bool remesh_closed_first,
   // Vertices on one point (see separate_coincident).
   std::vector<char> is_row(out.positions.size(), 0);
   for (std::size_t v = 0; v < out.positions.size(); ++v) is_row[v] = origin[v] >= 0 && ring_origin[at(origin[v])] >= 0;
+  revert_sharp_turns(out, c.unsnapped, on_skin, c);
   const bool tents_removed = separate_coincident(out, c.unsnapped, on_skin, is_row, c);
   c.snapped.assign(out.positions.size(), 2);
   for (std::size_t v = 0; v < out.positions.size(); ++v)
@@ -559,6 +607,7 @@ Attempt build_from_skin(const std::vector<detail::SkinBall>& balls, double balls
       throw core::ExternalToolError(who + ": " + e.what());
     }
     inf.skin_attempts += skin.attempts;
+    inf.cgal_skins += skin.by_cgal ? 1 : 0;
     inf.skin_volume_ratio = balls_volume > 0.0 ? core::enclosed_volume(skin.fine) / balls_volume : 0.0;
     if (options.max_skin_excess <= 0.0 || inf.skin_volume_ratio <= 1.0 + options.max_skin_excess ||
         inf.shrink >= options.max_shrink)

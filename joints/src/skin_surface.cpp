@@ -102,6 +102,7 @@ struct SkinArenaAllocator {
 #include <utility>
 
 #include "arbormesh/core/error.h"
+#include "skin_complex.h"
 
 namespace CGAL {
 
@@ -383,7 +384,7 @@ void flip_all(core::SurfaceMesh& m) {
 
 }  // namespace
 
-SkinMeshes mesh_skin_surface(const std::vector<SkinBall>& balls, double shrink, int subdivisions) {
+SkinMeshes mesh_skin_surface(const std::vector<SkinBall>& balls, double shrink, int subdivisions, SkinMesher mesher) {
   AM_ASSERT(!balls.empty(), "a skin surface needs at least one ball");
   AM_ASSERT(shrink > 0.0 && shrink < 1.0, "skin shrink factor must be in (0, 1)");
   double r_min = balls.front().radius;
@@ -393,18 +394,41 @@ SkinMeshes mesh_skin_surface(const std::vector<SkinBall>& balls, double shrink, 
   static constexpr double kRelativeOffsets[] = {1e-7, 1e-5, 1e-3};
   std::string last_error = "invalid mesh";
   int attempt = 0;
-  for (const double relative : kRelativeOffsets) {
+  // The double-precision complex first, through all three perturbations (it costs a fraction
+  // of CGAL's, and rounding breaks it only in nearly degenerate layouts); then CGAL's.
+  const bool own_first = subdivisions == 0 && mesher == SkinMesher::kOwn;
+  for (int pass = own_first ? 0 : 1; pass < 2; ++pass)
+  for (int round = 1; round <= 3; ++round) {
     ++attempt;
     skin_arena().rewind();  // nothing of the previous attempt is alive here
-    const double offset = relative * r_min;
+    const double offset = kRelativeOffsets[round - 1] * r_min;
     std::vector<WeightedPoint> points;
     points.reserve(balls.size());
     for (std::size_t i = 0; i < balls.size(); ++i) {
       const SkinBall& b = balls[i];
-      points.emplace_back(BarePoint(b.centre.x() + offset * jitter(i, attempt, 0),
-                                    b.centre.y() + offset * jitter(i, attempt, 1),
-                                    b.centre.z() + offset * jitter(i, attempt, 2)),
+      points.emplace_back(BarePoint(b.centre.x() + offset * jitter(i, round, 0),
+                                    b.centre.y() + offset * jitter(i, round, 1),
+                                    b.centre.z() + offset * jitter(i, round, 2)),
                           b.radius * b.radius);  // squared radius; see the header on grow_balls
+    }
+    if (pass == 0) {
+      std::vector<GrownBall> grown(points.size());
+      for (std::size_t i = 0; i < points.size(); ++i) {
+        const auto& p = points[i].point();
+        grown[i].centre = Eigen::Vector3d(p.x(), p.y(), p.z());
+        grown[i].weight = points[i].weight() / shrink;
+      }
+      SkinComplexMesh built;
+      if (!build_skin_complex(grown, shrink, built)) continue;
+      SkinMeshes out;
+      out.fine = std::move(built.mesh);
+      out.fine_cell = std::move(built.face_cell);
+      out.complex = std::move(built.complex);
+      if (core::enclosed_volume(out.fine) < 0.0) flip_all(out.fine);
+      canonicalize(out.fine, &out.fine_cell);
+      out.coarse = out.fine;
+      out.attempts = attempt;
+      return out;
     }
     try {
       Skin skin(points.begin(), points.end(), shrink, /*grow_balls=*/true);
@@ -433,6 +457,7 @@ SkinMeshes mesh_skin_surface(const std::vector<SkinBall>& balls, double shrink, 
         out.coarse = out.fine;  // no subdivision: the same mesh
       }
       out.attempts = attempt;
+      out.by_cgal = true;
       return out;
     } catch (const CGAL::Failure_exception& e) {
       last_error = e.what();

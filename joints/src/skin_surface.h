@@ -26,6 +26,13 @@ struct SkinMeshes {
   /// For every face of `fine`, a cell of `complex` next to it (a start for MixedComplex::locate).
   std::vector<int> fine_cell;
   int attempts = 0;  ///< perturbation rounds used (1 when the first one worked)
+  bool by_cgal = false;  ///< built by CGAL's Skin_surface_3 (see SkinMesher)
+};
+
+/// Which code builds the triangulated mixed complex and its marching-tetrahedra mesh.
+enum class SkinMesher {
+  kOwn,   ///< build_skin_complex (skin_complex.h), in double precision; CGAL's for subdivisions
+  kCgal,  ///< CGAL's Skin_surface_3 (exact constructions), and its subdivision
 };
 
 /// Meshes the skin surface of `balls` with shrink factor `shrink` in (0, 1).
@@ -35,6 +42,10 @@ struct SkinMeshes {
 /// single ball of weight w is then the sphere of radius sqrt(w). So each ball is passed with
 /// weight radius^2, and the skin is exactly that ball's sphere wherever its mixed cell lies.
 ///
+/// With `SkinMesher::kOwn` and no subdivision, the complex and mesh come from
+/// build_skin_complex (the same mesh as CGAL's, to rounding, in a fraction of the time and
+/// memory); when that reports a broken result, and for subdivisions, CGAL's skin is used.
+///
 /// Degenerate layouts (coplanar centres, equal balls evenly spaced on a line or on a circle)
 /// make CGAL's subdivision fail an internal assertion (CGAL issue 6147). Every centre is
 /// therefore moved by a tiny deterministic offset (1e-7 of the smallest radius on the first
@@ -43,7 +54,9 @@ struct SkinMeshes {
 /// @param[in] balls         at least one ball, radii > 0, coordinates of order 1..1e3
 /// @param[in] shrink        skin shrink factor s in (0, 1)
 /// @param[in] subdivisions  CGAL subdivision steps for `fine` (>= 0; each one x4 triangles)
+/// @param[in] mesher        see SkinMesher
 /// @throws core::ExternalToolError when every attempt fails
-SkinMeshes mesh_skin_surface(const std::vector<SkinBall>& balls, double shrink, int subdivisions);
+SkinMeshes mesh_skin_surface(const std::vector<SkinBall>& balls, double shrink, int subdivisions,
+                             SkinMesher mesher = SkinMesher::kOwn);
 
 }  // namespace arbormesh::joints::detail

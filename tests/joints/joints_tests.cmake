@@ -6,6 +6,7 @@ arbormesh_add_test_executable(arbormesh_joints_tests
   SOURCES
     joints/closest_point_test.cpp
     joints/joint_factory.cpp
+    joints/skin_complex_test.cpp
     joints/skin_joint_test.cpp
   LIBS arbormesh::joints arbormesh::skeleton TBB::tbb)
 target_include_directories(arbormesh_joints_tests PRIVATE ${PROJECT_SOURCE_DIR}/joints/src)

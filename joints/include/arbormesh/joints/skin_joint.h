@@ -65,7 +65,10 @@ struct JointSurfaceInfo {
   /// the closed skin's volume over its balls' union (CGAL's mesh against a Monte Carlo estimate).
   double shrink = 0.0;
   double skin_volume_ratio = 0.0;
-  int skin_attempts = 0;          ///< CGAL runs needed (perturbation retries + 1)
+  int skin_attempts = 0;          ///< skin complexes built (perturbation retries, raised shrinks)
+  /// Of those, the ones CGAL's Skin_surface_3 built: each finer skin (subdivision), and layouts
+  /// whose double-precision complex was broken by rounding (joints/README.md).
+  int cgal_skins = 0;
   int skin_triangles = 0;         ///< triangles of the reference skin mesh
   /// Surfaces built and checked: 1 when the first remeshing route passes; more when the
   /// closed-first route or a finer skin had to be tried (each costs about a whole joint).
@@ -85,7 +88,7 @@ struct JointSurfaceInfo {
   /// between the port rings and the first rows behind them, edges touching those rows, and
   /// edges too long for the surface's curvature there.
   std::vector<std::array<Eigen::Vector3d, 3>> edge_nodes;
-  double seconds_skin = 0.0;      ///< CGAL skin surface and subdivision
+  double seconds_skin = 0.0;      ///< skin complex, its mesh (and CGAL's subdivision)
   double seconds_opening = 0.0;   ///< sections, collars, clipping, strips, size field
   double seconds_remesh = 0.0;
   /// With JointOptions::keep_stages, in model coordinates: the closed skin surface CGAL meshed

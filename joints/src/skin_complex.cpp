@@ -1,0 +1,511 @@
+#include "skin_complex.h"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Regular_triangulation_3.h>
+#include <CGAL/Triangulation_vertex_base_with_info_3.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <unordered_map>
+#include <utility>
+
+namespace arbormesh::joints::detail {
+
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using VertexBase = CGAL::Triangulation_vertex_base_with_info_3<int, Kernel, CGAL::Regular_triangulation_vertex_base_3<Kernel>>;
+using CellBase = CGAL::Regular_triangulation_cell_base_3<Kernel>;
+using Tds = CGAL::Triangulation_data_structure_3<VertexBase, CellBase>;
+using Regular = CGAL::Regular_triangulation_3<Kernel, Tds>;
+using WeightedPoint = Kernel::Weighted_point_3;
+using BarePoint = Kernel::Point_3;
+
+/// One simplex of the regular triangulation, with what its mixed cell needs.
+struct Simplex {
+  int dimension = 0;
+  std::array<int, 4> vertices{};   ///< dense vertex ids, the first dimension + 1 used
+  Eigen::Vector3d z = Eigen::Vector3d::Zero();  ///< orthocentre
+  double power = 0.0;        ///< of z to the simplex's vertices (squared orthoradius)
+  bool inside = false;       ///< z in the relative interior of the simplex
+  bool hull = false;         ///< on the convex hull: the dual Voronoi face is unbounded
+  int quadric = -1;
+  int anchor_del = -1;       ///< the face whose orthocentre is the point of the simplex nearest z
+  int anchor_vor = -1;       ///< the coface whose orthocentre is the point of the dual nearest z
+  std::vector<int> cells;    ///< incident cells (indices into the cell list)
+};
+
+/// The simplices of one cell of the regular triangulation, by local vertex index.
+struct CellSimplices {
+  std::array<int, 4> vertex{};
+  std::array<std::array<int, 4>, 4> edge{};  ///< symmetric; the diagonal unused
+  std::array<int, 4> facet{};                ///< facet opposite local vertex i
+  int cell = -1;
+  /// The face on the local vertices of bit mask m (1..15).
+  int face(int m) const {
+    switch (__builtin_popcount(static_cast<unsigned>(m))) {
+      case 1: return vertex[static_cast<std::size_t>(__builtin_ctz(static_cast<unsigned>(m)))];
+      case 2: {
+        const int i = __builtin_ctz(static_cast<unsigned>(m));
+        const int j = __builtin_ctz(static_cast<unsigned>(m & (m - 1)));
+        return edge[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
+      }
+      case 3: return facet[static_cast<std::size_t>(__builtin_ctz(static_cast<unsigned>(~m & 15)))];
+      default: return cell;
+    }
+  }
+  /// The local bit mask of a face of this cell.
+  template <class S>
+  int mask_of(const S& x) const {
+    int m = 0;
+    for (int i = 0; i <= x.dimension; ++i)
+      for (int k = 0; k < 4; ++k)
+        if (vertex[static_cast<std::size_t>(k)] == x.vertices[static_cast<std::size_t>(i)]) m |= 1 << k;
+    return m;
+  }
+};
+
+std::uint64_t pair_key(std::uint64_t a, std::uint64_t b) { return a < b ? (a << 32) | b : (b << 32) | a; }
+
+std::uint64_t triple_key(int a, int b, int c) {
+  std::array<std::uint64_t, 3> k{static_cast<std::uint64_t>(a), static_cast<std::uint64_t>(b),
+                                 static_cast<std::uint64_t>(c)};
+  std::sort(k.begin(), k.end());
+  return (k[0] << 42) | (k[1] << 21) | k[2];
+}
+
+int parity(const std::array<int, 4>& p) {
+  int inversions = 0;
+  for (int i = 0; i < 4; ++i)
+    for (int j = i + 1; j < 4; ++j) inversions += p[static_cast<std::size_t>(i)] > p[static_cast<std::size_t>(j)];
+  return inversions & 1;
+}
+
+/// The orthocentre of the simplex with centres `centre` and (grown) weights `weight`: the point
+/// of its affine hull with equal power to all its vertices; `projector` (when given) gets the
+/// orthogonal projector onto the simplex's directions.
+Eigen::Vector3d orthocentre(const std::vector<Eigen::Vector3d>& centre, const std::vector<double>& weight,
+                            const Simplex& simplex, Eigen::Matrix3d* projector, bool* inside = nullptr) {
+  const int k = simplex.dimension;
+  const Eigen::Vector3d& p0 = centre[static_cast<std::size_t>(simplex.vertices[0])];
+  const double w0 = weight[static_cast<std::size_t>(simplex.vertices[0])];
+  if (projector) projector->setZero();
+  if (inside) *inside = true;
+  if (k == 0) return p0;
+  Eigen::Matrix<double, Eigen::Dynamic, 3, 0, 3, 3> d(k, 3);
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1> b(k);
+  for (int i = 1; i <= k; ++i) {
+    const std::size_t v = static_cast<std::size_t>(simplex.vertices[static_cast<std::size_t>(i)]);
+    const Eigen::Vector3d e = centre[v] - p0;
+    d.row(i - 1) = e.transpose();
+    b(i - 1) = 0.5 * (e.squaredNorm() - weight[v] + w0);
+  }
+  const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 3> gram_inverse = (d * d.transpose()).inverse();
+  if (projector) *projector = d.transpose() * gram_inverse * d;
+  const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1> lambda = gram_inverse * b;
+  if (inside) *inside = lambda.minCoeff() > 0.0 && lambda.sum() < 1.0;
+  return p0 + d.transpose() * lambda;
+}
+
+/// The quadric of the mixed cell of `simplex`: with z its orthocentre, psi the power of z to its
+/// vertices and P the projector onto its directions,
+/// f(x) = (x - z)^T ((1 - s) I - P) (x - z) + s (1 - s) psi.
+Quadric mixed_cell_quadric(const std::vector<Eigen::Vector3d>& centre, const std::vector<double>& weight,
+                           const Simplex& simplex, double s) {
+  Eigen::Matrix3d projector;
+  const Eigen::Vector3d z = orthocentre(centre, weight, simplex, &projector);
+  const std::size_t v0 = static_cast<std::size_t>(simplex.vertices[0]);
+  const double psi = (z - centre[v0]).squaredNorm() - weight[v0];
+  const Eigen::Matrix3d a = (1.0 - s) * Eigen::Matrix3d::Identity() - projector;
+  Quadric q;
+  q.m = a + a.transpose();
+  q.g0 = -2.0 * (a * z);
+  q.f0 = z.dot(a * z) + s * (1.0 - s) * psi;
+  return q;
+}
+
+/// The staircase triangulations of the product of a Delaunay chain of length a + 1 and a
+/// Voronoi chain of length 4 - a: three steps, a of them along the Delaunay chain (bit set).
+constexpr int kPathCount[4] = {1, 3, 3, 1};
+constexpr int kPaths[4][3] = {{0b000}, {0b001, 0b010, 0b100}, {0b011, 0b101, 0b110}, {0b111}};
+
+/// Root of the quadric along the segment u -> v, where it changes sign; falls back to the
+/// linear interpolation of the end values when rounding hides the change.
+Eigen::Vector3d segment_root(const Eigen::Vector3d& u, const Eigen::Vector3d& v, double fu, double fv, const Quadric& q) {
+  const Eigen::Vector3d d = v - u;
+  const double c0 = q.value(u);
+  const double c1 = q.gradient(u).dot(d);
+  const double c2 = 0.5 * d.dot(q.m * d);
+  const double f1 = c0 + c1 + c2;
+  double t = fu / (fu - fv);
+  if ((c0 < 0.0) != (f1 < 0.0)) {
+    const double disc = c1 * c1 - 4.0 * c2 * c0;
+    double best = -1.0;
+    if (std::abs(c2) <= 1e-14 * (std::abs(c1) + std::abs(c0))) {
+      if (c1 != 0.0) best = -c0 / c1;
+    } else if (disc >= 0.0) {
+      const double h = -0.5 * (c1 + std::copysign(std::sqrt(disc), c1));
+      const double r0 = h / c2;
+      const double r1 = h != 0.0 ? c0 / h : r0;
+      const bool in0 = r0 >= -1e-9 && r0 <= 1.0 + 1e-9;
+      const bool in1 = r1 >= -1e-9 && r1 <= 1.0 + 1e-9;
+      if (in0 && in1) best = std::abs(r0 - t) < std::abs(r1 - t) ? r0 : r1;
+      else if (in0) best = r0;
+      else if (in1) best = r1;
+    }
+    if (best >= -1e-9 && best <= 1.0 + 1e-9) t = best;
+  }
+  t = std::clamp(t, 0.0, 1.0);
+  return u + t * d;
+}
+
+}  // namespace
+
+bool build_skin_complex(const std::vector<GrownBall>& balls, double shrink, SkinComplexMesh& out) {
+  const double s = shrink;
+  // --- regular triangulation of the balls and a bounding octahedron of negative weight, so
+  // that every simplex of the balls has a bounded dual and the skin lies inside the complex
+  std::vector<std::pair<WeightedPoint, int>> points;
+  points.reserve(balls.size() + 6);
+  Eigen::Vector3d low = balls.front().centre, high = low;
+  double max_weight = 0.0;
+  for (std::size_t i = 0; i < balls.size(); ++i) {
+    const GrownBall& b = balls[i];
+    low = low.cwiseMin(b.centre);
+    high = high.cwiseMax(b.centre);
+    max_weight = std::max(max_weight, b.weight);
+    points.emplace_back(WeightedPoint(BarePoint(b.centre.x(), b.centre.y(), b.centre.z()), b.weight),
+                        static_cast<int>(i));
+  }
+  const Eigen::Vector3d mid = 0.5 * (low + high);
+  const Eigen::Vector3d extent = high - low;
+  const double dr = (extent.sum() + std::sqrt(max_weight) + 1e-3) / s;
+  for (int axis = 0; axis < 3; ++axis)
+    for (const double sign : {1.0, -1.0}) {
+      Eigen::Vector3d c = mid;
+      c[axis] += sign * dr;
+      points.emplace_back(WeightedPoint(BarePoint(c.x(), c.y(), c.z()), -1.0), static_cast<int>(points.size()));
+    }
+  Regular regular(points.begin(), points.end());
+  if (regular.dimension() != 3) return false;
+
+  // Dense vertex ids in input order (hidden balls have none).
+  std::vector<int> vertex_id(points.size(), -1);
+  for (auto v = regular.finite_vertices_begin(); v != regular.finite_vertices_end(); ++v)
+    vertex_id[static_cast<std::size_t>(v->info())] = 0;
+  std::vector<Eigen::Vector3d> centre;
+  std::vector<double> weight;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (vertex_id[i] < 0) continue;
+    vertex_id[i] = static_cast<int>(centre.size());
+    const BarePoint& p = points[i].first.point();
+    centre.emplace_back(p.x(), p.y(), p.z());
+    weight.push_back(points[i].first.weight());
+  }
+  const int num_vertices = static_cast<int>(centre.size());
+  if (num_vertices >= (1 << 21)) return false;
+
+  // --- the simplices: vertices first (simplex id = vertex id), then edges, facets and cells in
+  // the order the cells come, each with its orthocentre and incident cells
+  std::vector<Simplex> simplices(static_cast<std::size_t>(num_vertices));
+  for (int i = 0; i < num_vertices; ++i) simplices[static_cast<std::size_t>(i)].vertices[0] = i;
+  std::unordered_map<std::uint64_t, int> edge_index, facet_index;
+  auto id_of = [&](Regular::Vertex_handle v) { return vertex_id[static_cast<std::size_t>(v->info())]; };
+  auto add_simplex = [&](int dimension, const std::array<int, 4>& vertices) {
+    Simplex x;
+    x.dimension = dimension;
+    x.vertices = vertices;
+    simplices.push_back(std::move(x));
+    return static_cast<int>(simplices.size()) - 1;
+  };
+  auto edge_of = [&](int a, int b) {
+    const auto [it, added] = edge_index.try_emplace(pair_key(static_cast<std::uint64_t>(a), static_cast<std::uint64_t>(b)),
+                                                    static_cast<int>(simplices.size()));
+    if (added) add_simplex(1, {a, b, 0, 0});
+    return it->second;
+  };
+  auto facet_of = [&](int a, int b, int c) {
+    const auto [it, added] = facet_index.try_emplace(triple_key(a, b, c), static_cast<int>(simplices.size()));
+    if (added) add_simplex(2, {a, b, c, 0});
+    return it->second;
+  };
+  std::vector<CellSimplices> cells;
+  cells.reserve(regular.number_of_finite_cells());
+  for (auto c = regular.finite_cells_begin(); c != regular.finite_cells_end(); ++c) {
+    CellSimplices cs;
+    for (int i = 0; i < 4; ++i) cs.vertex[static_cast<std::size_t>(i)] = id_of(c->vertex(i));
+    for (int i = 0; i < 4; ++i)
+      for (int j = i + 1; j < 4; ++j) {
+        const int e = edge_of(cs.vertex[static_cast<std::size_t>(i)], cs.vertex[static_cast<std::size_t>(j)]);
+        cs.edge[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] = e;
+        cs.edge[static_cast<std::size_t>(j)][static_cast<std::size_t>(i)] = e;
+      }
+    for (int i = 0; i < 4; ++i)
+      cs.facet[static_cast<std::size_t>(i)] = facet_of(cs.vertex[static_cast<std::size_t>((i + 1) & 3)],
+                                                       cs.vertex[static_cast<std::size_t>((i + 2) & 3)],
+                                                       cs.vertex[static_cast<std::size_t>((i + 3) & 3)]);
+    cs.cell = add_simplex(3, cs.vertex);
+    const int index = static_cast<int>(cells.size());
+    for (int m = 1; m < 16; ++m) simplices[static_cast<std::size_t>(cs.face(m))].cells.push_back(index);
+    cells.push_back(cs);
+  }
+  for (Simplex& x : simplices) {
+    x.z = orthocentre(centre, weight, x, nullptr, &x.inside);
+    const std::size_t v0 = static_cast<std::size_t>(x.vertices[0]);
+    x.power = (x.z - centre[v0]).squaredNorm() - weight[v0];
+  }
+  // The finite facet of each infinite cell lies on the hull, with its edges and vertices.
+  for (auto c = regular.all_cells_begin(); c != regular.all_cells_end(); ++c) {
+    if (!regular.is_infinite(c)) continue;
+    const int inf = c->index(regular.infinite_vertex());
+    std::array<int, 3> v{};
+    for (int k = 1; k <= 3; ++k) v[static_cast<std::size_t>(k - 1)] = id_of(c->vertex((inf + k) & 3));
+    for (int k = 0; k < 3; ++k) {
+      simplices[static_cast<std::size_t>(v[static_cast<std::size_t>(k)])].hull = true;
+      const auto e = edge_index.find(pair_key(static_cast<std::uint64_t>(v[static_cast<std::size_t>(k)]),
+                                              static_cast<std::uint64_t>(v[static_cast<std::size_t>((k + 1) % 3)])));
+      if (e == edge_index.end()) return false;
+      simplices[static_cast<std::size_t>(e->second)].hull = true;
+    }
+    const auto f = facet_index.find(triple_key(v[0], v[1], v[2]));
+    if (f == facet_index.end()) return false;
+    simplices[static_cast<std::size_t>(f->second)].hull = true;
+  }
+
+  // --- anchors (as CGAL's Compute_anchor_3 finds them with exact arithmetic): the
+  // point of a Delaunay simplex nearest its orthocentre is the orthocentre of the face holding
+  // it; the point of a bounded Voronoi face nearest its orthocentre is the orthocentre of the
+  // coface whose dual holds it. The mixed complex is subdivided at these points, so each mixed
+  // cell's quadric is centred where its cells meet (a vertex's cell is coned from the ball's
+  // centre), and faces whose nearest point lies on their boundary collapse.
+  auto nearer = [&](int candidate, int best, const Eigen::Vector3d& z) {
+    if (best < 0) return true;
+    const double dc = (simplices[static_cast<std::size_t>(candidate)].z - z).squaredNorm();
+    const double db = (simplices[static_cast<std::size_t>(best)].z - z).squaredNorm();
+    return dc < db || (dc == db && candidate < best);
+  };
+  // Whether the orthocentre of x lies inside its (bounded) dual face: no vertex of an incident
+  // cell outside x has a smaller power to it.
+  std::vector<signed char> dual_inside(simplices.size(), -1);
+  auto inside_dual = [&](int id) {
+    signed char& known = dual_inside[static_cast<std::size_t>(id)];
+    if (known >= 0) return known == 1;
+    const Simplex& x = simplices[static_cast<std::size_t>(id)];
+    bool in = true;
+    for (const int c : x.cells) {
+      for (const int v : cells[static_cast<std::size_t>(c)].vertex) {
+        if (std::find(x.vertices.begin(), x.vertices.begin() + x.dimension + 1, v) != x.vertices.begin() + x.dimension + 1)
+          continue;
+        const double power = (x.z - centre[static_cast<std::size_t>(v)]).squaredNorm() - weight[static_cast<std::size_t>(v)];
+        if (!(power > x.power)) in = false;
+      }
+      if (!in) break;
+    }
+    known = in ? 1 : 0;
+    return in;
+  };
+  for (const CellSimplices& cs : cells) {
+    for (int m = 1; m < 16; ++m) {
+      Simplex& x = simplices[static_cast<std::size_t>(cs.face(m))];
+      if (x.anchor_del < 0) {
+        int best = -1;
+        for (int sub = m; sub > 0; sub = (sub - 1) & m) {
+          const int f = cs.face(sub);
+          if (simplices[static_cast<std::size_t>(f)].inside && nearer(f, best, x.z)) best = f;
+        }
+        x.anchor_del = best;
+      }
+    }
+  }
+  for (std::size_t id = 0; id < simplices.size(); ++id) {
+    Simplex& x = simplices[id];
+    if (x.hull) continue;
+    int best = -1;
+    for (const int c : x.cells) {
+      const CellSimplices& cs = cells[static_cast<std::size_t>(c)];
+      const int m = cs.mask_of(x);
+      for (int sup = m; sup < 16; sup = (sup + 1) | m) {
+        const int f = cs.face(sup);
+        if (inside_dual(f) && nearer(f, best, x.z)) best = f;
+      }
+    }
+    x.anchor_vor = best;
+  }
+
+  // --- the triangulated mixed complex: per flag of simplices (vertex, edge, facet, cell) and
+  // per simplex X of it, the staircase triangulation of (1 - s) (Delaunay chain up to X) +
+  // s (Voronoi chain from X), at the anchors; cells whose vertices collapse are left out
+  std::vector<Eigen::Vector3d> tmc_position;
+  std::vector<double> tmc_value;
+  std::unordered_map<std::uint64_t, int> tmc_index;
+  tmc_index.reserve(cells.size() * 24);
+  std::vector<std::array<int, 4>> tets;
+  std::vector<int> tet_quadric;
+  tets.reserve(cells.size() * 100);
+  tet_quadric.reserve(cells.size() * 100);
+  std::vector<Quadric>& quadrics = out.complex.quadrics;
+  quadrics.clear();
+  auto tmc_vertex = [&](int del, int vor) {
+    const int a = simplices[static_cast<std::size_t>(del)].anchor_del;
+    const int b = simplices[static_cast<std::size_t>(vor)].anchor_vor;
+    const auto [it, added] = tmc_index.try_emplace((static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint64_t>(b),
+                                                   static_cast<int>(tmc_position.size()));
+    if (added) {
+      tmc_position.push_back((1.0 - s) * simplices[static_cast<std::size_t>(a)].z + s * simplices[static_cast<std::size_t>(b)].z);
+      tmc_value.push_back(std::numeric_limits<double>::quiet_NaN());
+    }
+    return it->second;
+  };
+  std::array<int, 4> perm{0, 1, 2, 3};
+  for (const CellSimplices& cs : cells) {
+    std::sort(perm.begin(), perm.end());
+    do {
+      const std::array<int, 4> chain{cs.vertex[static_cast<std::size_t>(perm[0])],
+                                     cs.edge[static_cast<std::size_t>(perm[0])][static_cast<std::size_t>(perm[1])],
+                                     cs.facet[static_cast<std::size_t>(perm[3])], cs.cell};
+      const bool odd = parity(perm) != 0;
+      for (int a = 0; a < 4; ++a) {
+        Simplex& sigma = simplices[static_cast<std::size_t>(chain[static_cast<std::size_t>(a)])];
+        if (sigma.hull) continue;
+        for (int p = 0; p < kPathCount[a]; ++p) {
+          std::array<int, 4> t{};
+          int i = 0, j = a;
+          t[0] = tmc_vertex(chain[0], chain[static_cast<std::size_t>(a)]);
+          for (int step = 0; step < 3; ++step) {
+            if ((kPaths[a][p] >> step) & 1) ++i; else ++j;
+            t[static_cast<std::size_t>(step + 1)] =
+                tmc_vertex(chain[static_cast<std::size_t>(i)], chain[static_cast<std::size_t>(j)]);
+          }
+          if (t[0] == t[1] || t[1] == t[2] || t[2] == t[3] || t[0] == t[2] || t[0] == t[3] || t[1] == t[3]) continue;
+          // The staircase cell's orientation follows the flag's parity, reversed on the two
+          // zigzag paths (checked against the geometry in SkinComplex tests).
+          const bool zigzag = kPaths[a][p] == 0b010 || kPaths[a][p] == 0b101;
+          if (odd != zigzag) std::swap(t[2], t[3]);
+          if (sigma.quadric < 0) {
+            sigma.quadric = static_cast<int>(quadrics.size());
+            quadrics.push_back(mixed_cell_quadric(centre, weight, sigma, s));
+          }
+          const Quadric& q = quadrics[static_cast<std::size_t>(sigma.quadric)];
+          for (const int v : t)
+            if (std::isnan(tmc_value[static_cast<std::size_t>(v)]))
+              tmc_value[static_cast<std::size_t>(v)] = q.value(tmc_position[static_cast<std::size_t>(v)]);
+          // Near-degenerate layouts (centres nearly coplanar, nearly cospherical) can put an
+          // anchor on the wrong side of a face by rounding; such a complex is not used.
+          const Eigen::Vector3d& x0 = tmc_position[static_cast<std::size_t>(t[0])];
+          if (!((tmc_position[static_cast<std::size_t>(t[1])] - x0)
+                    .dot((tmc_position[static_cast<std::size_t>(t[2])] - x0).cross(tmc_position[static_cast<std::size_t>(t[3])] - x0)) > 0.0)) {
+            return false;
+          }
+          tets.push_back(t);
+          tet_quadric.push_back(sigma.quadric);
+        }
+      }
+    } while (std::next_permutation(perm.begin(), perm.end()));
+  }
+  const int num_tmc = static_cast<int>(tmc_position.size());
+  if (num_tmc >= (1 << 21) || tets.empty()) return false;
+
+  // --- neighbours across faces
+  const std::size_t nt = tets.size();
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> faces;
+  faces.reserve(4 * nt);
+  for (std::size_t t = 0; t < nt; ++t)
+    for (int k = 0; k < 4; ++k)
+      faces.emplace_back(triple_key(tets[t][static_cast<std::size_t>((k + 1) & 3)], tets[t][static_cast<std::size_t>((k + 2) & 3)],
+                                    tets[t][static_cast<std::size_t>((k + 3) & 3)]),
+                         static_cast<std::uint32_t>(4 * t + static_cast<std::size_t>(k)));
+  std::sort(faces.begin(), faces.end());
+  MixedComplex& complex = out.complex;
+  complex.neighbours.assign(nt, {-1, -1, -1, -1});
+  for (std::size_t i = 0; i < faces.size();) {
+    std::size_t j = i + 1;
+    while (j < faces.size() && faces[j].first == faces[i].first) ++j;
+    if (j - i > 2) return false;
+    if (j - i == 2) {
+      const std::uint32_t a = faces[i].second, b = faces[i + 1].second;
+      complex.neighbours[a / 4][a % 4] = static_cast<int>(b / 4);
+      complex.neighbours[b / 4][b % 4] = static_cast<int>(a / 4);
+    }
+    i = j;
+  }
+  faces.clear();
+  faces.shrink_to_fit();
+  complex.cells.resize(nt);
+  for (std::size_t t = 0; t < nt; ++t)
+    for (int k = 0; k < 4; ++k)
+      complex.cells[t][static_cast<std::size_t>(k)] = tmc_position[static_cast<std::size_t>(tets[t][static_cast<std::size_t>(k)])];
+  complex.quadric = std::move(tet_quadric);
+
+  // --- marching tetrahedra: the surface crosses each cell edge whose ends differ in sign
+  core::SurfaceMesh& mesh = out.mesh;
+  mesh = core::SurfaceMesh();
+  out.face_cell.clear();
+  std::unordered_map<std::uint64_t, int> crossing;
+  auto edge_point = [&](int u, int v, const Quadric& q) {
+    const auto [it, added] = crossing.try_emplace(pair_key(static_cast<std::uint64_t>(u), static_cast<std::uint64_t>(v)),
+                                                  static_cast<int>(mesh.positions.size()));
+    if (added) {
+      const int a = std::min(u, v), b = std::max(u, v);
+      mesh.positions.push_back(segment_root(tmc_position[static_cast<std::size_t>(a)], tmc_position[static_cast<std::size_t>(b)],
+                                            tmc_value[static_cast<std::size_t>(a)], tmc_value[static_cast<std::size_t>(b)], q));
+    }
+    return it->second;
+  };
+  // (a, b, c, d) an even permutation of (0, 1, 2, 3), for each a.
+  static constexpr int kEven[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+  for (std::size_t t = 0; t < nt; ++t) {
+    const std::array<int, 4>& v = tets[t];
+    int mask = 0;
+    for (int k = 0; k < 4; ++k)
+      if (tmc_value[static_cast<std::size_t>(v[static_cast<std::size_t>(k)])] < 0.0) mask |= 1 << k;
+    if (mask == 0 || mask == 15) continue;
+    const Quadric& q = quadrics[static_cast<std::size_t>(complex.quadric[t])];
+    auto e = [&](int i, int j) { return edge_point(v[static_cast<std::size_t>(i)], v[static_cast<std::size_t>(j)], q); };
+    const int inside = __builtin_popcount(static_cast<unsigned>(mask));
+    if (inside == 1 || inside == 3) {
+      const int a = __builtin_ctz(static_cast<unsigned>(inside == 1 ? mask : (~mask & 15)));
+      const int b = kEven[a][0], c = kEven[a][1], d = kEven[a][2];
+      if (inside == 1) mesh.triangles.push_back({e(a, b), e(a, c), e(a, d)});
+      else mesh.triangles.push_back({e(a, b), e(a, d), e(a, c)});
+      out.face_cell.push_back(static_cast<int>(t));
+    } else {
+      std::array<int, 4> order{};
+      int n = 0;
+      for (int k = 0; k < 4; ++k)
+        if (mask & (1 << k)) order[static_cast<std::size_t>(n++)] = k;
+      for (int k = 0; k < 4; ++k)
+        if (!(mask & (1 << k))) order[static_cast<std::size_t>(n++)] = k;
+      if (parity(order)) std::swap(order[2], order[3]);
+      const int a = order[0], b = order[1], c = order[2], d = order[3];
+      const int ac = e(a, c), ad = e(a, d), bd = e(b, d), bc = e(b, c);
+      mesh.triangles.push_back({ac, ad, bd});
+      mesh.triangles.push_back({ac, bd, bc});
+      out.face_cell.push_back(static_cast<int>(t));
+      out.face_cell.push_back(static_cast<int>(t));
+    }
+  }
+  if (mesh.triangles.empty()) return false;
+  for (const Eigen::Vector3d& x : mesh.positions)
+    if (!x.allFinite()) return false;
+
+  // --- closed and consistently oriented: every edge in exactly two faces, once each way
+  std::vector<std::uint64_t> directed;
+  directed.reserve(3 * mesh.triangles.size());
+  for (const auto& f : mesh.triangles)
+    for (int k = 0; k < 3; ++k)
+      directed.push_back((static_cast<std::uint64_t>(f[static_cast<std::size_t>(k)]) << 32) |
+                         static_cast<std::uint64_t>(f[static_cast<std::size_t>((k + 1) % 3)]));
+  std::sort(directed.begin(), directed.end());
+  if (std::adjacent_find(directed.begin(), directed.end()) != directed.end()) return false;
+  for (const std::uint64_t d : directed) {
+    const std::uint64_t reverse = (d << 32) | (d >> 32);
+    if (!std::binary_search(directed.begin(), directed.end(), reverse)) return false;
+  }
+  return true;
+}
+
+}  // namespace arbormesh::joints::detail
