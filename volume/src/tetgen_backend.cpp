@@ -139,7 +139,7 @@ namespace {
 /// degrees with the default settings).
 constexpr double kSliverDeg = 5.0;
 /// Re-runs of TetGen with points added at the slivers left by the previous run.
-constexpr int kSliverRounds = 4;
+constexpr int kSliverRounds = 8;
 /// Where an added point goes: this fraction of the sliver's mean edge length inside, halved
 /// until the point lies in a tetrahedron around the sliver, at most kInsideTries times.
 constexpr double kInwardOffset = 0.3;
