@@ -6,7 +6,10 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -37,7 +40,28 @@ struct Run {
   std::vector<double> joint_seconds;                ///< per joint, wall time of its build
   std::vector<arbormesh::joints::JointSurfaceInfo> info;
   std::vector<std::size_t> faces;
+  /// Triangle quality over all joints: the smallest angle (degrees), triangles under 20 and
+  /// 30 degrees, and the mean of each triangle's smallest angle.
+  double min_angle = 180.0, mean_min_angle = 0.0;
+  std::size_t below20 = 0, below30 = 0;
 };
+
+/// Smallest angle of each triangle of m, in degrees.
+std::vector<double> smallest_angles(const arbormesh::core::SurfaceMesh& m) {
+  std::vector<double> out;
+  out.reserve(m.triangles.size());
+  for (const auto& t : m.triangles) {
+    double smallest = 180.0;
+    for (std::size_t k = 0; k < 3; ++k) {
+      const Eigen::Vector3d& p = m.positions[static_cast<std::size_t>(t[k])];
+      const Eigen::Vector3d u = m.positions[static_cast<std::size_t>(t[(k + 1) % 3])] - p;
+      const Eigen::Vector3d w = m.positions[static_cast<std::size_t>(t[(k + 2) % 3])] - p;
+      smallest = std::min(smallest, std::atan2(u.cross(w).norm(), u.dot(w)) * 180.0 / 3.14159265358979323846);
+    }
+    out.push_back(smallest);
+  }
+  return out;
+}
 
 /// FNV-1a over the bytes of a joint surface: equal checksums mean bit-identical surfaces.
 std::uint64_t fnv1a(const arbormesh::core::SurfaceMesh& m) {
@@ -55,6 +79,7 @@ Run run(const arbormesh::skeleton::TreeModel& model, int count, bool parallel) {
   std::vector<std::size_t> faces(static_cast<std::size_t>(count), 0);
   std::vector<char> failed(static_cast<std::size_t>(count), 0);
   std::vector<std::uint64_t> sums(static_cast<std::size_t>(count), 0);
+  std::vector<std::vector<double>> angles(static_cast<std::size_t>(count));
   std::vector<arbormesh::joints::JointSurfaceInfo> info(static_cast<std::size_t>(count));
   std::vector<double> seconds(static_cast<std::size_t>(count), 0.0);
   auto one = [&](int j) {
@@ -64,6 +89,7 @@ Run run(const arbormesh::skeleton::TreeModel& model, int count, bool parallel) {
           arbormesh::joints::build_joint_surface(model, j, {}, &info[static_cast<std::size_t>(j)]);
       faces[static_cast<std::size_t>(j)] = m.triangles.size();
       sums[static_cast<std::size_t>(j)] = fnv1a(m);
+      angles[static_cast<std::size_t>(j)] = smallest_angles(m);
     } catch (const std::exception&) {
       failed[static_cast<std::size_t>(j)] = 1;
     }
@@ -89,7 +115,14 @@ Run run(const arbormesh::skeleton::TreeModel& model, int count, bool parallel) {
     r.skin += info[static_cast<std::size_t>(j)].seconds_skin;
     r.opening += info[static_cast<std::size_t>(j)].seconds_opening;
     r.remesh += info[static_cast<std::size_t>(j)].seconds_remesh;
+    for (const double a : angles[static_cast<std::size_t>(j)]) {
+      r.min_angle = std::min(r.min_angle, a);
+      r.mean_min_angle += a;
+      r.below20 += a < 20.0 ? 1 : 0;
+      r.below30 += a < 30.0 ? 1 : 0;
+    }
   }
+  if (r.triangles > 0) r.mean_min_angle /= static_cast<double>(r.triangles);
   r.joint_seconds = std::move(seconds);
   r.info = std::move(info);
   r.faces = std::move(faces);
@@ -120,6 +153,8 @@ int main(int argc, char** argv) {
                 "  vertices on the exact skin: %lld, left on the reference mesh: %lld (%d joints kept unsnapped)\n",
                 serial.skin, serial.opening, serial.remesh, serial.seconds - serial.skin - serial.opening - serial.remesh,
                 serial.retried, serial.handles, serial.exact, serial.inexact, serial.unsnapped);
+    std::printf("  triangles' smallest angles: min %.2f deg, mean %.2f deg, %zu under 20 deg, %zu under 30 deg\n",
+                serial.min_angle, serial.mean_min_angle, serial.below20, serial.below30);
     // The slowest joints: where the time goes on trees with a few large joints.
     std::vector<int> order(static_cast<std::size_t>(count));
     for (int j = 0; j < count; ++j) order[static_cast<std::size_t>(j)] = j;

@@ -80,6 +80,10 @@ Vec tri_normal(const Vec& a, const Vec& b, const Vec& c) { return (b - a).cross(
 /// other (repair_folds): 120 degrees.
 constexpr double kFoldTurn = 2.0 * 3.14159265358979323846 / 3.0;
 
+/// A relaxation move shorter than this x the target size is left out, with its projection:
+/// the vertex has settled (a quarter of the moves after the first iterations).
+constexpr double kSettled = 0.01;
+
 class Remesher {
  public:
   Remesher(const core::SurfaceMesh& initial, const std::vector<char>& fixed, const SkinProjector& surface,
@@ -119,6 +123,9 @@ class Remesher {
 
   void run(int iterations) {
     merge_coincident();
+    // The skins' marching-tetrahedra meshes are several times finer than the target, with long
+    // sliver edges: collapsing first spares splitting those only to collapse them again.
+    collapse_short_edges();
     for (int it = 0; it < iterations; ++it) {
       split_long_edges();
       collapse_short_edges();
@@ -166,6 +173,8 @@ class Remesher {
   Mesh::Property_map<VertexIndex, double> size_;
   Mesh::Property_map<VertexIndex, Vec> normal_;  ///< the surface's unit normal at the vertex
   Mesh::Property_map<VertexIndex, int> hint_;    ///< reference face of the last projection
+  std::vector<unsigned> mark_;  ///< link_condition's marks: a vertex is marked when it holds stamp_
+  unsigned stamp_ = 0;
 
   Vec pos(VertexIndex v) const { return to_vec(mesh_.point(v)); }
 
@@ -274,6 +283,36 @@ class Remesher {
                                  ", where the surface folds onto itself)");
   }
 
+  /// CGAL::Euler::does_satisfy_link_condition(e, mesh_), with the neighbours the edge's ends
+  /// share found by marking one end's neighbours: CGAL circulates the star of every neighbour
+  /// of the other end, which was a third of the collapse pass on the skins' fine meshes.
+  bool link_condition(EdgeIndex e) {
+    const HalfedgeIndex h = mesh_.halfedge(e), o = mesh_.opposite(h);
+    const VertexIndex v0 = mesh_.source(h), v1 = mesh_.target(h);
+    const VertexIndex left = mesh_.target(mesh_.next(h)), right = mesh_.target(mesh_.next(o));
+    mark_.resize(mesh_.number_of_vertices() + mesh_.number_of_removed_vertices(), 0);
+    if (++stamp_ == 0) {  // wrapped round: start the marks afresh
+      std::fill(mark_.begin(), mark_.end(), 0u);
+      stamp_ = 1;
+    }
+    for (const VertexIndex k : CGAL::vertices_around_target(h, mesh_)) mark_[static_cast<std::size_t>(k.idx())] = stamp_;
+    // Every vertex next to both ends must make a face with them.
+    for (const VertexIndex k : CGAL::vertices_around_target(o, mesh_)) {
+      if (k == v1 || mark_[static_cast<std::size_t>(k.idx())] != stamp_) continue;
+      if (!((k == left && !mesh_.is_border(h)) || (k == right && !mesh_.is_border(o)))) return false;
+    }
+    // A lone triangle, or one hanging on the mesh by a vertex.
+    for (const HalfedgeIndex g : {h, o})
+      if (!mesh_.is_border(g) && mesh_.is_border(mesh_.opposite(mesh_.next(g))) &&
+          mesh_.is_border(mesh_.opposite(mesh_.prev(g))))
+        return false;
+    if (mesh_.is_border(h) || mesh_.is_border(o)) return true;
+    // An inner edge between two boundary vertices, a tetrahedron, or two faces back to back.
+    if (mesh_.is_border(v0) && mesh_.is_border(v1)) return false;
+    if (CGAL::is_tetrahedron(h, mesh_)) return false;
+    return !(mesh_.next(h) == mesh_.opposite(mesh_.prev(o)) && mesh_.prev(h) == mesh_.opposite(mesh_.next(o)));
+  }
+
   /// Collapses edge e into its end b, which keeps its identity (fixed flag, origin) and goes to
   /// `hit`.
   void collapse_into(EdgeIndex e, VertexIndex b, const SkinProjector::Hit& hit) {
@@ -304,12 +343,16 @@ class Remesher {
       VertexIndex a = mesh_.source(h), b = mesh_.target(h);  // a goes, b stays
       if (fixed_[a] && fixed_[b]) continue;
       if (fixed_[a]) std::swap(a, b);
-      if (!CGAL::Euler::does_satisfy_link_condition(e, mesh_)) continue;
       // The merged vertex goes to the middle of the edge, projected onto the surface (b's place
       // when b is fixed). No unacceptable faces, and no angle below ~6 degrees unless one was
       // already there (collapsing is how needles go away). Most candidates fail these tests,
       // so they are tried first on the unprojected middle (which lies within ~h^2/R of the
-      // surface): only the candidates that pass there pay for the projection.
+      // surface): only the candidates that pass there pay for the projection. The link
+      // condition (a collapse must not pinch the surface) is tested last: it circulates the
+      // stars of both ends for each neighbour, which costs more than the tests.
+      const auto collapse_if_linked = [&](const SkinProjector::Hit& hit) {
+        if (link_condition(e)) collapse_into(e, b, hit);
+      };
       auto acceptable = [&](const SkinProjector::Hit& at) {
         double before_a = 0.0, after_a = 0.0, before_b = kNoFace, after_b = kNoFace;
         if (!move_is_safe(a, b, at.point, at.normal, at.size, &before_a, &after_a)) return false;
@@ -318,7 +361,7 @@ class Remesher {
       };
       SkinProjector::Hit hit{pos(b), size_[b], normal_[b], hint_[b]};
       if (!fixed_[b] && item.first < kHalfedgeCollapse && acceptable(hit)) {
-        collapse_into(e, b, hit);
+        collapse_if_linked(hit);
         continue;
       }
       if (!fixed_[b]) {
@@ -328,8 +371,7 @@ class Remesher {
         if (!acceptable(guess)) continue;
         hit = surface_.project(guess.point, hint_[b]);
       }
-      if (!acceptable(hit)) continue;
-      collapse_into(e, b, hit);
+      if (acceptable(hit)) collapse_if_linked(hit);
     }
   }
 
@@ -337,23 +379,28 @@ class Remesher {
   // Boundary vertices are exactly the fixed ones: boundary edges are never split or collapsed.
   int target_valence(VertexIndex v) const { return fixed_[v] ? 4 : 6; }
 
-  /// The two faces after flipping h (a->b in face a,b,c; b->a in face b,a,d) are (a,d,c) and
-  /// (d,b,c). False when they would be unacceptable or the edge c-d exists already.
-  bool flip_is_valid(HalfedgeIndex h, double* min_before, double* min_after) const {
+  /// Whether to flip h (a->b in face a,b,c; b->a in face b,a,d; the faces after it are (a,d,c)
+  /// and (d,b,c)): `wanted(min_before, min_after)`, on the smallest angle measures of the two
+  /// faces before and after, and the flip is valid: the new faces are acceptable and the edge
+  /// c-d does not exist yet. The angle test comes first: most edges fail it, and it is the
+  /// cheapest.
+  template <class Wanted>
+  bool flip_is_wanted(HalfedgeIndex h, Wanted&& wanted) const {
     const HalfedgeIndex o = mesh_.opposite(h);
     const VertexIndex a = mesh_.source(h), b = mesh_.target(h);
     const VertexIndex c = mesh_.target(mesh_.next(h)), d = mesh_.target(mesh_.next(o));
-    if (c == d || mesh_.halfedge(c, d) != Mesh::null_halfedge()) return false;
+    if (c == d) return false;
     const Vec pa = pos(a), pb = pos(b), pc = pos(c), pd = pos(d);
+    const double min_before = std::min(min_angle_measure(pa, pb, pc), min_angle_measure(pb, pa, pd));
+    const double min_after = std::min(min_angle_measure(pa, pd, pc), min_angle_measure(pd, pb, pc));
+    if (!wanted(min_before, min_after)) return false;
+    if (mesh_.halfedge(c, d) != Mesh::null_halfedge()) return false;
     if (!face_ok(pa, pd, pc, normal_[a], normal_[d], normal_[c]) || !face_ok(pd, pb, pc, normal_[d], normal_[b], normal_[c]))
       return false;
     // Keep the shape: the new diagonal must not cut much deeper than the old one (the two new
     // faces may not bend against each other by more than 60 degrees).
     const Vec m0 = tri_normal(pa, pd, pc), m1 = tri_normal(pd, pb, pc);
-    if (m0.dot(m1) < 0.5 * m0.norm() * m1.norm()) return false;
-    *min_before = std::min(min_angle_measure(pa, pb, pc), min_angle_measure(pb, pa, pd));
-    *min_after = std::min(min_angle_measure(pa, pd, pc), min_angle_measure(pd, pb, pc));
-    return true;
+    return m0.dot(m1) >= 0.5 * m0.norm() * m1.norm();
   }
 
   void flip_for_valence() {
@@ -371,10 +418,11 @@ class Remesher {
       const int after = dev(a, -1) + dev(b, -1) + dev(c, 1) + dev(d, 1);
       if (after >= before) continue;
       if (valence(a) <= 3 || valence(b) <= 3) continue;
-      double q0 = 0.0, q1 = 0.0;
-      if (!flip_is_valid(h, &q0, &q1)) continue;
       // Valence alone may trade a good triangle pair for a bad one on a graded mesh.
-      if (radians_of(q1) < 0.5 * radians_of(q0) || q1 < kMinValenceFlipAngle) continue;
+      if (!flip_is_wanted(h, [](double q0, double q1) {
+            return q1 >= kMinValenceFlipAngle && radians_of(q1) >= 0.5 * radians_of(q0);
+          }))
+        continue;
       CGAL::Euler::flip_edge(h, mesh_);
       ++stats.flips;
     }
@@ -387,9 +435,9 @@ class Remesher {
         if (mesh_.is_border(e)) continue;
         const HalfedgeIndex h = mesh_.halfedge(e);
         if (valence(mesh_.source(h)) <= 3 || valence(mesh_.target(h)) <= 3) continue;
-        double q0 = 0.0, q1 = 0.0;
-        if (!flip_is_valid(h, &q0, &q1)) continue;
-        if (radians_of(q1) <= radians_of(q0) + 1e-3) continue;
+        // (the measure is monotone in the angle: q1 <= q0 settles most edges without asin)
+        if (!flip_is_wanted(h, [](double q0, double q1) { return q1 > q0 && radians_of(q1) > radians_of(q0) + 1e-3; }))
+          continue;
         CGAL::Euler::flip_edge(h, mesh_);
         ++stats.flips;
         ++flips;
@@ -431,7 +479,7 @@ class Remesher {
   /// are better (StarQuality) than the faces around a and b now; returns whether it did.
   bool collapse_onto(EdgeIndex e, VertexIndex a, VertexIndex b) {
     if (fixed_[a]) return false;
-    if (!CGAL::Euler::does_satisfy_link_condition(e, mesh_)) return false;
+    if (!link_condition(e)) return false;
     const Vec pb = pos(b);
     StarQuality before = star_quality(a, Mesh::null_vertex(), pos(a), normal_[a]);
     before.add(star_quality(b, Mesh::null_vertex(), pb, normal_[b]));
@@ -530,7 +578,7 @@ class Remesher {
         VertexIndex a = mesh_.source(h), b = mesh_.target(h);  // a goes, b stays
         if (fixed_[a] && fixed_[b]) continue;
         if (fixed_[a]) std::swap(a, b);
-        if (!CGAL::Euler::does_satisfy_link_condition(e, mesh_)) continue;
+        if (!link_condition(e)) continue;
         collapse_into(e, b, {pos(b), size_[b], normal_[b], hint_[b]});
         ++merged;
       }
@@ -594,6 +642,7 @@ class Remesher {
 
   /// Tangential relaxation towards the density-weighted (1/h^2) centroid of the incident face
   /// centroids, then back onto the surface. Jacobi style: all targets from the old positions.
+  /// Settled vertices (a move under kSettled x the target size) stay where they are.
   void relax(int rounds) {
     for (int round = 0; round < rounds; ++round) {
       std::vector<std::pair<VertexIndex, Vec>> moves;
@@ -618,6 +667,7 @@ class Remesher {
         const Vec& n = normal_[v];
         Vec delta = centroid / weight - p;
         delta -= delta.dot(n) * n;
+        if (delta.squaredNorm() < kSettled * kSettled * size_[v] * size_[v]) continue;
         moves.emplace_back(v, p + delta);
       }
       for (const auto& [v, p] : moves) {
