@@ -406,31 +406,51 @@ bool build_skin_complex(const std::vector<GrownBall>& balls, double shrink, Skin
       }
     } while (std::next_permutation(perm.begin(), perm.end()));
   }
-  const int num_tmc = static_cast<int>(tmc_position.size());
-  if (num_tmc >= (1 << 21) || tets.empty()) return false;
+  const std::size_t num_tmc = tmc_position.size();
+  if (tets.empty()) return false;
 
-  // --- neighbours across faces
+  // --- neighbours across faces: the faces bucketed by their smallest vertex (a counting
+  // sort), each bucket sorted on its own; a face in two cells joins them, one in three breaks
+  // the complex
   const std::size_t nt = tets.size();
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> faces;
-  faces.reserve(4 * nt);
+  std::vector<std::size_t> start(num_tmc + 1, 0);
+  auto face_of = [&](std::size_t t, int k) {
+    std::array<int, 3> f{tets[t][static_cast<std::size_t>((k + 1) & 3)], tets[t][static_cast<std::size_t>((k + 2) & 3)],
+                         tets[t][static_cast<std::size_t>((k + 3) & 3)]};
+    std::sort(f.begin(), f.end());
+    return f;
+  };
   for (std::size_t t = 0; t < nt; ++t)
-    for (int k = 0; k < 4; ++k)
-      faces.emplace_back(triple_key(tets[t][static_cast<std::size_t>((k + 1) & 3)], tets[t][static_cast<std::size_t>((k + 2) & 3)],
-                                    tets[t][static_cast<std::size_t>((k + 3) & 3)]),
-                         static_cast<std::uint32_t>(4 * t + static_cast<std::size_t>(k)));
-  std::sort(faces.begin(), faces.end());
+    for (int k = 0; k < 4; ++k) ++start[static_cast<std::size_t>(face_of(t, k)[0]) + 1];
+  for (std::size_t v = 0; v < num_tmc; ++v) start[v + 1] += start[v];
+  // Per face slot (4 cell + local face): the face's two larger vertices, then the slot.
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> faces(4 * nt);
+  {
+    std::vector<std::size_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t t = 0; t < nt; ++t)
+      for (int k = 0; k < 4; ++k) {
+        const std::array<int, 3> f = face_of(t, k);
+        faces[fill[static_cast<std::size_t>(f[0])]++] = {pair_key(static_cast<std::uint64_t>(f[1]), static_cast<std::uint64_t>(f[2])),
+                                                        static_cast<std::uint32_t>(4 * t + static_cast<std::size_t>(k))};
+      }
+  }
   MixedComplex& complex = out.complex;
   complex.neighbours.assign(nt, {-1, -1, -1, -1});
-  for (std::size_t i = 0; i < faces.size();) {
-    std::size_t j = i + 1;
-    while (j < faces.size() && faces[j].first == faces[i].first) ++j;
-    if (j - i > 2) return false;
-    if (j - i == 2) {
-      const std::uint32_t a = faces[i].second, b = faces[i + 1].second;
-      complex.neighbours[a / 4][a % 4] = static_cast<int>(b / 4);
-      complex.neighbours[b / 4][b % 4] = static_cast<int>(a / 4);
+  for (std::size_t v = 0; v < num_tmc; ++v) {
+    const auto first = faces.begin() + static_cast<std::ptrdiff_t>(start[v]);
+    const auto last = faces.begin() + static_cast<std::ptrdiff_t>(start[v + 1]);
+    std::sort(first, last);
+    for (auto i = first; i != last;) {
+      auto j = i + 1;
+      while (j != last && j->first == i->first) ++j;
+      if (j - i > 2) return false;
+      if (j - i == 2) {
+        const std::uint32_t a = i->second, b = (i + 1)->second;
+        complex.neighbours[a / 4][a % 4] = static_cast<int>(b / 4);
+        complex.neighbours[b / 4][b % 4] = static_cast<int>(a / 4);
+      }
+      i = j;
     }
-    i = j;
   }
   faces.clear();
   faces.shrink_to_fit();
@@ -492,19 +512,28 @@ bool build_skin_complex(const std::vector<GrownBall>& balls, double shrink, Skin
   for (const Eigen::Vector3d& x : mesh.positions)
     if (!x.allFinite()) return false;
 
-  // --- closed and consistently oriented: every edge in exactly two faces, once each way
-  std::vector<std::uint64_t> directed;
-  directed.reserve(3 * mesh.triangles.size());
+  // --- closed and consistently oriented: every edge in exactly two faces, once each way (the
+  // directed edges bucketed by their first vertex; a bucket holds a vertex's few out-edges)
+  const std::size_t nv = mesh.positions.size();
+  std::vector<std::size_t> first_out(nv + 1, 0);
   for (const auto& f : mesh.triangles)
-    for (int k = 0; k < 3; ++k)
-      directed.push_back((static_cast<std::uint64_t>(f[static_cast<std::size_t>(k)]) << 32) |
-                         static_cast<std::uint64_t>(f[static_cast<std::size_t>((k + 1) % 3)]));
-  std::sort(directed.begin(), directed.end());
-  if (std::adjacent_find(directed.begin(), directed.end()) != directed.end()) return false;
-  for (const std::uint64_t d : directed) {
-    const std::uint64_t reverse = (d << 32) | (d >> 32);
-    if (!std::binary_search(directed.begin(), directed.end(), reverse)) return false;
+    for (const int a : f) ++first_out[static_cast<std::size_t>(a) + 1];
+  for (std::size_t v = 0; v < nv; ++v) first_out[v + 1] += first_out[v];
+  std::vector<int> out_to(first_out[nv]);
+  {
+    std::vector<std::size_t> fill(first_out.begin(), first_out.end() - 1);
+    for (const auto& f : mesh.triangles)
+      for (std::size_t k = 0; k < 3; ++k) out_to[fill[static_cast<std::size_t>(f[k])]++] = f[(k + 1) % 3];
   }
+  auto count_out = [&](int a, int b) {
+    return std::count(out_to.begin() + static_cast<std::ptrdiff_t>(first_out[static_cast<std::size_t>(a)]),
+                      out_to.begin() + static_cast<std::ptrdiff_t>(first_out[static_cast<std::size_t>(a) + 1]), b);
+  };
+  for (std::size_t a = 0; a < nv; ++a)
+    for (std::size_t i = first_out[a]; i < first_out[a + 1]; ++i) {
+      const int b = out_to[i];
+      if (count_out(static_cast<int>(a), b) != 1 || count_out(b, static_cast<int>(a)) != 1) return false;
+    }
   return true;
 }
 

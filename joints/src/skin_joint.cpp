@@ -358,8 +358,10 @@ Candidate open_and_remesh(core::SurfaceMesh initial, bool remesh_closed_first,
   }
   if (remesh_closed_first) {
     std::vector<int> unused;
+    // Half the iterations here and half after the opening (below): as many as route 0's.
     initial = detail::remesh_graded(initial, std::vector<char>(initial.positions.size(), 0), surface,
-                                    options.remesh_iterations, max_faces, &unused, &stats, &hints);
+                                    std::max(2, (options.remesh_iterations + 1) / 2), max_faces, &unused, &stats,
+                                    &hints);
     hints.assign(initial.positions.size(), -1);
     inf.splits += stats.splits;
     inf.collapses += stats.collapses;
