@@ -76,9 +76,6 @@ constexpr double kHalfedgeCollapse = 0.8;
 
 Vec tri_normal(const Vec& a, const Vec& b, const Vec& c) { return (b - a).cross(c - a); }
 
-/// Two neighbouring faces whose normals are further apart than this are folded onto each
-/// other (repair_folds): 120 degrees.
-constexpr double kFoldTurn = 2.0 * 3.14159265358979323846 / 3.0;
 
 /// A relaxation move shorter than this x the target size is left out, with its projection:
 /// the vertex has settled (a quarter of the moves after the first iterations).
@@ -528,15 +525,9 @@ class Remesher {
       // Neighbours folded onto each other (their normals more than kFoldTurn apart) do not
       // cross, but no smooth skin turns that sharply between two faces, and TetGen can only
       // put a flat tetrahedron into such a crease.
-      for (const EdgeIndex e : mesh_.edges()) {
-        if (mesh_.is_border(e)) continue;
-        const HalfedgeIndex h = mesh_.halfedge(e);
-        const FaceIndex f = mesh_.face(h), g = mesh_.face(mesh_.opposite(h));
-        const HalfedgeIndex hf = mesh_.halfedge(f), hg = mesh_.halfedge(g);
-        const Vec nf = tri_normal(pos(mesh_.source(hf)), pos(mesh_.target(hf)), pos(mesh_.target(mesh_.next(hf))));
-        const Vec ng = tri_normal(pos(mesh_.source(hg)), pos(mesh_.target(hg)), pos(mesh_.target(mesh_.next(hg))));
-        if (nf.dot(ng) < std::cos(kFoldTurn) * nf.norm() * ng.norm()) pairs.emplace_back(f, g);
-      }
+      const std::vector<EdgeIndex> folds = fold_edges();
+      for (const EdgeIndex e : folds)
+        pairs.emplace_back(mesh_.face(mesh_.halfedge(e)), mesh_.face(mesh_.opposite(mesh_.halfedge(e))));
       if (pairs.empty()) return;
       std::vector<char> mark(mesh_.number_of_vertices() + mesh_.number_of_removed_vertices(), 0);
       for (const auto& [f, g] : pairs)
@@ -555,8 +546,33 @@ class Remesher {
           if (n == 0) continue;
           place(v, surface_.project(centroid / n, hint_[v]), true);
         }
+      // Smoothing projects back onto the surface, which may put a fold's vertices on the same
+      // side again where the skin nearly touches itself (a handle's thin gap): a fold left is
+      // flipped away, or its edge collapsed onto the end that gives the better faces.
+      for (const EdgeIndex e : fold_edges()) {
+        if (mesh_.is_removed(e) || mesh_.is_border(e) || !is_fold(mesh_.halfedge(e))) continue;
+        const HalfedgeIndex h = mesh_.halfedge(e);
+        const VertexIndex a = mesh_.source(h), b = mesh_.target(h);
+        if (!flip_if_better(h)) collapse_onto(e, a, b) || collapse_onto(e, b, a);
+      }
       remove_slivers();
     }
+  }
+
+  /// Whether the two faces of h turn by more than kFoldTurn.
+  bool is_fold(HalfedgeIndex h) const {
+    const HalfedgeIndex hf = h, hg = mesh_.opposite(h);
+    const Vec nf = tri_normal(pos(mesh_.source(hf)), pos(mesh_.target(hf)), pos(mesh_.target(mesh_.next(hf))));
+    const Vec ng = tri_normal(pos(mesh_.source(hg)), pos(mesh_.target(hg)), pos(mesh_.target(mesh_.next(hg))));
+    return nf.dot(ng) < std::cos(kFoldTurn) * nf.norm() * ng.norm();
+  }
+
+  /// The inner edges whose two faces turn by more than kFoldTurn.
+  std::vector<EdgeIndex> fold_edges() const {
+    std::vector<EdgeIndex> out;
+    for (const EdgeIndex e : mesh_.edges())
+      if (!mesh_.is_border(e) && is_fold(mesh_.halfedge(e))) out.push_back(e);
+    return out;
   }
 
   /// Collapses the edges whose ends are one point to the meshers (shorter than kCoincident x

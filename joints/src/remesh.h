@@ -62,6 +62,13 @@ class SkinProjector {
   std::unique_ptr<Impl> impl_;
 };
 
+/// Two neighbouring faces whose normals turn by more than this (radians: 120 degrees) are
+/// folded onto each other: no smooth skin turns that sharply between two faces, and TetGen can
+/// only put a flat tetrahedron into such a crease. The remesher repairs such folds on its own
+/// surface (repair_folds); snapping its vertices onto the exact skin can make new ones where
+/// the reference was coarse, and those vertices go back (skin_joint.cpp).
+inline constexpr double kFoldTurn = 2.0 * 3.14159265358979323846 / 3.0;
+
 struct RemeshStats {
   int splits = 0;
   int collapses = 0;

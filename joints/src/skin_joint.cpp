@@ -244,16 +244,11 @@ bool remove_tent(core::SurfaceMesh& mesh, int v, std::vector<std::vector<int>>& 
   return true;
 }
 
-/// Neighbouring faces of the snapped surface whose normals turn by more than this are a crease
-/// TetGen can only fill with a flat tetrahedron (the remesher repairs such folds on its own
-/// surface, remesh.cpp's kFoldTurn; snapping can make new ones where the reference was coarse).
-constexpr double kMaxSnappedTurnDeg = 120.0;
-
-/// Puts the snapped vertices of faces meeting at more than kMaxSnappedTurnDeg back where the
+/// Puts the snapped vertices of faces meeting at more than detail::kFoldTurn back where the
 /// remesher left them, up to three rounds while such creases remain.
 void revert_sharp_turns(core::SurfaceMesh& mesh, const std::vector<Eigen::Vector3d>& unsnapped,
                         std::vector<char>& on_skin, Candidate& c) {
-  const double limit = std::cos(kMaxSnappedTurnDeg * 3.14159265358979323846 / 180.0);
+  const double limit = std::cos(detail::kFoldTurn);
   std::vector<std::pair<std::uint64_t, int>> edges;  // (edge key, face)
   edges.reserve(3 * mesh.triangles.size());
   for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
