@@ -6,10 +6,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
-#include <Eigen/Geometry>
-
 #include <algorithm>
-#include <cmath>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -18,6 +15,7 @@
 #include <vector>
 
 #include "arbormesh/joints/skin_joint.h"
+#include "arbormesh/joints/surface_checks.h"
 #include "arbormesh/skeleton/collisions.h"
 #include "arbormesh/skeleton/read_tree.h"
 #include "arbormesh/skeleton/regularize.h"
@@ -46,23 +44,6 @@ struct Run {
   std::size_t below20 = 0, below30 = 0;
 };
 
-/// Smallest angle of each triangle of m, in degrees.
-std::vector<double> smallest_angles(const arbormesh::core::SurfaceMesh& m) {
-  std::vector<double> out;
-  out.reserve(m.triangles.size());
-  for (const auto& t : m.triangles) {
-    double smallest = 180.0;
-    for (std::size_t k = 0; k < 3; ++k) {
-      const Eigen::Vector3d& p = m.positions[static_cast<std::size_t>(t[k])];
-      const Eigen::Vector3d u = m.positions[static_cast<std::size_t>(t[(k + 1) % 3])] - p;
-      const Eigen::Vector3d w = m.positions[static_cast<std::size_t>(t[(k + 2) % 3])] - p;
-      smallest = std::min(smallest, std::atan2(u.cross(w).norm(), u.dot(w)) * 180.0 / 3.14159265358979323846);
-    }
-    out.push_back(smallest);
-  }
-  return out;
-}
-
 /// FNV-1a over the bytes of a joint surface: equal checksums mean bit-identical surfaces.
 std::uint64_t fnv1a(const arbormesh::core::SurfaceMesh& m) {
   std::uint64_t h = 1469598103934665603ull;
@@ -89,7 +70,7 @@ Run run(const arbormesh::skeleton::TreeModel& model, int count, bool parallel) {
           arbormesh::joints::build_joint_surface(model, j, {}, &info[static_cast<std::size_t>(j)]);
       faces[static_cast<std::size_t>(j)] = m.triangles.size();
       sums[static_cast<std::size_t>(j)] = fnv1a(m);
-      angles[static_cast<std::size_t>(j)] = smallest_angles(m);
+      angles[static_cast<std::size_t>(j)] = arbormesh::joints::smallest_angles_deg(m);
     } catch (const std::exception&) {
       failed[static_cast<std::size_t>(j)] = 1;
     }

@@ -78,7 +78,7 @@ Vec tri_normal(const Vec& a, const Vec& b, const Vec& c) { return (b - a).cross(
 
 
 /// A relaxation move shorter than this x the target size is left out, with its projection:
-/// the vertex has settled (a quarter of the moves after the first iterations).
+/// the vertex has settled (about a third of the moves on mappleT_F_0's joints).
 constexpr double kSettled = 0.01;
 
 class Remesher {
@@ -345,8 +345,8 @@ class Remesher {
       // already there (collapsing is how needles go away). Most candidates fail these tests,
       // so they are tried first on the unprojected middle (which lies within ~h^2/R of the
       // surface): only the candidates that pass there pay for the projection. The link
-      // condition (a collapse must not pinch the surface) is tested last: it circulates the
-      // stars of both ends for each neighbour, which costs more than the tests.
+      // condition (a collapse must not pinch the surface) is tested last, on the candidates
+      // that passed them.
       const auto collapse_if_linked = [&](const SkinProjector::Hit& hit) {
         if (link_condition(e)) collapse_into(e, b, hit);
       };
@@ -561,8 +561,8 @@ class Remesher {
 
   /// Whether the two faces of h turn by more than kFoldTurn.
   bool is_fold(HalfedgeIndex h) const {
-    const HalfedgeIndex hf = h, hg = mesh_.opposite(h);
-    const Vec nf = tri_normal(pos(mesh_.source(hf)), pos(mesh_.target(hf)), pos(mesh_.target(mesh_.next(hf))));
+    const HalfedgeIndex hg = mesh_.opposite(h);
+    const Vec nf = tri_normal(pos(mesh_.source(h)), pos(mesh_.target(h)), pos(mesh_.target(mesh_.next(h))));
     const Vec ng = tri_normal(pos(mesh_.source(hg)), pos(mesh_.target(hg)), pos(mesh_.target(mesh_.next(hg))));
     return nf.dot(ng) < std::cos(kFoldTurn) * nf.norm() * ng.norm();
   }

@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <iterator>
 #include <utility>
 #include <cmath>
@@ -59,7 +60,29 @@ bool vertices_are_manifold(const core::SurfaceMesh& m) {
   return true;
 }
 
+bool is_degenerate(const core::SurfaceMesh& mesh, const std::array<int, 3>& t) {
+  const auto& P = mesh.positions;
+  return t[0] == t[1] || t[1] == t[2] || t[0] == t[2] ||
+         (P[at(t[1])] - P[at(t[0])]).cross(P[at(t[2])] - P[at(t[0])]).norm() == 0.0;
+}
+
 }  // namespace
+
+std::vector<double> smallest_angles_deg(const core::SurfaceMesh& mesh) {
+  const auto& P = mesh.positions;
+  std::vector<double> out;
+  out.reserve(mesh.triangles.size());
+  for (const auto& t : mesh.triangles) {
+    if (is_degenerate(mesh, t)) {
+      out.push_back(0.0);
+      continue;
+    }
+    const double a0 = angle_at(P[at(t[0])], P[at(t[1])], P[at(t[2])]);
+    const double a1 = angle_at(P[at(t[1])], P[at(t[2])], P[at(t[0])]);
+    out.push_back(std::min({a0, a1, 3.14159265358979323846 - a0 - a1}) * kDeg);
+  }
+  return out;
+}
 
 SurfaceCheck check_joint_surface(const core::SurfaceMesh& mesh, const std::vector<core::Port>& ports) {
   SurfaceCheck c;
@@ -70,16 +93,15 @@ SurfaceCheck check_joint_surface(const core::SurfaceMesh& mesh, const std::vecto
   double sum_min = 0.0;
   std::size_t below = 0;
   c.min_angle_deg = 180.0;
-  for (const auto& t : mesh.triangles) {
-    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || (P[at(t[1])] - P[at(t[0])]).cross(P[at(t[2])] - P[at(t[0])]).norm() == 0.0) {
+  const std::vector<double> smallest = smallest_angles_deg(mesh);
+  for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
+    if (is_degenerate(mesh, mesh.triangles[f])) {
       ++c.degenerate_faces;
       ++below;
       c.min_angle_deg = 0.0;
       continue;
     }
-    const double a0 = angle_at(P[at(t[0])], P[at(t[1])], P[at(t[2])]);
-    const double a1 = angle_at(P[at(t[1])], P[at(t[2])], P[at(t[0])]);
-    const double m = std::min({a0, a1, 3.14159265358979323846 - a0 - a1}) * kDeg;
+    const double m = smallest[f];
     sum_min += m;
     c.min_angle_deg = std::min(c.min_angle_deg, m);
     if (m < 20.0) ++below;

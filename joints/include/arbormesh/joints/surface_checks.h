@@ -42,6 +42,10 @@ struct SurfaceCheck {
   bool valid() const { return problems.empty(); }
 };
 
+/// The smallest angle of each triangle of `mesh`, in degrees, in triangle order; 0 for a
+/// degenerate one (a repeated vertex or zero area). check_joint_surface's angle figures.
+std::vector<double> smallest_angles_deg(const core::SurfaceMesh& mesh);
+
 /// Checks `mesh` against `ports` (the joint's ports, any order).
 /// @param[in] mesh   the joint surface
 /// @param[in] ports  the ports whose rings must be the boundary loops
