@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <string>
 #include <utility>
@@ -15,6 +16,7 @@
 #include "arbormesh/core/error.h"
 #include "closest_point.h"
 #include "mesh_topology.h"
+#include "morton.h"
 
 namespace arbormesh::joints::detail {
 
@@ -251,15 +253,23 @@ class Remesher {
       std::sort(todo.begin(), todo.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
       if (mesh_.number_of_faces() + 2 * todo.size() > max_faces_)
         throw core::MeshingError("remeshing diverged (more than " + std::to_string(max_faces_) + " triangles)");
-      for (const auto& item : todo) {
-        const HalfedgeIndex h = mesh_.halfedge(item.second);
-        const Vec mid = 0.5 * (pos(mesh_.source(h)) + pos(mesh_.target(h)));
-        const int hint = hint_[mesh_.source(h)];
+      // The middles are projected first, all together (project_all): splitting an edge
+      // moves no vertex of the others.
+      std::vector<Vec> mids(todo.size());
+      std::vector<int> hints(todo.size());
+      for (std::size_t i = 0; i < todo.size(); ++i) {
+        const HalfedgeIndex h = mesh_.halfedge(todo[i].second);
+        mids[i] = 0.5 * (pos(mesh_.source(h)) + pos(mesh_.target(h)));
+        hints[i] = hint_[mesh_.source(h)];
+      }
+      const std::vector<SkinProjector::Hit> hits = surface_.project_all(mids, hints);
+      for (std::size_t i = 0; i < todo.size(); ++i) {
+        const HalfedgeIndex h = mesh_.halfedge(todo[i].second);
         const HalfedgeIndex hnew = CGAL::Euler::split_edge(h, mesh_);
         const VertexIndex v = mesh_.target(hnew);
         fixed_[v] = 0;
         origin_[v] = -1;
-        place(v, surface_.project(mid, hint), true);
+        place(v, hits[i], true);
         // Both incident faces are now quadrilaterals: cut each from the new vertex.
         if (!mesh_.is_border(hnew)) CGAL::Euler::split_face(hnew, mesh_.next(h), mesh_);
         const HalfedgeIndex o = mesh_.opposite(h);
@@ -686,8 +696,16 @@ class Remesher {
         if (delta.squaredNorm() < kSettled * kSettled * size_[v] * size_[v]) continue;
         moves.emplace_back(v, p + delta);
       }
-      for (const auto& [v, p] : moves) {
-        const SkinProjector::Hit hit = surface_.project(p, hint_[v]);
+      // The moves are projected first, all together (project_all's order is kinder to the
+      // caches), then tried in vertex order: a projection does not depend on the moves
+      // before it.
+      std::vector<Vec> targets(moves.size());
+      std::vector<int> hints(moves.size());
+      for (std::size_t i = 0; i < moves.size(); ++i) targets[i] = moves[i].second, hints[i] = hint_[moves[i].first];
+      const std::vector<SkinProjector::Hit> hits = surface_.project_all(targets, hints);
+      for (std::size_t i = 0; i < moves.size(); ++i) {
+        const VertexIndex v = moves[i].first;
+        const SkinProjector::Hit& hit = hits[i];
         double before = 0.0, after = 0.0;
         if (!move_is_safe(v, Mesh::null_vertex(), hit.point, hit.normal, std::numeric_limits<double>::infinity(),
                           &before, &after))
@@ -821,6 +839,19 @@ SkinProjector::Hit SkinProjector::Impl::project(const Vec& x, int hint, int* zon
 }
 
 SkinProjector::Hit SkinProjector::project(const Vec& x, int hint) const { return impl_->project(x, hint, nullptr); }
+
+std::vector<SkinProjector::Hit> SkinProjector::project_all(const std::vector<Vec>& x, const std::vector<int>& hints) const {
+  AM_ASSERT(x.size() == hints.size(), "project_all: one hint per point");
+  const Impl& m = *impl_;
+  Vec lo = Vec::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (const Vec& p : m.reference.positions) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  std::vector<std::pair<std::uint64_t, std::size_t>> order(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) order[i] = {morton_key(x[i], lo, hi), i};
+  std::sort(order.begin(), order.end());
+  std::vector<Hit> out(x.size());
+  for (const auto& [key, i] : order) out[i] = m.project(x[i], hints[i], nullptr);
+  return out;
+}
 
 std::vector<int> SkinProjector::vertex_hints(const core::SurfaceMesh& mesh) const {
   const Impl& m = *impl_;

@@ -45,6 +45,10 @@ class SkinProjector {
   };
   /// @param[in] hint  a reference face near x (from an earlier Hit), or -1 to search globally
   Hit project(const Eigen::Vector3d& x, int hint = -1) const;
+  /// project(x[i], hints[i]) for every i, in the order of a Morton curve through the
+  /// reference's bounding box: consecutive searches then mostly touch the same tree nodes,
+  /// faces and cells, which are in memory already. The same results as one call each.
+  std::vector<Hit> project_all(const std::vector<Eigen::Vector3d>& x, const std::vector<int>& hints) const;
   /// The point of the true surface near x: project(x), then Newton steps from there onto the
   /// exact skin (its mixed cell's quadric), moved by the collar of its zone. The remesher uses
   /// project() (see there); this is for the finished surface: its vertices and the mid-edge

@@ -10,7 +10,6 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <unordered_map>
 #include <utility>
 
 namespace arbormesh::joints::detail {
@@ -67,6 +66,58 @@ struct CellSimplices {
         if (vertex[static_cast<std::size_t>(k)] == x.vertices[static_cast<std::size_t>(i)]) m |= 1 << k;
     return m;
   }
+};
+
+/// Index of each key (the simplices' and cut points' keys below): open addressing with linear
+/// probing in a power-of-two table (std::unordered_map cost about a quarter of building the complex:
+/// a division by a prime and a node to chase for every lookup).
+class KeyIndex {
+ public:
+  explicit KeyIndex(std::size_t expected = 16) { rehash(expected); }
+  /// The index stored for key, inserting `value` first when there is none; .second says
+  /// whether it was inserted.
+  std::pair<int, bool> try_emplace(std::uint64_t key, int value) {
+    std::size_t i = slot(key);
+    while (keys_[i] != kEmpty) {
+      if (keys_[i] == key) return {values_[i], false};
+      i = (i + 1) & mask_;
+    }
+    keys_[i] = key;
+    values_[i] = value;
+    if (2 * ++size_ > keys_.size()) rehash(2 * size_);
+    return {value, true};
+  }
+  /// The index stored for key, -1 when there is none.
+  int find(std::uint64_t key) const {
+    for (std::size_t i = slot(key); keys_[i] != kEmpty; i = (i + 1) & mask_)
+      if (keys_[i] == key) return values_[i];
+    return -1;
+  }
+
+ private:
+  static constexpr std::uint64_t kEmpty = ~std::uint64_t(0);  // no key has all 64 bits set
+  std::size_t slot(std::uint64_t key) const {
+    return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> shift_) & mask_;
+  }
+  void rehash(std::size_t expected) {
+    std::size_t capacity = 16;
+    int bits = 4;
+    while (capacity < 2 * expected) capacity *= 2, ++bits;
+    std::vector<std::uint64_t> keys(capacity, kEmpty);
+    std::vector<int> values(capacity);
+    keys.swap(keys_);
+    values.swap(values_);
+    mask_ = capacity - 1;
+    shift_ = 64 - bits;
+    size_ = 0;
+    for (std::size_t i = 0; i < keys.size(); ++i)
+      if (keys[i] != kEmpty) try_emplace(keys[i], values[i]);
+  }
+  std::vector<std::uint64_t> keys_;
+  std::vector<int> values_;
+  std::size_t mask_ = 0;
+  int shift_ = 60;
+  std::size_t size_ = 0;
 };
 
 std::uint64_t pair_key(std::uint64_t a, std::uint64_t b) { return a < b ? (a << 32) | b : (b << 32) | a; }
@@ -213,7 +264,7 @@ bool build_skin_complex(const std::vector<GrownBall>& balls, double shrink, Skin
   // the order the cells come, each with its orthocentre and incident cells
   std::vector<Simplex> simplices(static_cast<std::size_t>(num_vertices));
   for (int i = 0; i < num_vertices; ++i) simplices[static_cast<std::size_t>(i)].vertices[0] = i;
-  std::unordered_map<std::uint64_t, int> edge_index, facet_index;
+  KeyIndex edge_index(4 * regular.number_of_finite_cells()), facet_index(4 * regular.number_of_finite_cells());
   auto id_of = [&](Regular::Vertex_handle v) { return vertex_id[static_cast<std::size_t>(v->info())]; };
   auto add_simplex = [&](int dimension, const std::array<int, 4>& vertices) {
     Simplex x;
@@ -223,15 +274,15 @@ bool build_skin_complex(const std::vector<GrownBall>& balls, double shrink, Skin
     return static_cast<int>(simplices.size()) - 1;
   };
   auto edge_of = [&](int a, int b) {
-    const auto [it, added] = edge_index.try_emplace(pair_key(static_cast<std::uint64_t>(a), static_cast<std::uint64_t>(b)),
-                                                    static_cast<int>(simplices.size()));
+    const auto [index, added] = edge_index.try_emplace(pair_key(static_cast<std::uint64_t>(a), static_cast<std::uint64_t>(b)),
+                                                       static_cast<int>(simplices.size()));
     if (added) add_simplex(1, {a, b, 0, 0});
-    return it->second;
+    return index;
   };
   auto facet_of = [&](int a, int b, int c) {
-    const auto [it, added] = facet_index.try_emplace(triple_key(a, b, c), static_cast<int>(simplices.size()));
+    const auto [index, added] = facet_index.try_emplace(triple_key(a, b, c), static_cast<int>(simplices.size()));
     if (added) add_simplex(2, {a, b, c, 0});
-    return it->second;
+    return index;
   };
   std::vector<CellSimplices> cells;
   cells.reserve(regular.number_of_finite_cells());
@@ -266,14 +317,14 @@ bool build_skin_complex(const std::vector<GrownBall>& balls, double shrink, Skin
     for (int k = 1; k <= 3; ++k) v[static_cast<std::size_t>(k - 1)] = id_of(c->vertex((inf + k) & 3));
     for (int k = 0; k < 3; ++k) {
       simplices[static_cast<std::size_t>(v[static_cast<std::size_t>(k)])].hull = true;
-      const auto e = edge_index.find(pair_key(static_cast<std::uint64_t>(v[static_cast<std::size_t>(k)]),
-                                              static_cast<std::uint64_t>(v[static_cast<std::size_t>((k + 1) % 3)])));
-      if (e == edge_index.end()) return false;
-      simplices[static_cast<std::size_t>(e->second)].hull = true;
+      const int e = edge_index.find(pair_key(static_cast<std::uint64_t>(v[static_cast<std::size_t>(k)]),
+                                             static_cast<std::uint64_t>(v[static_cast<std::size_t>((k + 1) % 3)])));
+      if (e < 0) return false;
+      simplices[static_cast<std::size_t>(e)].hull = true;
     }
-    const auto f = facet_index.find(triple_key(v[0], v[1], v[2]));
-    if (f == facet_index.end()) return false;
-    simplices[static_cast<std::size_t>(f->second)].hull = true;
+    const int f = facet_index.find(triple_key(v[0], v[1], v[2]));
+    if (f < 0) return false;
+    simplices[static_cast<std::size_t>(f)].hull = true;
   }
 
   // --- anchors (as CGAL's Compute_anchor_3 finds them with exact arithmetic): the
@@ -341,8 +392,7 @@ bool build_skin_complex(const std::vector<GrownBall>& balls, double shrink, Skin
   // s (Voronoi chain from X), at the anchors; cells whose vertices collapse are left out
   std::vector<Eigen::Vector3d> tmc_position;
   std::vector<double> tmc_value;
-  std::unordered_map<std::uint64_t, int> tmc_index;
-  tmc_index.reserve(cells.size() * 24);
+  KeyIndex tmc_index(cells.size() * 8);
   std::vector<std::array<int, 4>> tets;
   std::vector<int> tet_quadric;
   tets.reserve(cells.size() * 100);
@@ -352,13 +402,13 @@ bool build_skin_complex(const std::vector<GrownBall>& balls, double shrink, Skin
   auto tmc_vertex = [&](int del, int vor) {
     const int a = simplices[static_cast<std::size_t>(del)].anchor_del;
     const int b = simplices[static_cast<std::size_t>(vor)].anchor_vor;
-    const auto [it, added] = tmc_index.try_emplace((static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint64_t>(b),
-                                                   static_cast<int>(tmc_position.size()));
+    const auto [index, added] = tmc_index.try_emplace((static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint64_t>(b),
+                                                      static_cast<int>(tmc_position.size()));
     if (added) {
       tmc_position.push_back((1.0 - s) * simplices[static_cast<std::size_t>(a)].z + s * simplices[static_cast<std::size_t>(b)].z);
       tmc_value.push_back(std::numeric_limits<double>::quiet_NaN());
     }
-    return it->second;
+    return index;
   };
   std::array<int, 4> perm{0, 1, 2, 3};
   for (const CellSimplices& cs : cells) {
@@ -464,16 +514,16 @@ bool build_skin_complex(const std::vector<GrownBall>& balls, double shrink, Skin
   core::SurfaceMesh& mesh = out.mesh;
   mesh = core::SurfaceMesh();
   out.face_cell.clear();
-  std::unordered_map<std::uint64_t, int> crossing;
+  KeyIndex crossing(nt / 8);
   auto edge_point = [&](int u, int v, const Quadric& q) {
-    const auto [it, added] = crossing.try_emplace(pair_key(static_cast<std::uint64_t>(u), static_cast<std::uint64_t>(v)),
-                                                  static_cast<int>(mesh.positions.size()));
+    const auto [index, added] = crossing.try_emplace(pair_key(static_cast<std::uint64_t>(u), static_cast<std::uint64_t>(v)),
+                                                     static_cast<int>(mesh.positions.size()));
     if (added) {
       const int a = std::min(u, v), b = std::max(u, v);
       mesh.positions.push_back(segment_root(tmc_position[static_cast<std::size_t>(a)], tmc_position[static_cast<std::size_t>(b)],
                                             tmc_value[static_cast<std::size_t>(a)], tmc_value[static_cast<std::size_t>(b)], q));
     }
-    return it->second;
+    return index;
   };
   // (a, b, c, d) an even permutation of (0, 1, 2, 3), for each a.
   static constexpr int kEven[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};

@@ -98,10 +98,12 @@ struct SkinArenaAllocator {
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <utility>
 
 #include "arbormesh/core/error.h"
+#include "morton.h"
 #include "skin_complex.h"
 
 namespace CGAL {
@@ -332,15 +334,25 @@ core::SurfaceMesh to_surface_mesh(const Polyhedron& p) {
   return m;
 }
 
-/// Renumbers vertices in lexicographic order of their coordinates and sorts the faces (each
-/// rotated to start at its smallest vertex), permuting `per_face` alike. Not what makes the
-/// output deterministic (that is the address-ordered arena above: without it the vertex
-/// positions themselves differed), but it gives the meshes an order independent of CGAL's.
+/// Renumbers vertices along a Morton curve through the mesh's bounding box (ties by
+/// coordinates) and sorts the faces (each rotated to start at its smallest vertex), permuting
+/// `per_face` alike. Not what makes the output deterministic (that is the address-ordered
+/// arena above: without it the vertex positions themselves differed), but it gives the meshes
+/// an order independent of CGAL's, and one in which neighbours on the surface are mostly
+/// neighbours in memory: the remesher's passes and its projections walk the mesh, the
+/// reference faces in this order (the lexicographic order before, a thin slab at a time,
+/// made mappleT_F_0's joints about 5% slower: waiting on memory).
 void canonicalize(core::SurfaceMesh& m, std::vector<int>* per_face) {
   const std::size_t nv = m.positions.size();
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (const Eigen::Vector3d& p : m.positions) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  std::vector<std::uint64_t> key(nv);
+  for (std::size_t i = 0; i < nv; ++i) key[i] = morton_key(m.positions[i], lo, hi);
   std::vector<int> order(nv);
   for (std::size_t i = 0; i < nv; ++i) order[i] = static_cast<int>(i);
   auto less_point = [&](int a, int b) {
+    if (key[static_cast<std::size_t>(a)] != key[static_cast<std::size_t>(b)])
+      return key[static_cast<std::size_t>(a)] < key[static_cast<std::size_t>(b)];
     const Eigen::Vector3d& p = m.positions[static_cast<std::size_t>(a)];
     const Eigen::Vector3d& q = m.positions[static_cast<std::size_t>(b)];
     if (p.x() != q.x()) return p.x() < q.x();
