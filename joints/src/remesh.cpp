@@ -411,6 +411,11 @@ class Remesher {
   }
 
   void flip_for_valence() {
+    // The valences, counted once (CGAL's degree() walks round the vertex) and kept up to
+    // date by the flips.
+    std::vector<int> degree(mesh_.number_of_vertices() + mesh_.number_of_removed_vertices(), 0);
+    for (const VertexIndex v : mesh_.vertices()) degree[static_cast<std::size_t>(v.idx())] = valence(v);
+    auto deg = [&](VertexIndex v) -> int& { return degree[static_cast<std::size_t>(v.idx())]; };
     for (const EdgeIndex e : mesh_.edges()) {
       if (mesh_.is_border(e)) continue;
       const HalfedgeIndex h = mesh_.halfedge(e);
@@ -418,19 +423,20 @@ class Remesher {
       const VertexIndex a = mesh_.source(h), b = mesh_.target(h);
       const VertexIndex c = mesh_.target(mesh_.next(h)), d = mesh_.target(mesh_.next(o));
       auto dev = [&](VertexIndex v, int delta) {
-        const int x = valence(v) + delta - target_valence(v);
+        const int x = deg(v) + delta - target_valence(v);
         return x * x;
       };
       const int before = dev(a, 0) + dev(b, 0) + dev(c, 0) + dev(d, 0);
       const int after = dev(a, -1) + dev(b, -1) + dev(c, 1) + dev(d, 1);
       if (after >= before) continue;
-      if (valence(a) <= 3 || valence(b) <= 3) continue;
+      if (deg(a) <= 3 || deg(b) <= 3) continue;
       // Valence alone may trade a good triangle pair for a bad one on a graded mesh.
       if (!flip_is_wanted(h, [](double q0, double q1) {
             return q1 >= kMinValenceFlipAngle && radians_of(q1) >= 0.5 * radians_of(q0);
           }))
         continue;
       CGAL::Euler::flip_edge(h, mesh_);
+      --deg(a), --deg(b), ++deg(c), ++deg(d);
       ++stats.flips;
     }
   }
@@ -441,10 +447,11 @@ class Remesher {
       for (const EdgeIndex e : mesh_.edges()) {
         if (mesh_.is_border(e)) continue;
         const HalfedgeIndex h = mesh_.halfedge(e);
-        if (valence(mesh_.source(h)) <= 3 || valence(mesh_.target(h)) <= 3) continue;
-        // (the measure is monotone in the angle: q1 <= q0 settles most edges without asin)
+        // (the measure is monotone in the angle: q1 <= q0 settles most edges without asin;
+        // the valences, which walk round both ends, only for the flips wanted)
         if (!flip_is_wanted(h, [](double q0, double q1) { return q1 > q0 && radians_of(q1) > radians_of(q0) + 1e-3; }))
           continue;
+        if (valence(mesh_.source(h)) <= 3 || valence(mesh_.target(h)) <= 3) continue;
         CGAL::Euler::flip_edge(h, mesh_);
         ++stats.flips;
         ++flips;
@@ -863,6 +870,15 @@ std::vector<int> SkinProjector::vertex_hints(const core::SurfaceMesh& mesh) cons
       hints[v] = m.around.face(m.around.begin(i));
   }
   return hints;
+}
+
+bool SkinProjector::is_own_projection(const Vec& x, int hint) const {
+  const Impl& m = *impl_;
+  if (hint < 0 || static_cast<std::size_t>(hint) >= m.reference.triangles.size()) return false;
+  if (m.face_zone[static_cast<std::size_t>(hint)] >= 0) return false;
+  for (int k = 0; k < 3; ++k)
+    if (m.corner(static_cast<std::size_t>(hint), k) == x) return true;
+  return false;
 }
 
 SkinProjector::Hit SkinProjector::project_exact(const Vec& x, int hint, bool* exact) const {

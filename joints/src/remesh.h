@@ -60,6 +60,9 @@ class SkinProjector {
   /// of the same index (the same position), a reference face around it, -1 for the others.
   /// Such a vertex is its own closest point, and with the hint its search ends at once.
   std::vector<int> vertex_hints(const core::SurfaceMesh& mesh) const;
+  /// Whether project(x, hint) is x itself: x is a corner of reference face `hint`, outside
+  /// the collar zones (a vertex with a hint from vertex_hints, most often).
+  bool is_own_projection(const Eigen::Vector3d& x, int hint) const;
 
  private:
   struct Impl;

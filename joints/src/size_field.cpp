@@ -15,18 +15,37 @@ namespace {
 
 std::size_t at(int i) { return static_cast<std::size_t>(i); }
 
-/// Vertex neighbours (sorted, unique) of an indexed triangle mesh.
-std::vector<std::vector<int>> vertex_neighbours(const core::SurfaceMesh& m) {
-  std::vector<std::vector<int>> nb(m.positions.size());
+/// Vertex neighbours (sorted, unique) of an indexed triangle mesh, in one array: those of
+/// vertex v at first[v] .. first[v + 1] (a vector per vertex cost an allocation or three each).
+struct Neighbours {
+  std::vector<int> first, list;
+};
+Neighbours vertex_neighbours(const core::SurfaceMesh& m) {
+  Neighbours nb;
+  nb.first.assign(m.positions.size() + 1, 0);
+  for (const auto& t : m.triangles)
+    for (const int v : t) nb.first[at(v) + 1] += 2;
+  for (std::size_t v = 0; v + 1 < nb.first.size(); ++v) nb.first[v + 1] += nb.first[v];
+  nb.list.resize(at(nb.first.back()));
+  std::vector<int> fill(nb.first.begin(), nb.first.end() - 1);
   for (const auto& t : m.triangles)
     for (int k = 0; k < 3; ++k) {
-      nb[at(t[static_cast<std::size_t>(k)])].push_back(t[static_cast<std::size_t>((k + 1) % 3)]);
-      nb[at(t[static_cast<std::size_t>((k + 1) % 3)])].push_back(t[static_cast<std::size_t>(k)]);
+      const int a = t[static_cast<std::size_t>(k)], b = t[static_cast<std::size_t>((k + 1) % 3)];
+      nb.list[at(fill[at(a)]++)] = b;
+      nb.list[at(fill[at(b)]++)] = a;
     }
-  for (auto& n : nb) {
-    std::sort(n.begin(), n.end());
-    n.erase(std::unique(n.begin(), n.end()), n.end());
+  // Sorted and unique within each vertex's run, the runs closed up.
+  int out = 0;
+  for (std::size_t v = 0; v + 1 < nb.first.size(); ++v) {
+    const auto begin = nb.list.begin() + nb.first[v], end = nb.list.begin() + nb.first[v + 1];
+    std::sort(begin, end);
+    const int start = out;
+    for (auto i = begin; i != end; ++i)
+      if (i == begin || *i != *(i - 1)) nb.list[at(out++)] = *i;
+    nb.first[v] = start;
   }
+  nb.first.back() = out;
+  nb.list.resize(at(out));
   return nb;
 }
 
@@ -95,7 +114,8 @@ std::vector<double> compute_size_field(const core::SurfaceMesh& reference, const
     const auto [hv, v] = queue.top();
     queue.pop();
     if (hv > h[at(v)]) continue;
-    for (const int u : nb[at(v)]) {
+    for (int i = nb.first[at(v)]; i < nb.first[at(v) + 1]; ++i) {
+      const int u = nb.list[at(i)];
       const double cand = hv + g * (reference.positions[at(u)] - reference.positions[at(v)]).norm();
       if (cand < h[at(u)]) {
         h[at(u)] = cand;

@@ -347,6 +347,7 @@ Candidate open_and_remesh(core::SurfaceMesh initial, bool remesh_closed_first,
   // Each vertex's reference face rides along as the hint of its next projection.
   std::vector<int> hints = surface.vertex_hints(initial);
   for (std::size_t v = 0; v < initial.positions.size(); ++v) {
+    if (surface.is_own_projection(initial.positions[v], hints[v])) continue;  // the skin's own mesh: most
     const detail::SkinProjector::Hit hit = surface.project(initial.positions[v], hints[v]);
     initial.positions[v] = hit.point;
     hints[v] = hit.face;
