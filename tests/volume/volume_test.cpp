@@ -259,10 +259,12 @@ TEST_P(BothMeshers, KeepTheBoundaryStitchAndAreThreadCountIndependent) {
 INSTANTIATE_TEST_SUITE_P(Volume, BothMeshers, ::testing::Values(volume::Mesher::tetgen, volume::Mesher::gmsh),
                          [](const auto& info) { return info.param == volume::Mesher::tetgen ? "TetGen" : "Gmsh"; });
 
-TEST(Tetrahedralize, APieceTetGensSortedInsertionCrashesOnIsMeshedAtTheAskedQuality) {
-  // agraf.mtg's branch_171 closed with its port disk: a short tube of two rings (8 and 6
-  // points, the tip cap flattened) whose cocircular points trip an assertion in TetGen 1.5.0's
-  // point location when it sorts them along its Hilbert curve. It used to fall back to Gmsh.
+namespace {
+
+/// agraf.mtg's branch_171 closed with its port disk: a short tube of two rings (8 and 6
+/// points, the tip cap flattened) whose cocircular points trip an assertion in TetGen 1.5.0's
+/// point location when it sorts them along its Hilbert curve.
+core::SurfaceMesh agraf_branch_171() {
   core::SurfaceMesh s;
   s.positions = {{-36.893829822030419, -87.998145172220589, 1749.960446163517},
                  {-36.188666649986246, -89.959004783258862, 1750.6052909713708},
@@ -284,6 +286,14 @@ TEST(Tetrahedralize, APieceTetGensSortedInsertionCrashesOnIsMeshedAtTheAskedQual
                  {4, 11, 10}, {4, 5, 11},  {5, 6, 11},   {6, 12, 11},  {6, 7, 12},   {7, 13, 12}, {7, 0, 13},
                  {8, 9, 14},  {9, 10, 14}, {10, 11, 14}, {11, 12, 14}, {12, 13, 14}, {13, 8, 14}, {0, 15, 1},
                  {1, 15, 2},  {2, 15, 3},  {3, 15, 4},   {4, 15, 5},   {5, 15, 6},   {6, 15, 7},  {7, 15, 0}};
+  return s;
+}
+
+}  // namespace
+
+TEST(Tetrahedralize, APieceTetGensSortedInsertionCrashesOnIsMeshedAtTheAskedQuality) {
+  // It used to fall back to Gmsh.
+  const core::SurfaceMesh s = agraf_branch_171();
   std::string fallback = "not set";
   const core::TetMesh m = volume::tetrahedralize(s, {}, "branch_171", &fallback);
   EXPECT_EQ(fallback, "") << "not meshed by TetGen at the asked quality";
@@ -341,4 +351,15 @@ TEST(MesherWorkers, SameMeshesAsForkedChildrenAndAFailedRunLeavesThemWorking) {
   const core::TetMesh again = volume::mesh_volume({trunk, trunk, trunk, trunk}, model.ports, o);
   ASSERT_EQ(again.tets.size(), 4 * forked.tets.size());
   EXPECT_TRUE(std::equal(forked.tets.begin(), forked.tets.end(), again.tets.begin()));
+
+  // A TetGen assertion ends the worker's TetGen runner (agraf's branch_171): the retry with the
+  // points unsorted and the pieces after it get a new runner, at the asked quality.
+  std::string fallback = "not set";
+  const core::TetMesh tube = volume::tetrahedralize(agraf_branch_171(), {}, "branch_171", &fallback);
+  EXPECT_EQ(fallback, "");
+  EXPECT_TRUE(volume::check_conformity(tube).ok());
+  EXPECT_EQ(volume::mesher_workers(), 2);
+  const core::TetMesh after = volume::mesh_volume({trunk}, model.ports, o);
+  EXPECT_EQ(after.tets, forked.tets);
+  EXPECT_GT(volume::mesher_peak_memory_mib(), 0.0);  // the runners report their peaks
 }

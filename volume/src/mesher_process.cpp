@@ -231,16 +231,125 @@ std::uint64_t children_peak_kib() {
   return static_cast<std::uint64_t>(ru.ru_maxrss);
 }
 
-/// A worker's life: jobs in, results out, one forked child per job, until the socket closes.
-/// Each reply is [u64 peak KiB of the worker's children so far] then the child's result.
-[[noreturn]] void worker_loop(int fd) {
+/// The peak resident memory of this process, KiB.
+std::uint64_t own_peak_kib() {
+  struct rusage ru {};
+  ::getrusage(RUSAGE_SELF, &ru);
+  return static_cast<std::uint64_t>(ru.ru_maxrss);
+}
+
+/// Whether a result message says the mesher failed.
+bool is_failure(const std::string& result) {
+  std::uint64_t ok = 0;
+  return !Reader{result}.value(ok) || ok == 0;
+}
+
+/// A TetGen runner's life: jobs in, results out, each run in this process, until the socket
+/// closes or a run fails: TetGen's error paths free its memory twice, and a process that has
+/// been through one is not trusted with the next job. Each reply is [u64 peak KiB of this
+/// process] then the result.
+[[noreturn]] void runner_loop(int fd) {
   std::string request;
   while (recv_message(fd, request)) {
     MeshJob job;
     core::SurfaceMesh s;
-    const std::string result = read_job(request, job, s) ? run_in_child(job, s) : failure_message("a garbled mesher job");
+    std::string why = "a garbled mesher job";
+    std::optional<core::TetMesh> m;
+    if (read_job(request, job, s)) {
+      try {
+        m = run_job_here(job, s, why);
+      } catch (const std::exception& e) {
+        why = e.what();
+      }
+    }
     Writer reply;
-    reply.value(children_peak_kib());
+    reply.value(own_peak_kib());
+    reply.out += result_message(m, why);
+    if (!send_message(fd, reply.out) || !m) break;
+  }
+  ::_exit(0);
+}
+
+/// A worker's TetGen runner: a child that runs job after job (forking a child per run cost
+/// about a third of the tetrahedralization's CPU time in the kernel: copying page tables,
+/// faulting in the child, tearing it down). Started on first use, and again after a runner
+/// has ended (a failed or crashed run).
+class Runner {
+ public:
+  /// `worker_fd`: the worker's own socket, which the runner must not hold open (the main
+  /// process tells a dead worker by that socket's end).
+  explicit Runner(int worker_fd) : worker_fd_(worker_fd) {}
+  /// The result message of `request`, a TetGen job; `peak_kib` is raised to the runner's peak.
+  std::string run(const std::string& request, std::uint64_t& peak_kib) {
+    if (fd_ < 0 && !start()) return failure_message(std::string("cannot start a process for TetGen: ") + std::strerror(errno));
+    std::string reply;
+    std::uint64_t peak = 0;
+    if (send_message(fd_, request) && recv_message(fd_, reply) && Reader{reply}.value(peak)) {
+      peak_kib = std::max(peak_kib, peak);
+      reply.erase(0, sizeof peak);
+      if (is_failure(reply)) stop();  // it leaves after a failed run
+      return reply;
+    }
+    const int status = stop();  // it died during the run
+    if (WIFSIGNALED(status)) return failure_message(std::string("TetGen") + kCrashed + std::to_string(WTERMSIG(status)) + ")");
+    return failure_message("TetGen's process ended without a result");
+  }
+
+ private:
+  bool start() {
+    int fds[2];
+    if (::socketpair(AF_UNIX, SOCK_STREAM, 0, fds) != 0) return false;
+    const pid_t pid = ::fork();
+    if (pid < 0) {
+      ::close(fds[0]);
+      ::close(fds[1]);
+      return false;
+    }
+    if (pid == 0) {
+      ::close(fds[0]);
+      ::close(worker_fd_);
+      runner_loop(fds[1]);
+    }
+    ::close(fds[1]);
+    pid_ = pid;
+    fd_ = fds[0];
+    return true;
+  }
+  /// Ends the runner (it ends on its own once its socket closes) and returns its wait status.
+  int stop() {
+    ::close(fd_);
+    fd_ = -1;
+    int status = 0;
+    while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+    }
+    return status;
+  }
+  int worker_fd_;
+  pid_t pid_ = -1;
+  int fd_ = -1;
+};
+
+/// A worker's life: jobs in, results out, until the socket closes: TetGen jobs in its runner,
+/// Gmsh jobs (Gmsh keeps global state) in a child forked for each. Each reply is [u64 peak KiB
+/// of the mesher processes so far] then the result.
+[[noreturn]] void worker_loop(int fd) {
+  std::string request;
+  Runner runner(fd);
+  std::uint64_t runner_peak_kib = 0;
+  while (recv_message(fd, request)) {
+    std::uint32_t mesher = 0;
+    std::string result;
+    if (!Reader{request}.value(mesher)) {
+      result = failure_message("a garbled mesher job");
+    } else if (mesher == static_cast<std::uint32_t>(Mesher::tetgen)) {
+      result = runner.run(request, runner_peak_kib);
+    } else {
+      MeshJob job;
+      core::SurfaceMesh s;
+      result = read_job(request, job, s) ? run_in_child(job, s) : failure_message("a garbled mesher job");
+    }
+    Writer reply;
+    reply.value(std::max(children_peak_kib(), runner_peak_kib));
     reply.out += result;
     if (!send_message(fd, reply.out)) break;
   }

@@ -8,7 +8,10 @@
 // large tree the main process holds gigabytes, and every fork copies its page tables and makes
 // both sides take copy-on-write faults (a third of all CPU time on walnut). Mesher workers avoid
 // it: small processes forked once, before the tree is read (start_mesher_workers), that take a
-// closed piece over a socket and fork themselves, cheaply, for each run.
+// closed piece over a socket. A worker hands TetGen runs to a runner, a child of its own that
+// runs one piece after another and is replaced after a failed or crashed run (forking even the
+// small worker for each run cost a third of the tetrahedralization's CPU time in the kernel);
+// a Gmsh run gets a child forked for it alone.
 
 #include <optional>
 #include <string>
