@@ -34,6 +34,10 @@ for in in "${inputs[@]}"; do
   failed=""
   wholes=()
   for ((i = 0; i < runs; ++i)); do
+    # Each run starts from the same state: no outputs of the last round to free when they are
+    # replaced, and none of its gigabyte or so still being written back to disk.
+    rm -f "$work/m.msh" "$work/m.vtu"
+    sync
     if ! err="$(/usr/bin/time -f %M -o "$work/rss$i" "$exe" mesh "$in" -o "$work/m.msh" -o "$work/m.vtu" \
           --report "$work/r$i.json" -q 2>&1)"; then
       failed="$err"
@@ -86,4 +90,5 @@ echo "(seconds; 'tetgen' includes closing pieces with their disks; outside TetGe
 echo " peak_MiB: the main process; mesher: the largest TetGen run (a process of its own, one per worker);"
 echo " B/tet: (peak_MiB + workers x mesher) per tetrahedron; whole_t/s: TetGen alone on the finished"
 echo " outer surface in one call, tetrahedra per second, the reference for tets/s; ratio: tets/s / whole_t/s;"
-echo " ARBORMESH_BENCH_RUNS=N: N rounds of both, the median of each shown)"
+echo " ARBORMESH_BENCH_RUNS=N: N rounds of both, the median of each shown; every arbormesh run"
+echo " writes its .msh and .vtu afresh, after a sync)"
