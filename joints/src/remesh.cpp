@@ -735,10 +735,14 @@ struct SkinProjector::Impl {
   const std::vector<double>& sizes;
   TriangleBvh tree;
   DirectedEdges around;  ///< faces around each reference vertex (the face of each out-edge)
+  Vec lo, hi;             ///< the reference's bounding box (project_all's Morton curve)
 
   Impl(const core::SurfaceMesh& r, const MixedComplex& k, const std::vector<int>& fc, const std::vector<int>& fz,
        const std::vector<Collar>& c, const std::vector<double>& s)
-      : reference(r), skin(k), face_cell(fc), face_zone(fz), collars(c), sizes(s), tree(r), around(r) {}
+      : reference(r), skin(k), face_cell(fc), face_zone(fz), collars(c), sizes(s), tree(r), around(r),
+        lo(Vec::Constant(std::numeric_limits<double>::infinity())), hi(-lo) {
+    for (const Vec& p : r.positions) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  }
 
   /// SkinProjector::project; *zone (when not null) gets the collar zone it used (-1: none).
   SkinProjector::Hit project(const Vec& x, int hint, int* zone) const;
@@ -850,10 +854,8 @@ SkinProjector::Hit SkinProjector::project(const Vec& x, int hint) const { return
 std::vector<SkinProjector::Hit> SkinProjector::project_all(const std::vector<Vec>& x, const std::vector<int>& hints) const {
   AM_ASSERT(x.size() == hints.size(), "project_all: one hint per point");
   const Impl& m = *impl_;
-  Vec lo = Vec::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-  for (const Vec& p : m.reference.positions) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
   std::vector<std::pair<std::uint64_t, std::size_t>> order(x.size());
-  for (std::size_t i = 0; i < x.size(); ++i) order[i] = {morton_key(x[i], lo, hi), i};
+  for (std::size_t i = 0; i < x.size(); ++i) order[i] = {morton_key(x[i], m.lo, m.hi), i};
   std::sort(order.begin(), order.end());
   std::vector<Hit> out(x.size());
   for (const auto& [key, i] : order) out[i] = m.project(x[i], hints[i], nullptr);

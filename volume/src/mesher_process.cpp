@@ -224,17 +224,11 @@ std::string run_in_child(const MeshJob& job, const core::SurfaceMesh& s) {
 
 // ---- The workers. --------------------------------------------------------------------------
 
-/// The peak resident memory of this process's finished children, KiB.
-std::uint64_t children_peak_kib() {
+/// The peak resident memory, KiB, of this process (RUSAGE_SELF) or of its finished children
+/// (RUSAGE_CHILDREN).
+std::uint64_t max_rss_kib(int who) {
   struct rusage ru {};
-  ::getrusage(RUSAGE_CHILDREN, &ru);
-  return static_cast<std::uint64_t>(ru.ru_maxrss);
-}
-
-/// The peak resident memory of this process, KiB.
-std::uint64_t own_peak_kib() {
-  struct rusage ru {};
-  ::getrusage(RUSAGE_SELF, &ru);
+  ::getrusage(who, &ru);
   return static_cast<std::uint64_t>(ru.ru_maxrss);
 }
 
@@ -263,7 +257,7 @@ bool is_failure(const std::string& result) {
       }
     }
     Writer reply;
-    reply.value(own_peak_kib());
+    reply.value(max_rss_kib(RUSAGE_SELF));
     reply.out += result_message(m, why);
     if (!send_message(fd, reply.out) || !m) break;
   }
@@ -349,7 +343,7 @@ class Runner {
       result = read_job(request, job, s) ? run_in_child(job, s) : failure_message("a garbled mesher job");
     }
     Writer reply;
-    reply.value(std::max(children_peak_kib(), runner_peak_kib));
+    reply.value(std::max(max_rss_kib(RUSAGE_CHILDREN), runner_peak_kib));
     reply.out += result;
     if (!send_message(fd, reply.out)) break;
   }
@@ -488,7 +482,7 @@ int mesher_workers() { return detail::pool().live_workers(); }
 
 double mesher_peak_memory_mib() {
   // Runs forked from this process are its own children; runs in workers are the workers'.
-  const std::uint64_t kib = std::max(detail::pool().peak_kib(), detail::children_peak_kib());
+  const std::uint64_t kib = std::max(detail::pool().peak_kib(), detail::max_rss_kib(RUSAGE_CHILDREN));
   return static_cast<double>(kib) / 1024.0;
 }
 
