@@ -8,11 +8,12 @@ namespace arbormesh::app {
 void add_input_options(CLI::App& cmd, InputOptions& o) {
   cmd.add_option("INPUT", o.path,
                  "Input tree: .mtg (OpenAlea MTG), .swc, .txt/.csv (treetools tree file, TreeQSM "
-                 "cylinder text, QSM cylinder CSV)")
+                 "cylinder text, QSM cylinder CSV), .mat (TreeQSM MATLAB model)")
       ->required();
   const char* group = "Input";
   cmd.add_option("--input-format", o.input_format,
-                 "Override the format guessed from the extension: mtg, swc, treetools, treeqsm, qsm-csv")
+                 "Override the format guessed from the extension: mtg, swc, treetools, treeqsm, qsm-csv, "
+                 "treeqsm-mat")
       ->group(group);
   cmd.add_option("--radius-feature", o.radius_feature,
                  "MTG feature that holds the radius (default: the usual names, e.g. radius)")

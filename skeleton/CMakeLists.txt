@@ -2,6 +2,7 @@ add_library(arbormesh_skeleton
   src/ball_placement.cpp
   src/mtg_reader.cpp
   src/mtg_writer.cpp
+  src/mat_reader.cpp
   src/qsm_reader.cpp
   src/regularize.cpp
   src/read_tree.cpp
@@ -19,5 +20,10 @@ add_library(arbormesh_skeleton
 add_library(arbormesh::skeleton ALIAS arbormesh_skeleton)
 target_include_directories(arbormesh_skeleton PUBLIC include PRIVATE src)
 find_package(TBB REQUIRED)
-target_link_libraries(arbormesh_skeleton PUBLIC arbormesh::core PRIVATE TBB::tbb)
+# TreeQSM's .mat files (mat_reader.cpp): matio reads them, zlib inflates v5 variables for the
+# structure check before it. GLOBAL: the tests write .mat files with matio too.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET GLOBAL matio)
+find_package(ZLIB REQUIRED)
+target_link_libraries(arbormesh_skeleton PUBLIC arbormesh::core PRIVATE TBB::tbb PkgConfig::MATIO ZLIB::ZLIB)
 arbormesh_target_settings(arbormesh_skeleton)

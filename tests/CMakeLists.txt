@@ -40,12 +40,12 @@ arbormesh_add_test_executable(arbormesh_skeleton_tests
     skeleton/qsm_test.cpp
     skeleton/real_files_test.cpp
     skeleton/lsystem_test.cpp
-  LIBS arbormesh::skeleton arbormesh_lsystem TBB::tbb)
+  LIBS arbormesh::skeleton arbormesh_lsystem TBB::tbb PkgConfig::MATIO)
 
 # Thousands of corrupted versions of the real files must each give a clean error or a valid tree.
 arbormesh_add_test_executable(arbormesh_mutation_tests
   SOURCES skeleton/mutation_test.cpp
-  LIBS arbormesh::skeleton)
+  LIBS arbormesh::skeleton PkgConfig::MATIO)
 
 arbormesh_add_test_executable(arbormesh_branches_tests
   SOURCES branches/branch_surface_test.cpp

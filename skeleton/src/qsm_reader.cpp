@@ -46,6 +46,7 @@
 #include "arbormesh/core/error.h"
 #include "arbormesh/skeleton/formats.h"
 #include "arbormesh/skeleton/tree_builder.h"
+#include "qsm_cylinders.h"
 #include "text_file.h"
 
 namespace arbormesh::skeleton {
@@ -55,20 +56,7 @@ using core::InputError;
 namespace {
 
 using detail::parse_integral;
-
-struct Cylinder {
-  long long id = 0;
-  long long parent_id = 0;  // as written; resolved into has_parent by the reader
-  bool has_parent = false;
-  Eigen::Vector3d start = Eigen::Vector3d::Zero();
-  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  // unit vector
-  Eigen::Vector3d end = Eigen::Vector3d::Zero();
-  double length = 0.0;
-  double radius = 0.0;
-  long long extension = -1;  // id of the cylinder continuing this one, or -1
-  long line = 0;
-  std::vector<std::string> attributes;  // the file's other columns
-};
+using detail::QsmCylinder;
 
 std::string number_text(double v) {
   char buf[40];
@@ -101,9 +89,51 @@ double require_radius(std::string_view s, const std::string& path, long line, co
 
 std::string cylinder_label(long long id) { return "cylinder " + std::to_string(id); }
 
-// Builds the trees from cylinders whose parents are already resolved (has_parent/parent_id
-// refer to ids). See the comment at the top of the file for the scheme.
-std::vector<Tree> cylinders_to_trees(const std::vector<Cylinder>& cyl, const std::string& path,
+// Strips one pair of surrounding double quotes (R's write.csv quotes every header name).
+std::string_view unquote(std::string_view s) {
+  s = detail::trim(s);
+  if (s.size() >= 2 && s.front() == '"' && s.back() == '"') s = detail::trim(s.substr(1, s.size() - 2));
+  return s;
+}
+
+// Column name key: case, spaces, underscores, dashes and dots do not matter.
+std::string column_key(std::string_view s) {
+  std::string out;
+  for (char ch : s)
+    if (ch != ' ' && ch != '_' && ch != '-' && ch != '.' && ch != '\t')
+      out += static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return out;
+}
+
+}  // namespace
+
+namespace detail {
+
+std::string AxisRenormalisations::warning() const {
+  if (count == 0) return {};
+  return std::to_string(count) + " cylinder axis vector(s) were not of unit length and were normalised (first " +
+         (first_line > 0 ? "on line " + std::to_string(first_line) : "in cylinder " + std::to_string(first_cylinder)) +
+         ")";
+}
+
+std::string set_axis_and_end(QsmCylinder& c, const Eigen::Vector3d& axis, AxisRenormalisations& renormalised) {
+  const double norm = axis.norm();
+  if (!(norm > 0.0) || !std::isfinite(norm)) {
+    if (c.length > 0.0) return "is the zero vector";
+    c.axis = Eigen::Vector3d::UnitZ();
+  } else {
+    if (std::fabs(norm - 1.0) > 1e-3 && renormalised.count++ == 0) {
+      renormalised.first_line = c.line;
+      renormalised.first_cylinder = c.id;
+    }
+    c.axis = axis / norm;
+  }
+  c.end = c.start + c.length * c.axis;
+  return {};
+}
+
+// See the comment at the top of the file for the scheme.
+std::vector<Tree> cylinders_to_trees(const std::vector<QsmCylinder>& cyl, const std::string& path,
                                      const std::vector<std::string>& file_attributes,
                                      std::vector<std::string> warnings) {
   const std::size_t n = cyl.size();
@@ -190,7 +220,7 @@ std::vector<Tree> cylinders_to_trees(const std::vector<Cylinder>& cyl, const std
   std::vector<Junction> junctions;
   std::vector<std::size_t> at_start, at_end;
   for (const std::size_t p : order) {
-    const Cylinder& c = cyl[p];
+    const QsmCylinder& c = cyl[p];
     if (parent[p] == none) attach[p] = add_node(p, c.start, -1, "start");
     junctions.clear();
     at_start.clear();
@@ -230,23 +260,7 @@ std::vector<Tree> cylinders_to_trees(const std::vector<Cylinder>& cyl, const std
   return trees;
 }
 
-// Strips one pair of surrounding double quotes (R's write.csv quotes every header name).
-std::string_view unquote(std::string_view s) {
-  s = detail::trim(s);
-  if (s.size() >= 2 && s.front() == '"' && s.back() == '"') s = detail::trim(s.substr(1, s.size() - 2));
-  return s;
-}
-
-// Column name key: case, spaces, underscores, dashes and dots do not matter.
-std::string column_key(std::string_view s) {
-  std::string out;
-  for (char ch : s)
-    if (ch != ' ' && ch != '_' && ch != '-' && ch != '.' && ch != '\t')
-      out += static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-  return out;
-}
-
-}  // namespace
+}  // namespace detail
 
 /// Reads TreeQSM's headerless cylinder table (>= 9 whitespace-separated columns; cylinders are
 /// numbered by row from 1, parent 0 = none) and converts it as described at the top of this file.
@@ -259,12 +273,11 @@ std::vector<Tree> read_treeqsm_txt(const std::string& text, const std::string& p
   static const char* const kGeometry[] = {"radius", "length", "start_x", "start_y", "start_z",
                                           "axis_x", "axis_y", "axis_z",  "parent"};
   const auto lines = detail::split_lines(text);
-  std::vector<Cylinder> cyl;
+  std::vector<QsmCylinder> cyl;
   std::vector<std::string> attribute_names;
   std::size_t columns = 0;
   long first_line = 0;
-  std::size_t renormalised = 0;
-  long renormalised_line = 0;
+  detail::AxisRenormalisations renormalised;
   for (std::size_t i = 0; i < lines.size(); ++i) {
     const long line_no = static_cast<long>(i) + 1;
     const std::string_view line = detail::trim(lines[i]);
@@ -293,7 +306,7 @@ std::vector<Tree> read_treeqsm_txt(const std::string& text, const std::string& p
                        "expected " + std::to_string(columns) + " columns like line " +
                            std::to_string(first_line) + ", found " + std::to_string(fields.size()));
     }
-    Cylinder c;
+    QsmCylinder c;
     c.line = line_no;
     c.id = static_cast<long long>(cyl.size()) + 1;  // TreeQSM numbers cylinders by row, from 1
     c.radius = require_radius(fields[0], path, line_no, kGeometry[0]);
@@ -304,15 +317,8 @@ std::vector<Tree> read_treeqsm_txt(const std::string& text, const std::string& p
       c.start[k] = require_finite(fields[2 + static_cast<std::size_t>(k)], path, line_no, kGeometry[2 + k]);
       c.axis[k] = require_finite(fields[5 + static_cast<std::size_t>(k)], path, line_no, kGeometry[5 + k]);
     }
-    const double norm = c.axis.norm();
-    if (!(norm > 0.0) || !std::isfinite(norm)) {
-      if (c.length > 0.0) throw InputError(path, line_no, "axis (axis_x, axis_y, axis_z) is the zero vector");
-      c.axis = Eigen::Vector3d::UnitZ();
-    } else {
-      if (std::fabs(norm - 1.0) > 1e-3 && renormalised++ == 0) renormalised_line = line_no;
-      c.axis /= norm;
-    }
-    c.end = c.start + c.length * c.axis;
+    const std::string axis_problem = detail::set_axis_and_end(c, c.axis, renormalised);
+    if (!axis_problem.empty()) throw InputError(path, line_no, "axis (axis_x, axis_y, axis_z) " + axis_problem);
     const long long parent = require_integral(fields[8], path, line_no, kGeometry[8]);
     if (parent < 0)
       throw InputError(
@@ -328,11 +334,8 @@ std::vector<Tree> read_treeqsm_txt(const std::string& text, const std::string& p
     cyl.push_back(std::move(c));
   }
   std::vector<std::string> warnings;
-  if (renormalised > 0)
-    warnings.push_back(std::to_string(renormalised) +
-                       " cylinder axis vector(s) were not of unit length and were " +
-                       "normalised (first on line " + std::to_string(renormalised_line) + ")");
-  return cylinders_to_trees(cyl, path, attribute_names, warnings);
+  if (!renormalised.warning().empty()) warnings.push_back(renormalised.warning());
+  return detail::cylinders_to_trees(cyl, path, attribute_names, warnings);
 }
 
 /// Reads a QSM cylinder CSV whose columns are found by name (case, spaces, underscores and
@@ -355,71 +358,73 @@ std::vector<Tree> read_qsm_csv(const std::string& text, const std::string& path,
   for (const auto f : detail::split(header, sep)) names.emplace_back(unquote(f));
   if (names.size() > 1 && names.back().empty()) names.pop_back();  // trailing separator
 
-  // Roles of the columns, by normalised name.
+  // Roles of the columns: the name a message uses first, then the other names writers use
+  // (SimpleForest/rTwig, TreeQSM exports, aRchi's cyl_ID/parent_ID/extension_ID/radius_cyl),
+  // all compared by column_key.
   enum Role { id, parent, sx, sy, sz, ex, ey, ez, ax, ay, az, radius, length, extension, n_roles };
-  static const std::vector<std::vector<const char*>> aliases = {
-      {"id", "cylinderid", "cylid"},
-      {"parentid", "parent", "parentcylinder", "parentcylinderid"},
-      {"startx", "startpointx"},
-      {"starty", "startpointy"},
-      {"startz", "startpointz"},
-      {"endx", "endpointx"},
-      {"endy", "endpointy"},
-      {"endz", "endpointz"},
-      {"axisx", "axisdirectionx"},
-      {"axisy", "axisdirectiony"},
-      {"axisz", "axisdirectionz"},
-      {"radius"},
-      {"length"},
-      {"extension"}};
+  static const std::vector<std::vector<const char*>> synonyms = {
+      {"ID", "cyl_ID", "cylinder_ID"},
+      {"parentID", "parent", "parent_ID", "parent_cylinder", "parent_cylinder_ID"},
+      {"startX", "start_point_X"},
+      {"startY", "start_point_Y"},
+      {"startZ", "start_point_Z"},
+      {"endX", "end_point_X"},
+      {"endY", "end_point_Y"},
+      {"endZ", "end_point_Z"},
+      {"axisX", "axis_direction_X"},
+      {"axisY", "axis_direction_Y"},
+      {"axisZ", "axis_direction_Z"},
+      {"radius", "radius_cyl", "cyl_radius", "cylinder_radius"},
+      {"length", "cyl_length", "cylinder_length"},
+      {"extension", "extension_ID", "extension_cylinder"}};
   int col[n_roles];
   std::fill(std::begin(col), std::end(col), -1);
   for (std::size_t k = 0; k < names.size(); ++k) {
     const std::string key = column_key(names[k]);
     if (key.empty())
       throw InputError(path, header_line, "column " + std::to_string(k + 1) + " of the header has no name");
-    for (int r = 0; r < n_roles; ++r)
-      for (const char* a : aliases[static_cast<std::size_t>(r)])
-        if (key == a) {
-          if (col[r] >= 0)
-            throw InputError(path, header_line,
-                             "columns '" + names[static_cast<std::size_t>(col[r])] + "' and '" + names[k] +
-                                 "' both name the same quantity");
-          col[r] = static_cast<int>(k);
-        }
+    for (int r = 0; r < n_roles; ++r) {
+      const auto& names_of = synonyms[static_cast<std::size_t>(r)];
+      if (std::none_of(names_of.begin(), names_of.end(), [&](const char* a) { return key == column_key(a); }))
+        continue;
+      if (col[r] >= 0)
+        throw InputError(path, header_line,
+                         "columns '" + names[static_cast<std::size_t>(col[r])] + "' and '" + names[k] +
+                             "' both name the same quantity");
+      col[r] = static_cast<int>(k);
+    }
   }
   const bool has_end = col[ex] >= 0 && col[ey] >= 0 && col[ez] >= 0;
   const bool has_axis = col[ax] >= 0 && col[ay] >= 0 && col[az] >= 0 && col[length] >= 0;
-  std::vector<std::string> missing;
-  if (col[radius] < 0) missing.push_back("radius");
-  if (col[parent] < 0) missing.push_back("parentID (or parent)");
-  if (col[sx] < 0) missing.push_back("startX");
-  if (col[sy] < 0) missing.push_back("startY");
-  if (col[sz] < 0) missing.push_back("startZ");
+  std::vector<int> missing;
+  bool or_axis = false;  // no end column at all: say that an axis and length would do too
+  for (int r : {radius, parent, sx, sy, sz})
+    if (col[r] < 0) missing.push_back(r);
   if (!has_end && !has_axis) {
     // Name what is lacking of the more complete alternative.
     const int end_count = (col[ex] >= 0) + (col[ey] >= 0) + (col[ez] >= 0);
     const int axis_count = (col[ax] >= 0) + (col[ay] >= 0) + (col[az] >= 0) + (col[length] >= 0);
-    if (end_count >= axis_count) {
-      if (col[ex] < 0) missing.push_back("endX");
-      if (col[ey] < 0) missing.push_back("endY");
-      if (col[ez] < 0) missing.push_back("endZ");
-      if (end_count == 0) missing.back() += " (or axisX/Y/Z with length)";
-    } else {
-      if (col[ax] < 0) missing.push_back("axisX");
-      if (col[ay] < 0) missing.push_back("axisY");
-      if (col[az] < 0) missing.push_back("axisZ");
-      if (col[length] < 0) missing.push_back("length");
-    }
+    const bool by_end = end_count >= axis_count;
+    for (int r : by_end ? std::vector<int>{ex, ey, ez} : std::vector<int>{ax, ay, az, length})
+      if (col[r] < 0) missing.push_back(r);
+    or_axis = by_end && end_count == 0;
   }
   if (!missing.empty()) {
-    std::string m, found;
-    for (std::size_t k = 0; k < missing.size(); ++k) m += (k ? ", " : "") + missing[k];
+    std::string m, accepted, found;
+    for (std::size_t k = 0; k < missing.size(); ++k) {
+      const auto& names_of = synonyms[static_cast<std::size_t>(missing[k])];
+      m += (k ? ", " : "") + std::string(names_of[0]);
+      accepted += (k ? "; " : "") + std::string(names_of[0]);
+      for (std::size_t s = 1; s < names_of.size(); ++s) accepted += std::string(s == 1 ? " = " : ", ") + names_of[s];
+    }
+    if (or_axis) m += " (or axisX/Y/Z with length)";
     for (std::size_t k = 0; k < names.size() && k < 30; ++k) found += (k ? ", " : "") + names[k];
     if (names.size() > 30) found += ", ...";
     throw InputError(path, header_line,
                      "QSM CSV header lacks required column(s) " + m + " (the header has: " + found +
-                         "; names are matched ignoring case, spaces and underscores)");
+                         "). A QSM CSV needs parentID, startX/Y/Z, radius and endX/Y/Z or axisX/Y/Z with "
+                         "length; ID and extension are optional. Accepted names: " + accepted +
+                         " (case, spaces, underscores, dashes and dots are ignored)");
   }
   // Columns used for geometry and topology; the rest are carried as attributes.
   std::vector<char> used(names.size(), 0);
@@ -439,7 +444,8 @@ std::vector<Tree> read_qsm_csv(const std::string& text, const std::string& path,
     attribute_names.push_back(name);
   }
 
-  std::vector<Cylinder> cyl;
+  std::vector<QsmCylinder> cyl;
+  detail::AxisRenormalisations renormalised;
   bool has_id_zero = false;
   for (++i; i < lines.size(); ++i) {
     const long line_no = static_cast<long>(i) + 1;
@@ -454,7 +460,7 @@ std::vector<Tree> read_qsm_csv(const std::string& text, const std::string& path,
     for (auto& f : fields) f = unquote(f);
     auto field = [&](int role) { return fields[static_cast<std::size_t>(col[role])]; };
     auto name = [&](int role) { return names[static_cast<std::size_t>(col[role])]; };
-    Cylinder c;
+    QsmCylinder c;
     c.line = line_no;
     c.id = col[id] >= 0 ? require_integral(field(id), path, line_no, name(id))
                         : static_cast<long long>(cyl.size()) + 1;
@@ -478,19 +484,12 @@ std::vector<Tree> read_qsm_csv(const std::string& text, const std::string& path,
       if (c.length < 0)
         throw InputError(path, line_no,
                          name(length) + ": length must not be negative, found " + number_text(c.length));
-      c.axis = {require_finite(field(ax), path, line_no, name(ax)),
-                require_finite(field(ay), path, line_no, name(ay)),
-                require_finite(field(az), path, line_no, name(az))};
-      const double norm = c.axis.norm();
-      if (!(norm > 0.0) || !std::isfinite(norm)) {
-        if (c.length > 0.0)
-          throw InputError(path, line_no,
-                           "axis (" + name(ax) + ", " + name(ay) + ", " + name(az) + ") is the zero vector");
-        c.axis = Eigen::Vector3d::UnitZ();
-      } else {
-        c.axis /= norm;
-      }
-      c.end = c.start + c.length * c.axis;
+      const Eigen::Vector3d axis{require_finite(field(ax), path, line_no, name(ax)),
+                                 require_finite(field(ay), path, line_no, name(ay)),
+                                 require_finite(field(az), path, line_no, name(az))};
+      const std::string axis_problem = detail::set_axis_and_end(c, axis, renormalised);
+      if (!axis_problem.empty())
+        throw InputError(path, line_no, "axis (" + name(ax) + ", " + name(ay) + ", " + name(az) + ") " + axis_problem);
     }
     if (col[extension] >= 0) {
       long long e = 0;
@@ -504,12 +503,14 @@ std::vector<Tree> read_qsm_csv(const std::string& text, const std::string& path,
   // Roots: SimpleForest/rTwig write -1 (ids from 0); TreeQSM numbers cylinders from 1 and
   // writes 0 for "no parent". So a negative parent is a root, and 0 is one unless a cylinder
   // has id 0.
-  for (Cylinder& c : cyl) c.has_parent = c.parent_id > 0 || (c.parent_id == 0 && has_id_zero);
+  for (QsmCylinder& c : cyl) c.has_parent = c.parent_id > 0 || (c.parent_id == 0 && has_id_zero);
   // An extension of 0 means "none" in TreeQSM; with ids from 0 it cannot be told apart from
   // cylinder 0, which is a root anyway and so never an extension.
-  for (Cylinder& c : cyl)
+  for (QsmCylinder& c : cyl)
     if (c.extension == 0 && !has_id_zero) c.extension = -1;
-  return cylinders_to_trees(cyl, path, attribute_names, {});
+  std::vector<std::string> warnings;
+  if (!renormalised.warning().empty()) warnings.push_back(renormalised.warning());
+  return detail::cylinders_to_trees(cyl, path, attribute_names, warnings);
 }
 
 }  // namespace arbormesh::skeleton

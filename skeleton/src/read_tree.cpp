@@ -19,7 +19,8 @@ InputFormat parse_input_format(const std::string& name) {
   if (n == "treetools" || n == "tree") return InputFormat::treetools;
   if (n == "treeqsm" || n == "treeqsm-txt" || n == "qsm-txt") return InputFormat::treeqsm_txt;
   if (n == "qsm-csv" || n == "qsm") return InputFormat::qsm_csv;
-  throw InputError("unknown input format '" + name + "' (known: mtg, swc, treetools, treeqsm, qsm-csv)");
+  if (n == "treeqsm-mat" || n == "mat") return InputFormat::treeqsm_mat;
+  throw InputError("unknown input format '" + name + "' (known: mtg, swc, treetools, treeqsm, qsm-csv, treeqsm-mat)");
 }
 
 namespace {
@@ -48,7 +49,7 @@ InputFormat sniff_text_format(const std::string& path) {
   }
   throw InputError(path, 0,
                    "cannot tell the format of this file from its extension or first lines; name it "
-                   "with --input-format (mtg, swc, treetools, treeqsm, qsm-csv)");
+                   "with --input-format (mtg, swc, treetools, treeqsm, qsm-csv, treeqsm-mat)");
 }
 
 }  // namespace
@@ -57,24 +58,27 @@ InputFormat detect_input_format(const std::string& path) {
   const std::string ext = detail::to_lower(std::filesystem::path(path).extension().string());
   if (ext == ".mtg") return InputFormat::mtg;
   if (ext == ".swc") return InputFormat::swc;
+  if (ext == ".mat") return InputFormat::treeqsm_mat;
   if (ext == ".txt" || ext == ".csv") return sniff_text_format(path);
   throw InputError(path, 0,
                    "unknown input extension '" + ext +
-                       "' (known: .mtg, .swc, .txt/.csv tree or QSM files; or use --input-format)");
+                       "' (known: .mtg, .swc, .txt/.csv tree or QSM files, .mat TreeQSM models; or use --input-format)");
 }
 
 std::vector<Tree> read_trees(const std::string& path, const ReadOptions& options) {
   if (!std::filesystem::exists(path)) throw InputError(path, 0, "no such file");
   if (std::filesystem::is_directory(path)) throw InputError(path, 0, "is a directory, not a file");
   const InputFormat format = options.format == InputFormat::automatic ? detect_input_format(path) : options.format;
-  const std::string text = detail::read_text_file(path);
   std::vector<Tree> trees;
+  // The binary format reads the file itself; the others take its text.
+  const std::string text = format == InputFormat::treeqsm_mat ? std::string() : detail::read_text_file(path);
   switch (format) {
     case InputFormat::mtg: trees = read_mtg(text, path, options); break;
     case InputFormat::swc: trees = read_swc(text, path, options); break;
     case InputFormat::treetools: trees = read_treetools(text, path, options); break;
     case InputFormat::treeqsm_txt: trees = read_treeqsm_txt(text, path, options); break;
     case InputFormat::qsm_csv: trees = read_qsm_csv(text, path, options); break;
+    case InputFormat::treeqsm_mat: trees = read_treeqsm_mat(path, options); break;
     case InputFormat::automatic: AM_ASSERT(false, "format not resolved");
   }
   if (trees.empty()) throw InputError(path, 0, "no tree found");

@@ -7,8 +7,15 @@
 // starts with the file's path. Any other exception, a crash, or a hang is a reader bug.
 //
 // Besides the real files, a synthetic tree written by arbormesh's own SWC, MTG and treetools
-// writers is mutated (the data has no SWC file), and one chain 200,000 nodes deep is read in
-// every format (a reader that recurses per level would overflow the stack).
+// writers is mutated (the data has no SWC file), so is the project's own aRchi QSM table
+// (tests/data/archi_qsm.csv), and one chain 200,000 nodes deep is read in every format (a
+// reader that recurses per level would overflow the stack).
+//
+// TreeQSM .mat files are binary: besides the text mutations above (which reach them through
+// read_trees, their NUL bytes sending them there), the real one and small ones written at test
+// time (v5 plain and zlib-compressed, TreeQSM 2.0's arrays) get binary mutations: cuts at
+// every few bytes, bit flips, and 1-, 2-, 4- and 8-byte words overwritten with 0, all ones and
+// huge sizes where matio keeps its tags, dimensions and lengths.
 //
 // Most mutations go straight to the per-format reader (formats.h) on the mutated text, which is
 // fast; texts with a NUL byte, and every tenth of the others, are written to a scratch file and
@@ -57,6 +64,7 @@
 #include "arbormesh/skeleton/read_tree.h"
 #include "arbormesh/skeleton/validate.h"
 #include "test_helpers.h"
+#include "treeqsm_mat_files.h"
 
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 #define AM_TEST_SANITIZED 1
@@ -164,7 +172,7 @@ const std::vector<std::string>& known_files() {
       "mtg/mtg4.mtg",          "mtg/mtg5.mtg",       "mtg/mtg_fig32.mtg",
       "mtg/palm.mtg",          "mtg/reconstructed_appletree.mtg",
       "mtg/simple_plant.mtg",  "mtg/walnut.mtg",     "mtg/wij10.mtg",
-      "qsm/aRchi_Tree_1_TreeQSM.txt", "qsm/rTwig_QSM.csv",
+      "qsm/aRchi_Tree_1_TreeQSM.txt", "qsm/rTwig_QSM.csv",  "qsm/rTwig_QSM.mat",
       "treetools/forest_trunks.txt",  "treetools/tree.txt"};
   return files;
 }
@@ -172,7 +180,7 @@ const std::vector<std::string>& known_files() {
 /// Mutations per file: the total spread evenly (small files are as interesting as big ones,
 /// and big ones are mostly mutated through a prefix, so each costs about the same).
 int mutations_per_file() {
-  constexpr long generated_bases = 3;  // MutationGenerated: .swc, .mtg, treetools .txt
+  constexpr long generated_bases = 4;  // MutationGenerated: .swc, .mtg, treetools .txt; the aRchi CSV
   const long total = std::max(1L, env_long("ARBORMESH_MUTATIONS", 3000));
   return static_cast<int>(std::max(1L, total / (static_cast<long>(known_files().size()) + generated_bases)));
 }
@@ -734,6 +742,7 @@ std::vector<Tree> read_direct(InputFormat format, const std::string& text, const
     case InputFormat::treetools: return read_treetools(text, path, options);
     case InputFormat::treeqsm_txt: return read_treeqsm_txt(text, path, options);
     case InputFormat::qsm_csv: return read_qsm_csv(text, path, options);
+    case InputFormat::treeqsm_mat:  // binary: run_mutations always sends it through a file
     case InputFormat::automatic: break;
   }
   return read_trees(path, options);
@@ -830,7 +839,8 @@ void run_mutations(const std::string& relative, const std::string& original, con
     const Kind kind = i < 0 ? Kind::none : rng.pick(kind_table());
     const std::string detail = apply(kind, text, rng);
     const bool has_nul = text.find('\0') != std::string::npos;
-    const bool via_file = i < 0 || has_nul || format == InputFormat::automatic || i % 10 == 0;
+    const bool via_file = i < 0 || has_nul || format == InputFormat::automatic ||
+                          format == InputFormat::treeqsm_mat || i % 10 == 0;
 
     char seed_hex[32];
     std::snprintf(seed_hex, sizeof seed_hex, "0x%016llx", static_cast<unsigned long long>(seed));
@@ -1011,6 +1021,166 @@ INSTANTIATE_TEST_SUITE_P(Written, MutationGenerated,
                                               : info.param.format == InputFormat::mtg ? "mtg"
                                                                                       : "treetools");
                          });
+
+// The project's own small QSM table in aRchi's columns.
+TEST(MutationProjectData, ArchiQsmCsv) {
+  const std::string source = std::string(ARBORMESH_SOURCE_DIR) + "/tests/data/archi_qsm.csv";
+  const std::string path = (test::scratch_dir("mutation") / "project_archi_qsm.csv").string();
+  RunSummary summary;
+  run_mutations("data/archi_qsm.csv", slurp(source), path, InputFormat::qsm_csv, mutations_per_file(), summary);
+  print_summary("data/archi_qsm.csv", summary);
+  EXPECT_GT(summary.trees, 0);
+  EXPECT_EQ(summary.failures, 0) << "see the failures above (at most 10 shown)";
+}
+
+// ---------------------------------------------------------------------------------------------
+// Binary mutations of .mat files
+
+/// One binary mutation of `t`; returns what it did.
+std::string mutate_binary(Text& t, Rng& rng, std::size_t cut_at) {
+  if (cut_at != std::string::npos) {
+    t.resize(std::min(cut_at, t.size()));
+    return "cut at byte " + std::to_string(t.size());
+  }
+  if (t.empty()) return "empty";
+  // The variables' headers sit in the first bytes of each element: aim there half the time.
+  auto pos = [&](std::size_t width) {
+    const std::size_t limit = t.size() >= width ? t.size() - width + 1 : 1;
+    return rng.chance(0.5) ? rng.below(std::min<std::size_t>(limit, 512)) : rng.below(limit);
+  };
+  switch (rng.below(4)) {
+    case 0: {
+      const int n = 1 + static_cast<int>(rng.below(8));
+      std::string d;
+      for (int k = 0; k < n; ++k) {
+        const std::size_t p = pos(1);
+        t[p] = static_cast<char>(t[p] ^ (1 << rng.below(8)));
+        d += (k ? "," : "") + std::to_string(p);
+      }
+      return "bit flips at " + d;
+    }
+    case 1: {
+      static const std::vector<std::uint64_t> words = {0, ~0ULL, 0x7fffffffULL, 0x80000000ULL, 0xffffULL,
+                                                       0x100000000ULL, 1, 2, 3, 0x0000000e00000000ULL};
+      static const std::vector<std::size_t> widths = {1, 2, 4, 8};
+      const std::size_t w = rng.pick(widths);
+      if (t.size() < w) return "too short";
+      const std::size_t p = pos(w) & ~(w - 1);  // matio's elements are 8-byte aligned
+      const std::uint64_t v = rng.pick(words);
+      std::memcpy(&t[p], &v, w);
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%zu-byte word at %zu = 0x%llx", w, p, static_cast<unsigned long long>(v));
+      return buf;
+    }
+    case 2: {
+      const std::size_t a = pos(1), len = 1 + rng.below(std::min<std::size_t>(64, t.size() - a));
+      t.erase(a, len);
+      return std::to_string(len) + " bytes deleted at " + std::to_string(a);
+    }
+    default: {
+      const std::size_t a = pos(1), len = 1 + rng.below(std::min<std::size_t>(64, t.size() - a));
+      const std::string block = t.substr(a, len);
+      const std::size_t at = pos(1);
+      t.insert(at, block);
+      return std::to_string(len) + " bytes from " + std::to_string(a) + " repeated at " + std::to_string(at);
+    }
+  }
+}
+
+/// Runs `count` binary mutations of the .mat `original` (every one through read_trees), the
+/// first `cuts` of them truncations spread evenly over the file.
+void run_binary_mutations(const std::string& relative, const std::string& original, int count, int cuts,
+                          RunSummary& summary) {
+  install_crash_reporting();
+  bool only_one = false;
+  const std::uint64_t only_seed = env_seed(only_one);
+  const unsigned watchdog = static_cast<unsigned>(std::max(60L, 6 * env_long("ARBORMESH_MUTATION_SLOW", 10)));
+  const double slow_limit = static_cast<double>(env_long("ARBORMESH_MUTATION_SLOW", 10));
+  std::string stem = relative;
+  std::replace(stem.begin(), stem.end(), '/', '_');
+  const std::filesystem::path scratch = test::scratch_dir("mutation");
+  const std::string path = (scratch / ("binary_" + stem)).string();
+  const std::uint64_t base_seed = fnv1a("binary " + relative);
+  int shown = 0;
+  for (int i = -1; i < count; ++i) {
+    const std::uint64_t seed = base_seed ^ (static_cast<std::uint64_t>(i + 2) * 0x9E3779B97F4A7C15ULL);
+    if (only_one && seed != only_seed) continue;
+    Rng rng(seed);
+    Text text = original;
+    const std::size_t cut_at =
+        i >= 0 && i < cuts ? original.size() * static_cast<std::size_t>(i) / static_cast<std::size_t>(cuts)
+                           : std::string::npos;
+    const std::string detail = i < 0 ? "unchanged" : mutate_binary(text, rng, cut_at);
+    char seed_hex[32];
+    std::snprintf(seed_hex, sizeof seed_hex, "0x%016llx", static_cast<unsigned long long>(seed));
+    const std::string what = relative + " seed=" + seed_hex + " binary (" + detail + ")";
+    std::snprintf(g_current, sizeof g_current, "%s", what.c_str());
+    std::ofstream(path, std::ios::binary) << text;
+    alarm(watchdog);
+    const auto t0 = std::chrono::steady_clock::now();
+    std::string outcome;
+    std::string problem = check_outcome([&] { return read_trees(path); }, path, outcome);
+    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    alarm(0);
+    if (i < 0 && problem.empty() && outcome.rfind("trees", 0) != 0) problem = "the unmutated file does not load: " + outcome;
+    if (problem.empty() && dt > slow_limit) problem = "took " + std::to_string(dt) + " s";
+    ++summary.mutations;
+    ++summary.via_file;
+    summary.seconds += dt;
+    if (dt > summary.slowest) {
+      summary.slowest = dt;
+      summary.slowest_what = what;
+    }
+    if (problem.empty()) {
+      ++(outcome.rfind("trees", 0) == 0 ? summary.trees : summary.errors);
+      continue;
+    }
+    ++summary.failures;
+    const std::filesystem::path keep = scratch / ("failed_binary_" + stem + "_" + seed_hex + ".mat");
+    std::ofstream(keep, std::ios::binary) << text;
+    if (shown++ < 10)
+      ADD_FAILURE() << problem << "\n  mutation: " << what << "\n  mutated file kept in: " << keep.string()
+                    << "\n  rerun just this one: ARBORMESH_MUTATION_SEED=" << seed_hex << " --gtest_filter='*MutationMat*'";
+  }
+  std::filesystem::remove(path);
+  std::snprintf(g_current, sizeof g_current, "(no mutation running)");
+}
+
+int binary_mutations() { return std::max(40, static_cast<int>(env_long("ARBORMESH_MUTATIONS", 3000) / 6)); }
+
+TEST(MutationMat, RealTreeQsmFile) {
+  AM_REQUIRE_DATA(path, "qsm/rTwig_QSM.mat");
+  RunSummary summary;
+  const int n = binary_mutations();
+  run_binary_mutations("qsm/rTwig_QSM.mat", slurp(path), n, n / 4, summary);
+  print_summary("qsm/rTwig_QSM.mat (binary)", summary);
+  EXPECT_EQ(summary.failures, 0);
+}
+
+TEST(MutationMat, WrittenFiles) {
+  const std::filesystem::path dir = test::scratch_dir("mutation");
+  struct Base {
+    const char* name;
+    bool v2_0, compress;
+  };
+  RunSummary summary;
+  for (const Base& b : {Base{"qsm_v5.mat", false, false}, Base{"qsm_v5_zlib.mat", false, true},
+                        Base{"treeqsm_2_0.mat", true, false}}) {
+    const std::string path = (dir / (std::string("written_") + b.name)).string();
+    test::MatOptions o;
+    o.compress = b.compress;
+    ASSERT_TRUE(b.v2_0 ? test::write_treeqsm_2_0_mat(path, test::small_model(), b.compress)
+                       : test::write_treeqsm_mat(path, {test::small_model(), test::small_model(3)}, o));
+    const std::string bytes = slurp(path);
+    std::filesystem::remove(path);
+    const int n = binary_mutations() / 2;
+    run_binary_mutations(std::string("written/") + b.name, bytes, n, std::min<int>(n / 2, static_cast<int>(bytes.size())),
+                         summary);
+  }
+  print_summary("written .mat files (binary)", summary);
+  EXPECT_GT(summary.trees, 0);
+  EXPECT_EQ(summary.failures, 0);
+}
 
 // A chain hundreds of thousands of nodes deep, in every format: a reader (or validation) that
 // recurses once per level overflows the stack on it. ARBORMESH_DEEP_CHAIN sets the depth.

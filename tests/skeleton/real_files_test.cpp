@@ -45,6 +45,7 @@ const Expectation kExpected[] = {
   {"mtg/palm.mtg",                   false, 0, 0, ""},
   {"qsm/aRchi_Tree_1_TreeQSM.txt",   true, 1, 2271, ""},
   {"qsm/rTwig_QSM.csv",              true, 1, 1149, ""},
+  {"qsm/rTwig_QSM.mat",              true, 1, 1137, ""},
   {"treetools/tree.txt",             true, 1, 18000, ""},
   {"treetools/forest_trunks.txt",    false, 0, 0, "no parent_id"},
 };

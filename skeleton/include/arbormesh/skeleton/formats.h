@@ -36,6 +36,16 @@ std::vector<Tree> read_treeqsm_txt(const std::string& text, const std::string& p
 /// or TreeQSM exports (radius, length, start_x.., axis_x.., parent).
 std::vector<Tree> read_qsm_csv(const std::string& text, const std::string& path, const ReadOptions& options);
 
+/// TreeQSM's MATLAB output (.mat as MATLAB's default -v7 and -v6 saves write it, read with
+/// libmatio; binary, so it takes the path; v7.3 HDF5 files are refused with a message saying
+/// how to save a v7 one):
+/// a struct with a `cylinder` struct (TreeQSM 2.3+: `qsm`, `QSM`, `OptQSM`, ...; each model of
+/// a struct array is its own tree) or TreeQSM 2.0's top-level arrays Rad, Len, Sta, Axe, CPar.
+/// Cylinders are converted like read_treeqsm_txt's.
+/// @throws InputError naming the variable, field and cylinder of the first problem (no line:
+///         `FILE: OptQSM.cylinder.radius(17) must be a positive number, found -0.1`)
+std::vector<Tree> read_treeqsm_mat(const std::string& path, const ReadOptions& options);
+
 /// Writers. Each writes the tree in its unit and records it in a `# unit: <name>` comment.
 void write_swc(std::ostream& out, const Tree& tree);
 void write_treetools(std::ostream& out, const std::vector<Tree>& trees);

@@ -10,7 +10,7 @@
 
 namespace arbormesh::skeleton {
 
-enum class InputFormat { automatic, mtg, swc, treetools, treeqsm_txt, qsm_csv };
+enum class InputFormat { automatic, mtg, swc, treetools, treeqsm_txt, qsm_csv, treeqsm_mat };
 
 /// Options shared by all readers.
 struct ReadOptions {
@@ -28,10 +28,11 @@ struct ReadOptions {
   bool merge_coincident = true;
 };
 
-/// Parses a format name ("mtg", "swc", "treetools", "treeqsm", "qsm-csv").
+/// Parses a format name ("mtg", "swc", "treetools", "treeqsm", "qsm-csv", "treeqsm-mat").
 /// @throws InputError for an unknown name
 InputFormat parse_input_format(const std::string& name);
-/// Guesses the format of `path` from its extension and, for .txt/.csv, its first lines.
+/// Guesses the format of `path` from its extension (.mtg, .swc, .mat) and, for .txt/.csv, its
+/// first lines.
 /// @throws InputError when it cannot tell
 InputFormat detect_input_format(const std::string& path);
 
