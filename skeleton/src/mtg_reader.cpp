@@ -71,6 +71,7 @@ struct ClassInfo {
   std::string symbol;
   int scale = 0;
   long line = 0;
+  std::string decomposition;  ///< the DECOMPOSITION column, upper-cased ("FREE", "<-LINEAR", ...)
 };
 
 struct FeatureInfo {
@@ -315,8 +316,11 @@ class Parser {
     if (it != m_.class_of.end())
       fail(line, "class " + in_quotes(symbol) + " declared twice (first on line " +
                      std::to_string(m_.classes[static_cast<std::size_t>(it->second)].line) + ")");
+    std::string decomposition;
+    if (tok.size() > 2)
+      for (char c : tok[2]) decomposition += static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
     m_.class_of.emplace(symbol, static_cast<int>(m_.classes.size()));
-    m_.classes.push_back({symbol, static_cast<int>(scale), line});
+    m_.classes.push_back({symbol, static_cast<int>(scale), line, decomposition});
   }
 
   void feature_row(std::string_view t, long line) {
@@ -684,6 +688,66 @@ class Parser {
   std::size_t last_value_column_ = 0;
 };
 
+/// The edge that links the components of a complex of this DECOMPOSITION into one connected
+/// whole, or 0 when the decomposition allows separate parts (FREE, NOTCONNECTED, NONE, ...).
+/// LINEAR, <-LINEAR and PURELINEAR chain them by `<`, +-LINEAR by `+`; CONNECTED only says
+/// they are connected, and a part written after the others continues the code from the last.
+char connecting_edge(const std::string& decomposition) {
+  if (decomposition == "+-LINEAR") return '+';
+  if (decomposition == "LINEAR" || decomposition == "<-LINEAR" || decomposition == "PURELINEAR" ||
+      decomposition == "CONNECTED")
+    return '<';
+  return 0;
+}
+
+/// MTG's DECOMPOSITION column: the components of a complex whose class decomposes LINEAR,
+/// <-LINEAR, +-LINEAR, PURELINEAR or CONNECTED form one connected whole. A component written
+/// with `/` after the complex already has components, and linked to none of them, continues
+/// from the last component before it (the end of their chain). MAppleT writes its growth units
+/// (G: <-LINEAR) so: mappleT_1995_06_11.mtg's G1 holds M1..M20, then `^/M1` starts M1..M35
+/// again (line 67); openalea leaves that second M1 without a parent, splitting the tree.
+/// Runs before resolve_cross_scale_parents, so that the last component of such a complex is
+/// the end of all its chains.
+void link_components_of_connected_complexes(Model& m, const std::string& path) {
+  std::unordered_map<int, int> chain_end;  // complex -> last component so far
+  std::size_t linked = 0;
+  std::string first;
+  for (std::size_t e = 1; e < m.entities.size(); ++e) {
+    const Entity& x = m.entities[e];
+    if (x.parent >= 0 || x.complex <= 0) continue;
+    const int complex = x.complex;
+    const Entity& c = m.entities[static_cast<std::size_t>(complex)];
+    if (c.first_component == static_cast<int>(e) || c.cls < 0) continue;
+    const char edge = connecting_edge(m.classes[static_cast<std::size_t>(c.cls)].decomposition);
+    if (!edge) continue;
+    auto [it, fresh] = chain_end.emplace(complex, -1);
+    if (fresh) it->second = m.last_component_at(complex, x.scale);
+    const int target = it->second;
+    if (target < 0 || target >= static_cast<int>(e) || m.entities[static_cast<std::size_t>(target)].scale != x.scale)
+      continue;
+    m.set_parent(static_cast<int>(e), target, edge);
+    if (linked++ == 0) {
+      const ClassInfo& cls = m.classes[static_cast<std::size_t>(c.cls)];
+      first = in_quotes(m.path_label(static_cast<int>(e))) + " (line " + std::to_string(x.line) + ") after " +
+              in_quotes(m.path_label(target)) + " (line " +
+              std::to_string(m.entities[static_cast<std::size_t>(target)].line) + ") in " +
+              in_quotes(m.path_label(complex)) + ", whose class " + in_quotes(cls.symbol) + " decomposes " +
+              cls.decomposition;
+    }
+    // The chain now ends where this component's own chain ends.
+    int end = static_cast<int>(e);
+    for (int s = m.entities[static_cast<std::size_t>(end)].successor;
+         s >= 0 && m.entities[static_cast<std::size_t>(s)].complex == complex;
+         s = m.entities[static_cast<std::size_t>(s)].successor)
+      end = s;
+    it->second = end;
+  }
+  if (linked > 0)
+    m.warn(path + ": " + std::to_string(linked) +
+           " component(s) written with '/' into a complex that already had components linked after the last "
+           "of them, as the complex's DECOMPOSITION requires: first " + first);
+}
+
 /// A component whose complex follows (or is borne by) another complex, and which no `/` link
 /// placed, follows the last component of that other complex — PlantFrame's rule for finding
 /// the finest-scale parent across scales. Without it, `/P1/U1` then `^<U2` then `^/E1` would
@@ -765,6 +829,7 @@ class GeometryBuilder {
       : m_(m), path_(path), options_(options) {}
 
   std::vector<Tree> build() {
+    link_components_of_connected_complexes(m_, path_);
     resolve_cross_scale_parents(m_);
     locate();
     choose_size_features();
@@ -1215,14 +1280,32 @@ class GeometryBuilder {
       const int k = ++per_plant[plant];
       trees[t].name = m_.label(plant) + (k > 1 ? " (" + std::to_string(k) + ")" : "");
     }
+    // A plant read as several trees: each part after the first says why it is not linked (the
+    // first few: a damaged file can split into thousands).
+    constexpr std::size_t kPartsDescribed = 5;
+    std::unordered_map<int, std::vector<std::string>> splits;
+    for (std::size_t t = 0; t < trees.size(); ++t) {
+      const int plant = plant_of(roots[t]);
+      if (per_plant[plant] < 2 || trees[t].name == m_.label(plant)) continue;
+      std::vector<std::string>& described = splits[plant];
+      if (described.size() == kPartsDescribed) {
+        described.push_back(path_ + ": plant " + in_quotes(m_.label(plant)) + ": " +
+                            std::to_string(static_cast<std::size_t>(per_plant[plant]) - 1 - kPartsDescribed) +
+                            " more part(s) not linked to the rest are not described");
+        continue;
+      }
+      if (described.size() > kPartsDescribed) continue;
+      described.push_back(path_ + ":" + std::to_string(ent(roots[t]).line) + ": plant " +
+                              in_quotes(m_.label(plant)) + " splits into " + std::to_string(per_plant[plant]) +
+                              " trees at scale " + std::to_string(scale_) + ": " + in_quotes(trees[t].name) +
+                              " starts at " + in_quotes(m_.path_label(roots[t])) + ", which " +
+                              split_reason(roots[t]));
+    }
     for (std::size_t t = 0; t < trees.size(); ++t) {
       Tree& tree = trees[t];
       tree.warnings = m_.warnings;
-      if (per_plant[plant_of(roots[t])] > 1 && tree.name.find(" (") == std::string::npos)
-        tree.warnings.push_back(
-            path_ + ":" + std::to_string(ent(roots[t]).line) + ": plant " + in_quotes(tree.name) + " has " +
-            std::to_string(per_plant[plant_of(roots[t])]) + " unconnected parts at scale " +
-            std::to_string(scale_) + ", read as separate trees");
+      const auto split = splits.find(plant_of(roots[t]));
+      if (split != splits.end()) tree.warnings.insert(tree.warnings.end(), split->second.begin(), split->second.end());
       // Undeclared units are kept as they are; a radius larger than half the whole tree almost
       // always means diameters and coordinates are in different units (MAppleT: mm and m).
       Eigen::Vector3d lo = tree.nodes[0].position, hi = lo;
@@ -1239,6 +1322,48 @@ class GeometryBuilder {
                                 ": are diameters in another unit than coordinates? (see --radius-unit)");
     }
     return trees;
+  }
+
+  /// Why the entity `e`, the root of a tree that is not its plant's first, is linked to nothing
+  /// before it. Either an entity it hangs from is skipped for lack of coordinates, or the code
+  /// links it to nothing: then the coarsest entity that starts the unlinked part is named.
+  std::string split_reason(int e) const {
+    const Entity& x = ent(e);
+    if (x.parent >= 0) {
+      int a = x.parent;
+      for (std::size_t k = 0; k < m_.entities.size() && ent(a).parent >= 0 && node_of_[static_cast<std::size_t>(a)] < 0;
+           ++k)
+        a = ent(a).parent;
+      return "hangs from " + in_quotes(m_.path_label(x.parent)) + " (line " + std::to_string(ent(x.parent).line) +
+             "), but neither it nor what it hangs from down to " + in_quotes(m_.path_label(a)) +
+             " has coordinates";
+    }
+    // Up the complexes while the part is their first component and they are linked to nothing.
+    int u = e;
+    while (ent(u).complex > 0) {
+      const Entity& c = ent(ent(u).complex);
+      if (c.first_component != u || c.parent >= 0 || c.complex <= 0) break;
+      u = ent(u).complex;
+    }
+    const std::string where = u == e ? std::string("it") : in_quotes(m_.path_label(u));
+    const int complex = ent(u).complex;
+    if (complex > 0 && ent(complex).first_component != u) {
+      const Entity& c = ent(complex);
+      const std::string decomposition = c.cls >= 0 ? m_.classes[static_cast<std::size_t>(c.cls)].decomposition : "";
+      return "is not linked to anything before it: " + where + " (line " + std::to_string(ent(u).line) +
+             ") is written with '/' as a further component of " + in_quotes(m_.path_label(complex)) +
+             " after its first, " + in_quotes(m_.path_label(c.first_component)) +
+             ", without following ('<') or branching from ('+') one of them, and class " +
+             in_quotes(c.cls >= 0 ? m_.classes[static_cast<std::size_t>(c.cls)].symbol : "") + " decomposes " +
+             (decomposition.empty() ? std::string("without a DECOMPOSITION") : decomposition) +
+             ", which allows separate parts";
+    }
+    if (complex > 0 && ent(complex).parent >= 0)
+      return "is not linked to anything before it: its complex " + in_quotes(m_.path_label(complex)) +
+             " follows or branches from " + in_quotes(m_.path_label(ent(complex).parent)) +
+             ", which has no component at scale " + std::to_string(x.scale) + " to link it to";
+    return "is not linked to anything before it: " + where + " (line " + std::to_string(ent(u).line) +
+           ") has no predecessor ('<') or bearer ('+')";
   }
 
   struct NodeInfo {

@@ -241,6 +241,100 @@ TEST(MtgReader, ComponentOfAFollowingComplexFollowsTheLastComponentOfItsPredeces
   EXPECT_EQ(parent_of(t, "P1/U2/E1"), "P1/U1/E2");
 }
 
+// The header with class `symbol` decomposing `decomposition` instead of FREE.
+std::string header_decomposing(const std::string& symbol, const std::string& decomposition) {
+  std::string h = header();
+  const std::string row = symbol + "\t" + (symbol == "P" ? "1" : symbol == "U" ? "2" : "3") + "\tFREE";
+  const auto at = h.find(row);
+  EXPECT_NE(at, std::string::npos);
+  h.replace(at, row.size(), row.substr(0, row.size() - 4) + decomposition);
+  return h;
+}
+
+std::string warning_with(const Tree& t, const std::string& needle) {
+  for (const auto& w : t.warnings)
+    if (w.find(needle) != std::string::npos) return w;
+  return "<no warning with '" + needle + "'>";
+}
+
+TEST(MtgReader, FurtherComponentsOfALinearComplexContinueItsChain) {
+  // mappleT_1995_06_11.mtg: G (<-LINEAR) holds M1..M20, then `^/M1` starts a second chain of
+  // Ms in the same G. MTG's DECOMPOSITION says the components of a <-LINEAR complex form one
+  // `<` chain: the second chain follows the end of the first, and so on for a third.
+  const std::string body = code(0, "/P1/U1/E1", "0|0|1|4") + code(0, "^<E2", "0|0|2|4") +
+                           code(0, "^/E3", "0|0|3|4") + code(0, "^<E4", "0|0|4|4") + code(0, "^/E5", "0|0|5|4") +
+                           code(0, "^<U2") + code(0, "^/E1", "0|0|6|4");
+  for (const char* decomposition : {"<-LINEAR", "LINEAR", "PURELINEAR", "CONNECTED", "+-LINEAR"}) {
+    SCOPED_TRACE(decomposition);
+    const Tree t = read_one(header_decomposing("U", decomposition) + body);
+    ASSERT_EQ(t.size(), 6u);
+    EXPECT_EQ(parent_of(t, "P1/U1/E3"), "P1/U1/E2");
+    EXPECT_EQ(parent_of(t, "P1/U1/E4"), "P1/U1/E3");
+    EXPECT_EQ(parent_of(t, "P1/U1/E5"), "P1/U1/E4");
+    // U2 follows U1: its first component follows the last of all of U1's chains.
+    EXPECT_EQ(parent_of(t, "P1/U2/E1"), "P1/U1/E5");
+    EXPECT_CONTAINS(warning_with(t, "linked after"),
+                    "inline.mtg: 2 component(s) written with '/' into a complex that already had components linked "
+                    "after the last of them, as the complex's DECOMPOSITION requires: first 'P1/U1/E3' (line " +
+                        std::to_string(first_code_line() + 2) + ") after 'P1/U1/E2' (line " +
+                        std::to_string(first_code_line() + 1) + ") in 'P1/U1', whose class 'U' decomposes " +
+                        decomposition);
+  }
+  // The same for a coarser further component: U2 written with '/' into a LINEAR P after U1.
+  const Tree t = read_one(header_decomposing("P", "LINEAR") + code(0, "/P1/U1/E1", "0|0|1|4") +
+                          code(0, "^<E2", "0|0|2|4") + code(0, "/U2/E1", "0|0|3|4"));
+  EXPECT_EQ(parent_of(t, "P1/U2/E1"), "P1/U1/E2");
+}
+
+TEST(MtgReader, APlantThatStillSplitsSaysWhyNamingTheEntities) {
+  const long first = first_code_line();
+  {
+    // U decomposes FREE: its second chain of Es is a separate part.
+    const auto trees = read(header() + code(0, "/P1/U1/E1", "0|0|1|4") + code(0, "^<E2", "0|0|2|4") +
+                            code(0, "^/E3", "0|0|3|4") + code(0, "^<E4", "0|0|4|4"));
+    ASSERT_EQ(trees.size(), 2u);
+    EXPECT_EQ(trees[1].name, "P1 (2)");
+    const std::string expected =
+        "inline.mtg:" + std::to_string(first + 2) +
+        ": plant 'P1' splits into 2 trees at scale 3: 'P1 (2)' starts at 'P1/U1/E3', which is not linked to "
+        "anything before it: it (line " + std::to_string(first + 2) +
+        ") is written with '/' as a further component of 'P1/U1' after its first, 'P1/U1/E1', without following "
+        "('<') or branching from ('+') one of them, and class 'U' decomposes FREE, which allows separate parts";
+    EXPECT_EQ(warning_with(trees[0], "splits into"), expected);
+    EXPECT_EQ(warning_with(trees[1], "splits into"), expected);
+  }
+  {
+    // A whole further U in a FREE P: the message names the U, not its first E.
+    const auto trees = read(header() + code(0, "/P1/U1/E1", "0|0|1|4") + code(0, "^<E2", "0|0|2|4") +
+                            code(0, "/U2/E1", "0|0|3|4"));
+    ASSERT_EQ(trees.size(), 2u);
+    EXPECT_CONTAINS(warning_with(trees[0], "splits into"),
+                    "'P1 (2)' starts at 'P1/U2/E1', which is not linked to anything before it: 'P1/U2' (line " +
+                        std::to_string(first + 2) +
+                        ") is written with '/' as a further component of 'P1' after its first, 'P1/U1'");
+  }
+  {
+    // E1 has no coordinates and nothing before it: E2, which follows it, starts a second tree.
+    const auto trees = read(header() + code(0, "/P1/U1/E1") + code(1, "+U2/E1", "1|0|1|2") +
+                            code(0, "^<E2", "0|0|2|4"));
+    ASSERT_EQ(trees.size(), 2u);
+    EXPECT_CONTAINS(warning_with(trees[0], "splits into"),
+                    "'P1 (2)' starts at 'P1/U1/E2', which hangs from 'P1/U1/E1' (line " + std::to_string(first) +
+                        "), but neither it nor what it hangs from down to 'P1/U1/E1' has coordinates");
+  }
+  {
+    // Eight parts: the first five after the plant's first are described, the rest counted.
+    std::string text = header() + code(0, "/P1/U1/E1", "0|0|1|4");
+    for (int k = 2; k <= 8; ++k) text += code(0, "^/E" + std::to_string(k), "0|0|" + std::to_string(k) + "|4");
+    const auto trees = read(text);
+    ASSERT_EQ(trees.size(), 8u);
+    std::size_t described = 0;
+    for (const auto& w : trees[7].warnings) described += w.find("splits into 8 trees") != std::string::npos;
+    EXPECT_EQ(described, 5u);
+    EXPECT_TRUE(has_warning(trees[7], "inline.mtg: plant 'P1': 2 more part(s) not linked to the rest are not described"));
+  }
+}
+
 TEST(MtgReader, CaretIsOptionalAtDepthZero) {
   // code_file.mtg writes `<I7<I8` and `/I10<...` at depth 0 without `^`.
   const std::string text = header() + code(0, "/P1/U1/E1", "0|0|1|4") + code(0, "<E2", "0|0|2|4") +
@@ -662,28 +756,42 @@ TEST(MtgRealFiles, MappleTF0LoadsItsCoordinatesAndRadii) {
 TEST(MtgRealFiles, MappleT1995KeepsItsExponentValues) {
   AM_REQUIRE_DATA(path, "mtg/mappleT_1995_06_11.mtg");
   const auto trees = read_file(path);
-  // G1 is written twice (`^/M1` after M20, line 67): openalea too makes it a second root.
-  ASSERT_EQ(trees.size(), 2u);
-  EXPECT_EQ(trees[0].name, "T1");
-  EXPECT_EQ(trees[1].name, "T1 (2)");
-  EXPECT_TRUE(has_warning(trees[0], "mappleT_1995_06_11.mtg:46: ignored '1' before '/G1'"));
-  EXPECT_TRUE(has_warning(trees[0], "has 2 unconnected parts"));
-  EXPECT_TRUE(has_warning(trees[1], "are diameters in another unit"));  // TopDia in mm, XX in m
-  bool seen = false;
-  for (const Node& n : trees[1].nodes)
+  // G1 is written twice (`^/M1` after M20, line 67; openalea makes that M1 a second root), but
+  // G decomposes <-LINEAR: the second chain follows the first, and the plant is one tree.
+  ASSERT_EQ(trees.size(), 1u);
+  const Tree& t = trees[0];
+  EXPECT_EQ(t.name, "T1");
+  EXPECT_EQ(t.size(), 191u);  // every M, all 191 lines of one (read_trees merges the coincident ones)
+  EXPECT_TRUE(has_warning(t, "mappleT_1995_06_11.mtg:46: ignored '1' before '/G1'"));
+  EXPECT_TRUE(has_warning(t, "first 'T1/G1/M1' (line 67) after 'T1/G1/M20' (line 66) in 'T1/G1', whose class 'G' "
+                             "decomposes <-LINEAR"));
+  EXPECT_FALSE(has_warning(t, "splits into"));
+  EXPECT_TRUE(has_warning(t, "are diameters in another unit"));  // TopDia in mm, XX in m
+  bool seen = false, second_chain = false;
+  for (const Node& n : t.nodes) {
+    if (n.source.line == 67) {
+      second_chain = true;
+      EXPECT_EQ(t.nodes[static_cast<std::size_t>(n.parent)].source.line, 66);
+    }
     if (n.source.line == 88) {  // `^/M1  3.2116e+00  -2.3824e-03  1.7625e-03  5.4552e-01`
       seen = true;
       EXPECT_EQ(n.position, Eigen::Vector3d(-2.3824e-03, 1.7625e-03, 5.4552e-01));
       EXPECT_DOUBLE_EQ(n.radius, 3.2116 / 2);
       EXPECT_EQ(n.source.label, "T1/I3/M1");
-      EXPECT_EQ(trees[1].nodes[static_cast<std::size_t>(n.parent)].source.label, "T1/G1/M20");
+      EXPECT_EQ(t.nodes[static_cast<std::size_t>(n.parent)].source.label, "T1/G1/M20");
+      EXPECT_EQ(t.nodes[static_cast<std::size_t>(n.parent)].source.line, 86);
     }
-  EXPECT_TRUE(seen);
-  for (const Node& n : trees[0].nodes) {
     if (n.source.line == 61) {
       EXPECT_EQ(n.attributes[3], "2.7100e-02");  // ZZ of M15
     }
   }
+  EXPECT_TRUE(seen);
+  EXPECT_TRUE(second_chain);
+  // G2 (line 226) follows G1: its first M follows the last M of G1's second chain (line 225).
+  for (const Node& n : t.nodes)
+    if (n.source.line == 227) {
+      EXPECT_EQ(t.nodes[static_cast<std::size_t>(n.parent)].source.line, 225);
+    }
 }
 
 TEST(MtgRealFiles, AgrafInterpolatesItsSparseGeometryAndDiameters) {
@@ -770,7 +878,7 @@ TEST(MtgRealFiles, EveryFileLoadsOrIsRejectedCleanly) {
       {"code_file.mtg", {0, 0, ":41: unexpected text '4' in tab field 5"}},  // values one tab left
       {"code_file2.mtg", {0, 0, ": no coordinates: 35 entities"}},
       {"coffee.mtg", {0, 0, ": no coordinates: 4191 entities"}},
-      {"mappleT_1995_06_11.mtg", {2, 191, ""}},
+      {"mappleT_1995_06_11.mtg", {1, 191, ""}},
       {"mappleT_F_0.mtg", {1, 4539, ""}},
       {"monopodial_plant.mtg", {0, 0, ": no coordinates: 39 entities"}},
       {"mtg1.mtg", {0, 0, ": no coordinates: 6 entities"}},

@@ -27,7 +27,7 @@ struct Expectation {
 const Expectation kExpected[] = {
   {"mtg/walnut.mtg",                 true, 1, 6000, ""},
   {"mtg/mappleT_F_0.mtg",            true, 1, 4500, ""},
-  {"mtg/mappleT_1995_06_11.mtg",     true, 0, 100,  ""},
+  {"mtg/mappleT_1995_06_11.mtg",     true, 1, 150,  ""},
   {"mtg/agraf.mtg",                  true, 1, 800,  ""},
   {"mtg/coffee.mtg",                 false, 0, 0, "no coordinates"},
   {"mtg/wij10.mtg",                  false, 0, 0, "no coordinates"},
