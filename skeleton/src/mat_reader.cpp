@@ -135,16 +135,22 @@ std::string dims_text(const matvar_t& v) {
 // files are HDF5 and are left to HDF5's own checks.
 
 constexpr std::uint32_t kMiInt8 = 1, kMiInt32 = 5, kMiUint32 = 6, kMiMatrix = 14, kMiCompressed = 15;
-constexpr int kMaxDepth = 64;                              // nested structs and cells
+constexpr int kMaxDepth = 64;                               // nested structs and cells
 constexpr std::size_t kMaxInflated = std::size_t{1} << 30;  // bytes of one decompressed variable
 
 /// Size of one element of a MAT data type, 0 for a type that is not numeric.
 std::size_t mat_type_size(std::uint32_t type) {
   switch (type) {
-    case 1: case 2: return 1;    // miINT8, miUINT8
-    case 3: case 4: return 2;    // miINT16, miUINT16
-    case 5: case 6: case 7: return 4;  // miINT32, miUINT32, miSINGLE
-    case 9: case 12: case 13: return 8;  // miDOUBLE, miINT64, miUINT64
+    case 1:
+    case 2: return 1;  // miINT8, miUINT8
+    case 3:
+    case 4: return 2;  // miINT16, miUINT16
+    case 5:
+    case 6:
+    case 7: return 4;  // miINT32, miUINT32, miSINGLE
+    case 9:
+    case 12:
+    case 13: return 8;  // miDOUBLE, miINT64, miUINT64
     default: return 0;
   }
 }
@@ -157,11 +163,13 @@ class Mat5Structure {
   std::string check_file(const std::string& bytes) const {
     std::size_t at = 128;
     for (int variable = 1; at < bytes.size(); ++variable) {
-      const std::string where = "variable " + std::to_string(variable) + " (at byte " + std::to_string(at) + ")";
+      const std::string where =
+          "variable " + std::to_string(variable) + " (at byte " + std::to_string(at) + ")";
       Tag tag;
       if (!read_tag(bytes, at, bytes.size(), tag))
         return where + ": the file ends inside its header (a truncated file?)";
-      if (tag.data + tag.nbytes > bytes.size()) return where + ": the file ends inside it (a truncated file?)";
+      if (tag.data + tag.nbytes > bytes.size())
+        return where + ": the file ends inside it (a truncated file?)";
       std::string problem;
       if (tag.type == kMiCompressed && !tag.small) {
         std::string inflated;
@@ -238,12 +246,14 @@ class Mat5Structure {
     const bool complex = (flags & 0x0800u) != 0;
     if (cls == MAT_C_FUNCTION || cls == MAT_C_OPAQUE) return {};  // not read by this reader
     if ((p = next(b, at, limit, t, "dimensions")).size()) return p;
-    if (t.type != kMiInt32 || t.nbytes % 4 != 0 || t.nbytes < 8) return "its dimensions are not two or more 32-bit integers";
+    if (t.type != kMiInt32 || t.nbytes % 4 != 0 || t.nbytes < 8)
+      return "its dimensions are not two or more 32-bit integers";
     std::size_t count = 1;
     for (std::uint32_t k = 0; k < t.nbytes / 4; ++k) {
       const auto d = static_cast<std::int32_t>(u32(b, t.data + 4 * k));
       if (d < 0) return "a dimension is negative (" + std::to_string(d) + ")";
-      if (d != 0 && count > (std::size_t{1} << 40) / static_cast<std::size_t>(d)) return "its dimensions are absurdly large";
+      if (d != 0 && count > (std::size_t{1} << 40) / static_cast<std::size_t>(d))
+        return "its dimensions are absurdly large";
       count *= static_cast<std::size_t>(d);
     }
     if ((p = next(b, at, limit, t, "name")).size()) return p;
@@ -254,8 +264,8 @@ class Mat5Structure {
         const std::size_t size = mat_type_size(t.type);
         if (size == 0) return "its data has type " + std::to_string(t.type) + ", which is not numeric";
         if (t.nbytes / size < count)
-          return "its data holds " + std::to_string(t.nbytes / size) + " values for " + std::to_string(count) +
-                 " elements";
+          return "its data holds " + std::to_string(t.nbytes / size) + " values for " +
+                 std::to_string(count) + " elements";
       }
       return {};
     }
@@ -277,8 +287,8 @@ class Mat5Structure {
       }
       // Every member is an element of at least 8 bytes.
       if (count != 0 && fields > (limit - at) / 8 / count)
-        return std::to_string(count) + " members of " + std::to_string(fields) + " field(s) cannot fit in its " +
-               std::to_string(limit - at) + " bytes";
+        return std::to_string(count) + " members of " + std::to_string(fields) +
+               " field(s) cannot fit in its " + std::to_string(limit - at) + " bytes";
       for (std::size_t k = 0; k < count * fields; ++k) {
         if ((p = next(b, at, limit, t, "member")).size()) return p;
         if (t.type != kMiMatrix) return "a member is not an array";
@@ -325,10 +335,12 @@ void check_mat5_file(const std::string& path) {
   if (!in.eof() && in.fail()) throw InputError(path, 0, "cannot be read");
   const std::string endian = bytes.size() >= 128 ? bytes.substr(126, 2) : std::string();
   if (endian != "IM" && endian != "MI")
-    throw InputError(path, 0,
-                     "not a MATLAB .mat file of version 5 to 7 (no MAT-file header" +
-                         std::string(bytes.size() < 128 ? ": the file has only " + std::to_string(bytes.size()) + " bytes" : "") +
-                         ")");
+    throw InputError(
+        path, 0,
+        "not a MATLAB .mat file of version 5 to 7 (no MAT-file header" +
+            std::string(bytes.size() < 128 ? ": the file has only " + std::to_string(bytes.size()) + " bytes"
+                                           : "") +
+            ")");
   const bool swap = endian == "MI";
   const auto version = static_cast<unsigned>(static_cast<unsigned char>(bytes[swap ? 125 : 124]) |
                                              static_cast<unsigned char>(bytes[swap ? 124 : 125]) << 8);
@@ -338,11 +350,12 @@ void check_mat5_file(const std::string& path) {
                      "files instead of reporting them. Save the model as a v7 file in MATLAB, e.g. "
                      "save('tree.mat', 'OptQSM', '-v7')");
   if (version != 0x0100)
-    throw InputError(path, 0, "MAT-file header with an unknown version 0x" + [&] {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "%04x", version);
-      return std::string(buf);
-    }() + " (expected 0x0100: MATLAB v5 to v7)");
+    throw InputError(
+        path, 0, "MAT-file header with an unknown version 0x" + [&] {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "%04x", version);
+          return std::string(buf);
+        }() + " (expected 0x0100: MATLAB v5 to v7)");
   const std::string damage = Mat5Structure(swap).check_file(bytes);
   if (!damage.empty()) throw InputError(path, 0, "damaged MATLAB file: " + damage);
 }
@@ -375,15 +388,15 @@ std::string to_numbers(const matvar_t& v, const std::string& name, Numbers& out)
   if (v.isComplex) return name + " is complex; expected real numbers";
   const std::size_t elem = Mat_SizeOfClass(v.class_type);
   const bool numeric = v.class_type >= MAT_C_DOUBLE && v.class_type <= MAT_C_UINT64;
-  if (!numeric)
-    return name + " is a " + class_name(v.class_type) + " array; expected numbers";
-  if (v.rank != 2) return name + " has " + std::to_string(v.rank) + " dimensions (" + dims_text(v) + "); expected 2";
+  if (!numeric) return name + " is a " + class_name(v.class_type) + " array; expected numbers";
+  if (v.rank != 2)
+    return name + " has " + std::to_string(v.rank) + " dimensions (" + dims_text(v) + "); expected 2";
   const auto n = element_count(v);
   if (!n) return name + ": its dimensions " + dims_text(v) + " overflow";
   // matio holds the data in the class's own type; a corrupted file must not make us read past
   // what it allocated.
-  if (*n > 0 && (!v.data || elem == 0 || v.nbytes / elem < *n ||
-                 static_cast<std::size_t>(v.data_size) != elem))
+  if (*n > 0 &&
+      (!v.data || elem == 0 || v.nbytes / elem < *n || static_cast<std::size_t>(v.data_size) != elem))
     return name + ": its data does not match its " + dims_text(v) + " " + class_name(v.class_type) +
            " dimensions (a damaged file?)";
   out.rows = v.dims[0];
@@ -430,7 +443,8 @@ struct ModelArrays {
   std::vector<std::string> warnings;
 };
 
-/// Cylinder i's element `c`: a vector's i-th value or an n x 3 array's (i, c).
+/// "" when `a` holds one value per cylinder (`cols` 1: an n x 1 or 1 x n vector) or one row of
+/// `cols` values per cylinder (n x cols); else what is wrong, `what` saying what it should hold.
 std::string require_rows(const Numbers& a, std::size_t n, std::size_t cols, const std::string& what) {
   const bool vector = cols == 1 && ((a.rows == n && a.cols == 1) || (a.rows == 1 && a.cols == n));
   const bool matrix = cols > 1 && a.rows == n && a.cols == cols;
@@ -454,11 +468,14 @@ std::vector<Tree> model_to_trees(const ModelArrays& m, const std::string& path) 
                             {*m.start, 3, "a start point x, y, z per cylinder"},
                             {*m.axis, 3, "an axis x, y, z per cylinder"},
                             {*m.parent, 1, "one parent per cylinder, 0 for none"}};
-  if (m.extension) checks.push_back({*m.extension, 1, "one extension per cylinder, 0 for none"});
   for (const Check& c : checks) {
     const std::string problem = require_rows(c.a, n, c.cols, c.what);
     if (!problem.empty()) throw InputError(path, 0, problem);
   }
+  // The extension only tells a continuation from a side branch (a hint): a damaged one is
+  // ignored (it is also an attribute, which says so).
+  const Numbers* extension =
+      m.extension && require_rows(*m.extension, n, 1, "").empty() ? &*m.extension : nullptr;
   std::vector<std::string> attribute_names;
   std::vector<const Numbers*> attribute_arrays;
   std::vector<std::size_t> attribute_columns;
@@ -466,8 +483,9 @@ std::vector<Tree> model_to_trees(const ModelArrays& m, const std::string& path) 
   for (const Numbers& a : m.extra) {
     const std::size_t cols = a.rows == n ? a.cols : a.rows == 1 && a.cols == n ? 1 : 0;
     if (cols == 0 || a.values.empty()) {
-      warnings.push_back(a.name + " (" + std::to_string(a.rows) + "x" + std::to_string(a.cols) + ") has not one row per cylinder (" +
-                         std::to_string(n) + "): not carried as an attribute");
+      warnings.push_back(a.name + " (" + std::to_string(a.rows) + "x" + std::to_string(a.cols) +
+                         ") has not one row per cylinder (" + std::to_string(n) +
+                         "): not carried as an attribute");
       continue;
     }
     const std::string base = a.name.substr(a.name.rfind('.') + 1);
@@ -478,7 +496,9 @@ std::vector<Tree> model_to_trees(const ModelArrays& m, const std::string& path) 
     }
   }
 
-  auto cylinder_name = [&](const Numbers& a, std::size_t i) { return a.name + "(" + std::to_string(i + 1) + ")"; };
+  auto cylinder_name = [&](const Numbers& a, std::size_t i) {
+    return a.name + "(" + std::to_string(i + 1) + ")";
+  };
   std::vector<QsmCylinder> cyl(n);
   detail::AxisRenormalisations renormalised;
   for (std::size_t i = 0; i < n; ++i) {
@@ -486,12 +506,14 @@ std::vector<Tree> model_to_trees(const ModelArrays& m, const std::string& path) 
     c.id = static_cast<long long>(i) + 1;
     c.radius = m.radius->values[i];
     if (!std::isfinite(c.radius) || !(c.radius > 0.0))
-      throw InputError(path, 0, cylinder_name(*m.radius, i) + " must be a positive number, found " +
-                                    value_text(c.radius, *m.radius));
+      throw InputError(path, 0,
+                       cylinder_name(*m.radius, i) + " must be a positive number, found " +
+                           value_text(c.radius, *m.radius));
     c.length = m.length->values[i];
     if (!std::isfinite(c.length) || c.length < 0.0)
-      throw InputError(path, 0, cylinder_name(*m.length, i) + " must be a non-negative number, found " +
-                                    value_text(c.length, *m.length));
+      throw InputError(path, 0,
+                       cylinder_name(*m.length, i) + " must be a non-negative number, found " +
+                           value_text(c.length, *m.length));
     Eigen::Vector3d axis;
     for (std::size_t k = 0; k < 3; ++k) {
       c.start[static_cast<Eigen::Index>(k)] = m.start->at(i, k);
@@ -505,16 +527,19 @@ std::vector<Tree> model_to_trees(const ModelArrays& m, const std::string& path) 
     if (!axis_problem.empty())
       throw InputError(path, 0, m.axis->name + "(" + std::to_string(i + 1) + ", :) " + axis_problem);
     if (!c.end.allFinite())
-      throw InputError(path, 0, "cylinder " + std::to_string(i + 1) + " ends too far away to be a real coordinate");
+      throw InputError(path, 0,
+                       "cylinder " + std::to_string(i + 1) + " ends too far away to be a real coordinate");
     const double p = m.parent->values[i];
     if (!(p >= 0.0) || p != std::floor(p) || p > 9.007199254740992e15)
-      throw InputError(path, 0, cylinder_name(*m.parent, i) + ": " + value_text(p, *m.parent) +
-                                    " is not a cylinder number (1-based, 0 for none)");
+      throw InputError(path, 0,
+                       cylinder_name(*m.parent, i) + ": " + value_text(p, *m.parent) +
+                           " is not a cylinder number (1-based, 0 for none)");
     c.parent_id = static_cast<long long>(p);
     c.has_parent = c.parent_id > 0;
-    if (m.extension) {
-      const double e = m.extension->values[i];
-      if (e >= 1.0 && e == std::floor(e) && e <= static_cast<double>(n)) c.extension = static_cast<long long>(e);
+    if (extension) {
+      const double e = extension->values[i];
+      if (e >= 1.0 && e == std::floor(e) && e <= static_cast<double>(n))
+        c.extension = static_cast<long long>(e);
     }
     c.attributes.reserve(attribute_arrays.size());
     for (std::size_t k = 0; k < attribute_arrays.size(); ++k) {
@@ -558,7 +583,8 @@ Inventory take_inventory(mat_t* mat, const std::string& path) {
     inv.names.emplace_back(v->name ? v->name : "");
     inv.classes.push_back(v->class_type);
     inv.dims.push_back(dims_text(*v));
-    if (inv.names.size() > 100000) throw InputError(path, 0, "more than 100000 variables: not a TreeQSM file");
+    if (inv.names.size() > 100000)
+      throw InputError(path, 0, "more than 100000 variables: not a TreeQSM file");
   }
   t_matio_message.clear();  // the end of the variables is reported as a failed read
   return inv;
@@ -614,9 +640,11 @@ std::vector<ModelArrays> struct_models(matvar_t* var, const std::string& path) {
     const std::string label = k > 1 ? var_name + "(" + std::to_string(e + 1) + ")" : var_name;
     matvar_t* cylinder = struct_field(var, "cylinder", e);
     if (!cylinder || cylinder->class_type != MAT_C_STRUCT)
-      throw InputError(path, 0, label + " has no cylinder struct (the other models of " + var_name + " have one)");
+      throw InputError(path, 0,
+                       label + " has no cylinder struct (the other models of " + var_name + " have one)");
     if (struct_elements(*cylinder) != 1)
-      throw InputError(path, 0, label + ".cylinder is a " + dims_text(*cylinder) + " struct array; expected 1x1");
+      throw InputError(path, 0,
+                       label + ".cylinder is a " + dims_text(*cylinder) + " struct array; expected 1x1");
     ModelArrays m;
     if (k > 1) m.label = label;
     std::optional<Numbers>* slots[] = {&m.radius, &m.length, &m.start, &m.axis, &m.parent, &m.extension};
@@ -651,13 +679,15 @@ std::vector<ModelArrays> struct_models(matvar_t* var, const std::string& path) {
     for (int r = 0; r < 5; ++r)
       if (!slots[r]->has_value()) missing += std::string(missing.empty() ? "" : ", ") + kGeometry[r];
     if (!missing.empty())
-      throw InputError(path, 0,
-                       label + ".cylinder lacks the field(s) " + missing +
-                           " (TreeQSM's cylinder struct has radius, length, start, axis, parent, extension, ...)");
+      throw InputError(
+          path, 0,
+          label + ".cylinder lacks the field(s) " + missing +
+              " (TreeQSM's cylinder struct has radius, length, start, axis, parent, extension, ...)");
     if (k > 1)
       m.warnings.push_back("the file holds " + std::to_string(k) + " models in the struct array " + var_name +
                            " (TreeQSM keeps the alternative models of one tree, or one model per tree, in "
-                           "such an array); each is read as a tree, this one is " + label);
+                           "such an array); each is read as a tree, this one is " +
+                           label);
     models.push_back(std::move(m));
   }
   if (models.empty()) throw InputError(path, 0, var_name + " is an empty struct array: no model");
@@ -667,31 +697,32 @@ std::vector<ModelArrays> struct_models(matvar_t* var, const std::string& path) {
 /// TreeQSM 2.0: top-level arrays.
 ModelArrays array_model(mat_t* mat, const Inventory& inv, const std::string& path) {
   ModelArrays m;
-  auto read = [&](const char* name) {
-    return numbers_or_throw(*read_variable(mat, name, path), name, path);
-  };
+  auto read = [&](const char* name) { return numbers_or_throw(*read_variable(mat, name, path), name, path); };
   m.radius = read("Rad");
   m.length = read("Len");
   m.start = read("Sta");
   m.axis = read("Axe");
   m.parent = read("CPar");
-  if (inv.find("CExt") >= 0) {
-    m.extension = read("CExt");
-    m.extra.push_back(*m.extension);
-  }
-  // Per-cylinder arrays of TreeQSM 2.0 files, carried as attributes. (Others, like the point
-  // cloud P or the cover sets, are not per cylinder.)
-  for (const char* name : {"Added", "UnmodRad", "UnmodRadius", "BoC", "BranchOrder", "PositionInBranch", "SoC"})
+  // Per-cylinder arrays of TreeQSM 2.0 files, carried as attributes; CExt is the extension too.
+  // (Others, like the point cloud P or the cover sets, are not per cylinder.)
+  for (const char* name :
+       {"CExt", "Added", "UnmodRad", "UnmodRadius", "BoC", "BranchOrder", "PositionInBranch", "SoC"})
     if (inv.find(name) >= 0) {
       Numbers a;
       const std::string problem = to_numbers(*read_variable(mat, name, path), name, a);
-      if (problem.empty()) m.extra.push_back(std::move(a));
-      else m.warnings.push_back(problem + ": not carried as an attribute");
+      if (!problem.empty()) {
+        m.warnings.push_back(problem + ": not used");
+        continue;
+      }
+      if (a.name == "CExt") m.extension = a;
+      m.extra.push_back(std::move(a));
     }
   // The order of each branch (BOrd) and the branch of each cylinder (BoC) give each cylinder's
   // branch order, as TreeQSM 2.3+ stores it.
-  const auto boc = std::find_if(m.extra.begin(), m.extra.end(), [](const Numbers& a) { return a.name == "BoC"; });
-  const bool has_order = std::any_of(m.extra.begin(), m.extra.end(), [](const Numbers& a) { return a.name == "BranchOrder"; });
+  const auto boc =
+      std::find_if(m.extra.begin(), m.extra.end(), [](const Numbers& a) { return a.name == "BoC"; });
+  const bool has_order =
+      std::any_of(m.extra.begin(), m.extra.end(), [](const Numbers& a) { return a.name == "BranchOrder"; });
   if (boc != m.extra.end() && boc->cols == 1 && !has_order && inv.find("BOrd") >= 0) {
     Numbers bord;
     if (to_numbers(*read_variable(mat, "BOrd", path), "BOrd", bord).empty()) {
@@ -705,8 +736,10 @@ ModelArrays array_model(mat_t* mat, const Inventory& inv, const std::string& pat
         ok = ok && b >= 1.0 && b == std::floor(b) && b <= static_cast<double>(bord.values.size());
         order.values.push_back(ok ? bord.values[static_cast<std::size_t>(b) - 1] : 0.0);
       }
-      if (ok) m.extra.push_back(std::move(order));
-      else m.warnings.push_back("BoC holds a branch that BOrd does not have: no BranchOrder attribute");
+      if (ok)
+        m.extra.push_back(std::move(order));
+      else
+        m.warnings.push_back("BoC holds a branch that BOrd does not have: no BranchOrder attribute");
     }
   }
   return m;
@@ -745,7 +778,8 @@ std::vector<Tree> read_treeqsm_mat(const std::string& path, const ReadOptions& /
       throw InputError(path, 0,
                        "no TreeQSM model found: expected a struct with a cylinder struct field (TreeQSM "
                        "2.3+: qsm, QSM, OptQSM) or the arrays Rad, Len, Sta, Axe and CPar (TreeQSM 2.0); the "
-                       "file has " + inv.listing());
+                       "file has " +
+                           inv.listing());
     std::string missing;
     for (const char* name : {"Rad", "Len", "Sta", "Axe", "CPar"})
       if (inv.find(name) < 0) missing += std::string(missing.empty() ? "" : ", ") + name;
@@ -759,8 +793,8 @@ std::vector<Tree> read_treeqsm_mat(const std::string& path, const ReadOptions& /
     std::string list;
     for (const auto& o : other_models) list += (list.empty() ? "" : ", ") + o;
     for (ModelArrays& m : models)
-      m.warnings.push_back("the file holds other structs with a cylinder field (" + list + "): only the first, " +
-                           model_variable + ", is read");
+      m.warnings.push_back("the file holds other structs with a cylinder field (" + list +
+                           "): only the first, " + model_variable + ", is read");
   }
   std::vector<Tree> trees;
   for (const ModelArrays& m : models) {

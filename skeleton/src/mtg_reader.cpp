@@ -723,7 +723,8 @@ void link_components_of_connected_complexes(Model& m, const std::string& path) {
     auto [it, fresh] = chain_end.emplace(complex, -1);
     if (fresh) it->second = m.last_component_at(complex, x.scale);
     const int target = it->second;
-    if (target < 0 || target >= static_cast<int>(e) || m.entities[static_cast<std::size_t>(target)].scale != x.scale)
+    if (target < 0 || target >= static_cast<int>(e) ||
+        m.entities[static_cast<std::size_t>(target)].scale != x.scale)
       continue;
     m.set_parent(static_cast<int>(e), target, edge);
     if (linked++ == 0) {
@@ -745,7 +746,8 @@ void link_components_of_connected_complexes(Model& m, const std::string& path) {
   if (linked > 0)
     m.warn(path + ": " + std::to_string(linked) +
            " component(s) written with '/' into a complex that already had components linked after the last "
-           "of them, as the complex's DECOMPOSITION requires: first " + first);
+           "of them, as the complex's DECOMPOSITION requires: first " +
+           first);
 }
 
 /// A component whose complex follows (or is borne by) another complex, and which no `/` link
@@ -1296,16 +1298,17 @@ class GeometryBuilder {
       }
       if (described.size() > kPartsDescribed) continue;
       described.push_back(path_ + ":" + std::to_string(ent(roots[t]).line) + ": plant " +
-                              in_quotes(m_.label(plant)) + " splits into " + std::to_string(per_plant[plant]) +
-                              " trees at scale " + std::to_string(scale_) + ": " + in_quotes(trees[t].name) +
-                              " starts at " + in_quotes(m_.path_label(roots[t])) + ", which " +
-                              split_reason(roots[t]));
+                          in_quotes(m_.label(plant)) + " splits into " + std::to_string(per_plant[plant]) +
+                          " trees at scale " + std::to_string(scale_) + ": " + in_quotes(trees[t].name) +
+                          " starts at " + in_quotes(m_.path_label(roots[t])) + ", which " +
+                          split_reason(roots[t]));
     }
     for (std::size_t t = 0; t < trees.size(); ++t) {
       Tree& tree = trees[t];
       tree.warnings = m_.warnings;
       const auto split = splits.find(plant_of(roots[t]));
-      if (split != splits.end()) tree.warnings.insert(tree.warnings.end(), split->second.begin(), split->second.end());
+      if (split != splits.end())
+        tree.warnings.insert(tree.warnings.end(), split->second.begin(), split->second.end());
       // Undeclared units are kept as they are; a radius larger than half the whole tree almost
       // always means diameters and coordinates are in different units (MAppleT: mm and m).
       Eigen::Vector3d lo = tree.nodes[0].position, hi = lo;
@@ -1331,12 +1334,12 @@ class GeometryBuilder {
     const Entity& x = ent(e);
     if (x.parent >= 0) {
       int a = x.parent;
-      for (std::size_t k = 0; k < m_.entities.size() && ent(a).parent >= 0 && node_of_[static_cast<std::size_t>(a)] < 0;
-           ++k)
+      for (std::size_t k = 0;
+           k < m_.entities.size() && ent(a).parent >= 0 && node_of_[static_cast<std::size_t>(a)] < 0; ++k)
         a = ent(a).parent;
-      return "hangs from " + in_quotes(m_.path_label(x.parent)) + " (line " + std::to_string(ent(x.parent).line) +
-             "), but neither it nor what it hangs from down to " + in_quotes(m_.path_label(a)) +
-             " has coordinates";
+      return "hangs from " + in_quotes(m_.path_label(x.parent)) + " (line " +
+             std::to_string(ent(x.parent).line) + "), but neither it nor what it hangs from down to " +
+             in_quotes(m_.path_label(a)) + " has coordinates";
     }
     // Up the complexes while the part is their first component and they are linked to nothing.
     int u = e;
@@ -1349,12 +1352,14 @@ class GeometryBuilder {
     const int complex = ent(u).complex;
     if (complex > 0 && ent(complex).first_component != u) {
       const Entity& c = ent(complex);
-      const std::string decomposition = c.cls >= 0 ? m_.classes[static_cast<std::size_t>(c.cls)].decomposition : "";
+      const std::string decomposition =
+          c.cls >= 0 ? m_.classes[static_cast<std::size_t>(c.cls)].decomposition : "";
       return "is not linked to anything before it: " + where + " (line " + std::to_string(ent(u).line) +
              ") is written with '/' as a further component of " + in_quotes(m_.path_label(complex)) +
              " after its first, " + in_quotes(m_.path_label(c.first_component)) +
              ", without following ('<') or branching from ('+') one of them, and class " +
-             in_quotes(c.cls >= 0 ? m_.classes[static_cast<std::size_t>(c.cls)].symbol : "") + " decomposes " +
+             in_quotes(c.cls >= 0 ? m_.classes[static_cast<std::size_t>(c.cls)].symbol : "") +
+             " decomposes " +
              (decomposition.empty() ? std::string("without a DECOMPOSITION") : decomposition) +
              ", which allows separate parts";
     }

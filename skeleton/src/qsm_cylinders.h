@@ -29,8 +29,8 @@ struct QsmCylinder {
 /// Axis vectors that were not of unit length (TreeQSM rounds them), for one warning per file.
 struct AxisRenormalisations {
   std::size_t count = 0;
-  long first_line = 0;             ///< the first one's line, or 0
-  long long first_cylinder = 0;    ///< the first one's cylinder id (named when it has no line)
+  long first_line = 0;           ///< the first one's line, or 0
+  long long first_cylinder = 0;  ///< the first one's cylinder id (named when it has no line)
   /// The warning, or "" when every axis was a unit vector.
   std::string warning() const;
 };

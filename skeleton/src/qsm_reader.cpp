@@ -111,12 +111,15 @@ namespace detail {
 
 std::string AxisRenormalisations::warning() const {
   if (count == 0) return {};
-  return std::to_string(count) + " cylinder axis vector(s) were not of unit length and were normalised (first " +
-         (first_line > 0 ? "on line " + std::to_string(first_line) : "in cylinder " + std::to_string(first_cylinder)) +
+  return std::to_string(count) +
+         " cylinder axis vector(s) were not of unit length and were normalised (first " +
+         (first_line > 0 ? "on line " + std::to_string(first_line)
+                         : "in cylinder " + std::to_string(first_cylinder)) +
          ")";
 }
 
-std::string set_axis_and_end(QsmCylinder& c, const Eigen::Vector3d& axis, AxisRenormalisations& renormalised) {
+std::string set_axis_and_end(QsmCylinder& c, const Eigen::Vector3d& axis,
+                             AxisRenormalisations& renormalised) {
   const double norm = axis.norm();
   if (!(norm > 0.0) || !std::isfinite(norm)) {
     if (c.length > 0.0) return "is the zero vector";
@@ -318,7 +321,8 @@ std::vector<Tree> read_treeqsm_txt(const std::string& text, const std::string& p
       c.axis[k] = require_finite(fields[5 + static_cast<std::size_t>(k)], path, line_no, kGeometry[5 + k]);
     }
     const std::string axis_problem = detail::set_axis_and_end(c, c.axis, renormalised);
-    if (!axis_problem.empty()) throw InputError(path, line_no, "axis (axis_x, axis_y, axis_z) " + axis_problem);
+    if (!axis_problem.empty())
+      throw InputError(path, line_no, "axis (axis_x, axis_y, axis_z) " + axis_problem);
     const long long parent = require_integral(fields[8], path, line_no, kGeometry[8]);
     if (parent < 0)
       throw InputError(
@@ -415,7 +419,8 @@ std::vector<Tree> read_qsm_csv(const std::string& text, const std::string& path,
       const auto& names_of = synonyms[static_cast<std::size_t>(missing[k])];
       m += (k ? ", " : "") + std::string(names_of[0]);
       accepted += (k ? "; " : "") + std::string(names_of[0]);
-      for (std::size_t s = 1; s < names_of.size(); ++s) accepted += std::string(s == 1 ? " = " : ", ") + names_of[s];
+      for (std::size_t s = 1; s < names_of.size(); ++s)
+        accepted += std::string(s == 1 ? " = " : ", ") + names_of[s];
     }
     if (or_axis) m += " (or axisX/Y/Z with length)";
     for (std::size_t k = 0; k < names.size() && k < 30; ++k) found += (k ? ", " : "") + names[k];
@@ -423,8 +428,8 @@ std::vector<Tree> read_qsm_csv(const std::string& text, const std::string& path,
     throw InputError(path, header_line,
                      "QSM CSV header lacks required column(s) " + m + " (the header has: " + found +
                          "). A QSM CSV needs parentID, startX/Y/Z, radius and endX/Y/Z or axisX/Y/Z with "
-                         "length; ID and extension are optional. Accepted names: " + accepted +
-                         " (case, spaces, underscores, dashes and dots are ignored)");
+                         "length; ID and extension are optional. Accepted names: " +
+                         accepted + " (case, spaces, underscores, dashes and dots are ignored)");
   }
   // Columns used for geometry and topology; the rest are carried as attributes.
   std::vector<char> used(names.size(), 0);
@@ -489,7 +494,8 @@ std::vector<Tree> read_qsm_csv(const std::string& text, const std::string& path,
                                  require_finite(field(az), path, line_no, name(az))};
       const std::string axis_problem = detail::set_axis_and_end(c, axis, renormalised);
       if (!axis_problem.empty())
-        throw InputError(path, line_no, "axis (" + name(ax) + ", " + name(ay) + ", " + name(az) + ") " + axis_problem);
+        throw InputError(path, line_no,
+                         "axis (" + name(ax) + ", " + name(ay) + ", " + name(az) + ") " + axis_problem);
     }
     if (col[extension] >= 0) {
       long long e = 0;

@@ -20,7 +20,8 @@ InputFormat parse_input_format(const std::string& name) {
   if (n == "treeqsm" || n == "treeqsm-txt" || n == "qsm-txt") return InputFormat::treeqsm_txt;
   if (n == "qsm-csv" || n == "qsm") return InputFormat::qsm_csv;
   if (n == "treeqsm-mat" || n == "mat") return InputFormat::treeqsm_mat;
-  throw InputError("unknown input format '" + name + "' (known: mtg, swc, treetools, treeqsm, qsm-csv, treeqsm-mat)");
+  throw InputError("unknown input format '" + name +
+                   "' (known: mtg, swc, treetools, treeqsm, qsm-csv, treeqsm-mat)");
 }
 
 namespace {
@@ -60,15 +61,17 @@ InputFormat detect_input_format(const std::string& path) {
   if (ext == ".swc") return InputFormat::swc;
   if (ext == ".mat") return InputFormat::treeqsm_mat;
   if (ext == ".txt" || ext == ".csv") return sniff_text_format(path);
-  throw InputError(path, 0,
-                   "unknown input extension '" + ext +
-                       "' (known: .mtg, .swc, .txt/.csv tree or QSM files, .mat TreeQSM models; or use --input-format)");
+  throw InputError(
+      path, 0,
+      "unknown input extension '" + ext +
+          "' (known: .mtg, .swc, .txt/.csv tree or QSM files, .mat TreeQSM models; or use --input-format)");
 }
 
 std::vector<Tree> read_trees(const std::string& path, const ReadOptions& options) {
   if (!std::filesystem::exists(path)) throw InputError(path, 0, "no such file");
   if (std::filesystem::is_directory(path)) throw InputError(path, 0, "is a directory, not a file");
-  const InputFormat format = options.format == InputFormat::automatic ? detect_input_format(path) : options.format;
+  const InputFormat format =
+      options.format == InputFormat::automatic ? detect_input_format(path) : options.format;
   std::vector<Tree> trees;
   // The binary format reads the file itself; the others take its text.
   const std::string text = format == InputFormat::treeqsm_mat ? std::string() : detail::read_text_file(path);

@@ -262,8 +262,8 @@ TEST(MtgReader, FurtherComponentsOfALinearComplexContinueItsChain) {
   // Ms in the same G. MTG's DECOMPOSITION says the components of a <-LINEAR complex form one
   // `<` chain: the second chain follows the end of the first, and so on for a third.
   const std::string body = code(0, "/P1/U1/E1", "0|0|1|4") + code(0, "^<E2", "0|0|2|4") +
-                           code(0, "^/E3", "0|0|3|4") + code(0, "^<E4", "0|0|4|4") + code(0, "^/E5", "0|0|5|4") +
-                           code(0, "^<U2") + code(0, "^/E1", "0|0|6|4");
+                           code(0, "^/E3", "0|0|3|4") + code(0, "^<E4", "0|0|4|4") +
+                           code(0, "^/E5", "0|0|5|4") + code(0, "^<U2") + code(0, "^/E1", "0|0|6|4");
   for (const char* decomposition : {"<-LINEAR", "LINEAR", "PURELINEAR", "CONNECTED", "+-LINEAR"}) {
     SCOPED_TRACE(decomposition);
     const Tree t = read_one(header_decomposing("U", decomposition) + body);
@@ -273,12 +273,13 @@ TEST(MtgReader, FurtherComponentsOfALinearComplexContinueItsChain) {
     EXPECT_EQ(parent_of(t, "P1/U1/E5"), "P1/U1/E4");
     // U2 follows U1: its first component follows the last of all of U1's chains.
     EXPECT_EQ(parent_of(t, "P1/U2/E1"), "P1/U1/E5");
-    EXPECT_CONTAINS(warning_with(t, "linked after"),
-                    "inline.mtg: 2 component(s) written with '/' into a complex that already had components linked "
-                    "after the last of them, as the complex's DECOMPOSITION requires: first 'P1/U1/E3' (line " +
-                        std::to_string(first_code_line() + 2) + ") after 'P1/U1/E2' (line " +
-                        std::to_string(first_code_line() + 1) + ") in 'P1/U1', whose class 'U' decomposes " +
-                        decomposition);
+    EXPECT_CONTAINS(
+        warning_with(t, "linked after"),
+        "inline.mtg: 2 component(s) written with '/' into a complex that already had components linked "
+        "after the last of them, as the complex's DECOMPOSITION requires: first 'P1/U1/E3' (line " +
+            std::to_string(first_code_line() + 2) + ") after 'P1/U1/E2' (line " +
+            std::to_string(first_code_line() + 1) + ") in 'P1/U1', whose class 'U' decomposes " +
+            decomposition);
   }
   // The same for a coarser further component: U2 written with '/' into a LINEAR P after U1.
   const Tree t = read_one(header_decomposing("P", "LINEAR") + code(0, "/P1/U1/E1", "0|0|1|4") +
@@ -297,9 +298,12 @@ TEST(MtgReader, APlantThatStillSplitsSaysWhyNamingTheEntities) {
     const std::string expected =
         "inline.mtg:" + std::to_string(first + 2) +
         ": plant 'P1' splits into 2 trees at scale 3: 'P1 (2)' starts at 'P1/U1/E3', which is not linked to "
-        "anything before it: it (line " + std::to_string(first + 2) +
-        ") is written with '/' as a further component of 'P1/U1' after its first, 'P1/U1/E1', without following "
-        "('<') or branching from ('+') one of them, and class 'U' decomposes FREE, which allows separate parts";
+        "anything before it: it (line " +
+        std::to_string(first + 2) +
+        ") is written with '/' as a further component of 'P1/U1' after its first, 'P1/U1/E1', without "
+        "following "
+        "('<') or branching from ('+') one of them, and class 'U' decomposes FREE, which allows separate "
+        "parts";
     EXPECT_EQ(warning_with(trees[0], "splits into"), expected);
     EXPECT_EQ(warning_with(trees[1], "splits into"), expected);
   }
@@ -308,30 +312,34 @@ TEST(MtgReader, APlantThatStillSplitsSaysWhyNamingTheEntities) {
     const auto trees = read(header() + code(0, "/P1/U1/E1", "0|0|1|4") + code(0, "^<E2", "0|0|2|4") +
                             code(0, "/U2/E1", "0|0|3|4"));
     ASSERT_EQ(trees.size(), 2u);
-    EXPECT_CONTAINS(warning_with(trees[0], "splits into"),
-                    "'P1 (2)' starts at 'P1/U2/E1', which is not linked to anything before it: 'P1/U2' (line " +
-                        std::to_string(first + 2) +
-                        ") is written with '/' as a further component of 'P1' after its first, 'P1/U1'");
+    EXPECT_CONTAINS(
+        warning_with(trees[0], "splits into"),
+        "'P1 (2)' starts at 'P1/U2/E1', which is not linked to anything before it: 'P1/U2' (line " +
+            std::to_string(first + 2) +
+            ") is written with '/' as a further component of 'P1' after its first, 'P1/U1'");
   }
   {
     // E1 has no coordinates and nothing before it: E2, which follows it, starts a second tree.
-    const auto trees = read(header() + code(0, "/P1/U1/E1") + code(1, "+U2/E1", "1|0|1|2") +
-                            code(0, "^<E2", "0|0|2|4"));
+    const auto trees =
+        read(header() + code(0, "/P1/U1/E1") + code(1, "+U2/E1", "1|0|1|2") + code(0, "^<E2", "0|0|2|4"));
     ASSERT_EQ(trees.size(), 2u);
     EXPECT_CONTAINS(warning_with(trees[0], "splits into"),
-                    "'P1 (2)' starts at 'P1/U1/E2', which hangs from 'P1/U1/E1' (line " + std::to_string(first) +
+                    "'P1 (2)' starts at 'P1/U1/E2', which hangs from 'P1/U1/E1' (line " +
+                        std::to_string(first) +
                         "), but neither it nor what it hangs from down to 'P1/U1/E1' has coordinates");
   }
   {
     // Eight parts: the first five after the plant's first are described, the rest counted.
     std::string text = header() + code(0, "/P1/U1/E1", "0|0|1|4");
-    for (int k = 2; k <= 8; ++k) text += code(0, "^/E" + std::to_string(k), "0|0|" + std::to_string(k) + "|4");
+    for (int k = 2; k <= 8; ++k)
+      text += code(0, "^/E" + std::to_string(k), "0|0|" + std::to_string(k) + "|4");
     const auto trees = read(text);
     ASSERT_EQ(trees.size(), 8u);
     std::size_t described = 0;
     for (const auto& w : trees[7].warnings) described += w.find("splits into 8 trees") != std::string::npos;
     EXPECT_EQ(described, 5u);
-    EXPECT_TRUE(has_warning(trees[7], "inline.mtg: plant 'P1': 2 more part(s) not linked to the rest are not described"));
+    EXPECT_TRUE(has_warning(
+        trees[7], "inline.mtg: plant 'P1': 2 more part(s) not linked to the rest are not described"));
   }
 }
 
@@ -763,8 +771,10 @@ TEST(MtgRealFiles, MappleT1995KeepsItsExponentValues) {
   EXPECT_EQ(t.name, "T1");
   EXPECT_EQ(t.size(), 191u);  // every M, all 191 lines of one (read_trees merges the coincident ones)
   EXPECT_TRUE(has_warning(t, "mappleT_1995_06_11.mtg:46: ignored '1' before '/G1'"));
-  EXPECT_TRUE(has_warning(t, "first 'T1/G1/M1' (line 67) after 'T1/G1/M20' (line 66) in 'T1/G1', whose class 'G' "
-                             "decomposes <-LINEAR"));
+  EXPECT_TRUE(
+      has_warning(t,
+                  "first 'T1/G1/M1' (line 67) after 'T1/G1/M20' (line 66) in 'T1/G1', whose class 'G' "
+                  "decomposes <-LINEAR"));
   EXPECT_FALSE(has_warning(t, "splits into"));
   EXPECT_TRUE(has_warning(t, "are diameters in another unit"));  // TopDia in mm, XX in m
   bool seen = false, second_chain = false;

@@ -34,6 +34,8 @@
 // on it. A crash or a watchdog abort prints the mutation being run before the process dies.
 
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
@@ -50,14 +52,11 @@
 #include <new>
 #include <random>
 #include <set>
-#include <stdexcept>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <typeinfo>
 #include <vector>
-
-#include <sys/resource.h>
-#include <unistd.h>
 
 #include "arbormesh/core/error.h"
 #include "arbormesh/skeleton/formats.h"
@@ -164,16 +163,29 @@ std::uint64_t env_seed(bool& present) {
 
 /// Real files mutated by default; files found beside them are picked up by OtherFiles.
 const std::vector<std::string>& known_files() {
-  static const std::vector<std::string> files = {
-      "mtg/agraf.mtg",         "mtg/code_file.mtg",  "mtg/code_file2.mtg",
-      "mtg/coffee.mtg",        "mtg/mappleT_1995_06_11.mtg",
-      "mtg/mappleT_F_0.mtg",   "mtg/monopodial_plant.mtg",
-      "mtg/mtg1.mtg",          "mtg/mtg2.mtg",       "mtg/mtg3.mtg",
-      "mtg/mtg4.mtg",          "mtg/mtg5.mtg",       "mtg/mtg_fig32.mtg",
-      "mtg/palm.mtg",          "mtg/reconstructed_appletree.mtg",
-      "mtg/simple_plant.mtg",  "mtg/walnut.mtg",     "mtg/wij10.mtg",
-      "qsm/aRchi_Tree_1_TreeQSM.txt", "qsm/rTwig_QSM.csv",  "qsm/rTwig_QSM.mat",
-      "treetools/forest_trunks.txt",  "treetools/tree.txt"};
+  static const std::vector<std::string> files = {"mtg/agraf.mtg",
+                                                 "mtg/code_file.mtg",
+                                                 "mtg/code_file2.mtg",
+                                                 "mtg/coffee.mtg",
+                                                 "mtg/mappleT_1995_06_11.mtg",
+                                                 "mtg/mappleT_F_0.mtg",
+                                                 "mtg/monopodial_plant.mtg",
+                                                 "mtg/mtg1.mtg",
+                                                 "mtg/mtg2.mtg",
+                                                 "mtg/mtg3.mtg",
+                                                 "mtg/mtg4.mtg",
+                                                 "mtg/mtg5.mtg",
+                                                 "mtg/mtg_fig32.mtg",
+                                                 "mtg/palm.mtg",
+                                                 "mtg/reconstructed_appletree.mtg",
+                                                 "mtg/simple_plant.mtg",
+                                                 "mtg/walnut.mtg",
+                                                 "mtg/wij10.mtg",
+                                                 "qsm/aRchi_Tree_1_TreeQSM.txt",
+                                                 "qsm/rTwig_QSM.csv",
+                                                 "qsm/rTwig_QSM.mat",
+                                                 "treetools/forest_trunks.txt",
+                                                 "treetools/tree.txt"};
   return files;
 }
 
@@ -1027,7 +1039,8 @@ TEST(MutationProjectData, ArchiQsmCsv) {
   const std::string source = std::string(ARBORMESH_SOURCE_DIR) + "/tests/data/archi_qsm.csv";
   const std::string path = (test::scratch_dir("mutation") / "project_archi_qsm.csv").string();
   RunSummary summary;
-  run_mutations("data/archi_qsm.csv", slurp(source), path, InputFormat::qsm_csv, mutations_per_file(), summary);
+  run_mutations("data/archi_qsm.csv", slurp(source), path, InputFormat::qsm_csv, mutations_per_file(),
+                summary);
   print_summary("data/archi_qsm.csv", summary);
   EXPECT_GT(summary.trees, 0);
   EXPECT_EQ(summary.failures, 0) << "see the failures above (at most 10 shown)";
@@ -1060,8 +1073,8 @@ std::string mutate_binary(Text& t, Rng& rng, std::size_t cut_at) {
       return "bit flips at " + d;
     }
     case 1: {
-      static const std::vector<std::uint64_t> words = {0, ~0ULL, 0x7fffffffULL, 0x80000000ULL, 0xffffULL,
-                                                       0x100000000ULL, 1, 2, 3, 0x0000000e00000000ULL};
+      static const std::vector<std::uint64_t> words = {
+          0, ~0ULL, 0x7fffffffULL, 0x80000000ULL, 0xffffULL, 0x100000000ULL, 1, 2, 3, 0x0000000e00000000ULL};
       static const std::vector<std::size_t> widths = {1, 2, 4, 8};
       const std::size_t w = rng.pick(widths);
       if (t.size() < w) return "too short";
@@ -1069,7 +1082,8 @@ std::string mutate_binary(Text& t, Rng& rng, std::size_t cut_at) {
       const std::uint64_t v = rng.pick(words);
       std::memcpy(&t[p], &v, w);
       char buf[64];
-      std::snprintf(buf, sizeof buf, "%zu-byte word at %zu = 0x%llx", w, p, static_cast<unsigned long long>(v));
+      std::snprintf(buf, sizeof buf, "%zu-byte word at %zu = 0x%llx", w, p,
+                    static_cast<unsigned long long>(v));
       return buf;
     }
     case 2: {
@@ -1122,7 +1136,8 @@ void run_binary_mutations(const std::string& relative, const std::string& origin
     std::string problem = check_outcome([&] { return read_trees(path); }, path, outcome);
     const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     alarm(0);
-    if (i < 0 && problem.empty() && outcome.rfind("trees", 0) != 0) problem = "the unmutated file does not load: " + outcome;
+    if (i < 0 && problem.empty() && outcome.rfind("trees", 0) != 0)
+      problem = "the unmutated file does not load: " + outcome;
     if (problem.empty() && dt > slow_limit) problem = "took " + std::to_string(dt) + " s";
     ++summary.mutations;
     ++summary.via_file;
@@ -1140,7 +1155,8 @@ void run_binary_mutations(const std::string& relative, const std::string& origin
     std::ofstream(keep, std::ios::binary) << text;
     if (shown++ < 10)
       ADD_FAILURE() << problem << "\n  mutation: " << what << "\n  mutated file kept in: " << keep.string()
-                    << "\n  rerun just this one: ARBORMESH_MUTATION_SEED=" << seed_hex << " --gtest_filter='*MutationMat*'";
+                    << "\n  rerun just this one: ARBORMESH_MUTATION_SEED=" << seed_hex
+                    << " --gtest_filter='*MutationMat*'";
   }
   std::filesystem::remove(path);
   std::snprintf(g_current, sizeof g_current, "(no mutation running)");
@@ -1174,8 +1190,8 @@ TEST(MutationMat, WrittenFiles) {
     const std::string bytes = slurp(path);
     std::filesystem::remove(path);
     const int n = binary_mutations() / 2;
-    run_binary_mutations(std::string("written/") + b.name, bytes, n, std::min<int>(n / 2, static_cast<int>(bytes.size())),
-                         summary);
+    run_binary_mutations(std::string("written/") + b.name, bytes, n,
+                         std::min<int>(n / 2, static_cast<int>(bytes.size())), summary);
   }
   print_summary("written .mat files (binary)", summary);
   EXPECT_GT(summary.trees, 0);

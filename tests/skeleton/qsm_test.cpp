@@ -308,7 +308,8 @@ TEST(QsmCsvErrors, MissingColumnsAreNamed) {
   EXPECT_CONTAINS(e3, "lacks required column(s) endX, endY, endZ (or axisX/Y/Z with length)");
   // The message names what a QSM CSV needs and the synonyms it accepts for the missing ones.
   EXPECT_CONTAINS(e, "A QSM CSV needs parentID, startX/Y/Z, radius and endX/Y/Z or axisX/Y/Z with length");
-  EXPECT_CONTAINS(e, "Accepted names: radius = radius_cyl, cyl_radius, cylinder_radius; startZ = start_point_Z");
+  EXPECT_CONTAINS(e,
+                  "Accepted names: radius = radius_cyl, cyl_radius, cylinder_radius; startZ = start_point_Z");
   EXPECT_CONTAINS(input_error([] { qsm_csv("cyl_ID,radius_cyl,startX,startY,startZ,endX,endY,endZ\n"); }),
                   "lacks required column(s) parentID (the header has: cyl_ID, radius_cyl");
   EXPECT_CONTAINS(input_error([] { qsm_csv("cyl_ID,radius_cyl,startX,startY,startZ,endX,endY,endZ\n"); }),
@@ -386,7 +387,9 @@ TEST(QsmCsv, ArchiColumnErrorsNameTheirColumn) {
             "q.csv:2: radius_cyl must be a positive number, found -0.1");
   EXPECT_EQ(input_error([&] { qsm_csv(h + "0,0,0,0,0,0.5,1,x,0,0.1,0.5,0,1,1,0,0\n"); }),
             "q.csv:2: parent_ID: expected an integer, found 'x'");
-  EXPECT_EQ(input_error([&] { qsm_csv(h + "0,0,0,0,0,0.5,1,0,0,0.1,0.5,0,1,1,0,0\n0,0,0.5,0,0,1,2,7,0,0.1,0.5,0,1,1,0,0\n"); }),
+  EXPECT_EQ(input_error([&] {
+              qsm_csv(h + "0,0,0,0,0,0.5,1,0,0,0.1,0.5,0,1,1,0,0\n0,0,0.5,0,0,1,2,7,0,0.1,0.5,0,1,1,0,0\n");
+            }),
             "q.csv:3: cylinder 2: parent cylinder 7 does not exist");
 }
 
@@ -417,7 +420,8 @@ void expect_small_model(const Tree& t, double x = 0.0) {
   EXPECT_EQ(t.nodes[static_cast<std::size_t>(end3)].parent, bp);
   EXPECT_EQ(t.nodes[static_cast<std::size_t>(end4)].parent, end3);
   EXPECT_NEAR((t.nodes[static_cast<std::size_t>(end2)].position - Eigen::Vector3d(x, 0, 2)).norm(), 0, 1e-6);
-  EXPECT_NEAR((t.nodes[static_cast<std::size_t>(end4)].position - Eigen::Vector3d(x + 0.85, 0, 0.5)).norm(), 0, 1e-6);
+  EXPECT_NEAR((t.nodes[static_cast<std::size_t>(end4)].position - Eigen::Vector3d(x + 0.85, 0, 0.5)).norm(),
+              0, 1e-6);
   EXPECT_NEAR(t.nodes[static_cast<std::size_t>(end4)].radius, 0.02, 1e-7);
   EXPECT_EQ(t.attribute(end4, "BranchOrder"), "1");
   EXPECT_EQ(t.attribute(end1, "BranchOrder"), "0");
@@ -434,7 +438,8 @@ TEST(TreeQsmMat, StructLayoutEveryEncoding) {
   compressed.compress = true;
   compressed.struct_name = "OptQSM";
   other_name.struct_name = "tree_model_7";
-  for (const Case& c : {Case{"v5.mat", {}}, Case{"v5_zlib.mat", compressed}, Case{"any_name.mat", other_name}}) {
+  for (const Case& c :
+       {Case{"v5.mat", {}}, Case{"v5_zlib.mat", compressed}, Case{"any_name.mat", other_name}}) {
     SCOPED_TRACE(c.name);
     const std::string path = mat_path(c.name);
     ASSERT_TRUE(test::write_treeqsm_mat(path, {test::small_model()}, c.options));
@@ -442,8 +447,8 @@ TEST(TreeQsmMat, StructLayoutEveryEncoding) {
     ASSERT_NO_THROW(trees = read_trees(path));  // .mat is detected by its extension
     ASSERT_EQ(trees.size(), 1u);
     expect_small_model(trees[0]);
-    EXPECT_EQ(trees[0].attribute_names,
-              (std::vector<std::string>{"cylinder", "cylinder_point", "extension", "added", "branch", "BranchOrder"}));
+    EXPECT_EQ(trees[0].attribute_names, (std::vector<std::string>{"cylinder", "cylinder_point", "extension",
+                                                                  "added", "branch", "BranchOrder"}));
     EXPECT_EQ(trees[0].attribute(node_of(trees[0], "1", "end"), "extension"), "2");
     EXPECT_TRUE(trees[0].warnings.empty()) << trees[0].warnings.front();
   }
@@ -473,8 +478,8 @@ TEST(TreeQsmMat, TreeQsm2_0Arrays) {
     ASSERT_EQ(trees.size(), 1u);
     expect_small_model(trees[0]);
     // BranchOrder comes from BOrd (each branch's order) through BoC (each cylinder's branch).
-    EXPECT_EQ(trees[0].attribute_names,
-              (std::vector<std::string>{"cylinder", "cylinder_point", "CExt", "Added", "BoC", "BranchOrder"}));
+    EXPECT_EQ(trees[0].attribute_names, (std::vector<std::string>{"cylinder", "cylinder_point", "CExt",
+                                                                  "Added", "BoC", "BranchOrder"}));
     EXPECT_EQ(trees[0].attribute(node_of(trees[0], "3", "end"), "BoC"), "2");
   }
 }
@@ -497,8 +502,10 @@ TEST(TreeQsmMat, RealRTwigModel) {
   const int e1 = node_of(t, "1", "end");
   ASSERT_GE(e1, 0);
   const Eigen::Vector3d axis1(0.00994934607, 0.091164507, 0.99578613);
-  EXPECT_NEAR((t.nodes[static_cast<std::size_t>(e1)].position - (root.position + 0.0939188153 * axis1.normalized())).norm(),
-              0, 1e-5);
+  EXPECT_NEAR(
+      (t.nodes[static_cast<std::size_t>(e1)].position - (root.position + 0.0939188153 * axis1.normalized()))
+          .norm(),
+      0, 1e-5);
   EXPECT_EQ(t.attribute(e1, "BranchOrder"), "0");
   EXPECT_EQ(t.attribute(e1, "branch"), "1");
   EXPECT_EQ(t.attribute(e1, "PositionInBranch"), "1");
@@ -574,18 +581,23 @@ TEST(TreeQsmMatErrors, MissingModelFieldsAndShapes) {
     Mat_VarWrite(m, v, MAT_COMPRESSION_NONE);
     Mat_VarFree(v);
     Mat_Close(m);
-    EXPECT_EQ(input_error([&] { read_mat(path); }),
-              path + ": no TreeQSM model found: expected a struct with a cylinder struct field (TreeQSM 2.3+: qsm, "
-                     "QSM, OptQSM) or the arrays Rad, Len, Sta, Axe and CPar (TreeQSM 2.0); the file has x (double 3x1)");
+    EXPECT_EQ(
+        input_error([&] { read_mat(path); }),
+        path +
+            ": no TreeQSM model found: expected a struct with a cylinder struct field (TreeQSM 2.3+: qsm, "
+            "QSM, OptQSM) or the arrays Rad, Len, Sta, Axe and CPar (TreeQSM 2.0); the file has x (double "
+            "3x1)");
   }
   {
     const std::string path = mat_path("no_axis.mat");
     test::MatOptions o;
     o.omit_field = "axis";
     ASSERT_TRUE(test::write_treeqsm_mat(path, {test::small_model()}, o));
-    EXPECT_EQ(input_error([&] { read_mat(path); }),
-              path + ": qsm.cylinder lacks the field(s) axis (TreeQSM's cylinder struct has radius, length, start, "
-                     "axis, parent, extension, ...)");
+    EXPECT_EQ(
+        input_error([&] { read_mat(path); }),
+        path +
+            ": qsm.cylinder lacks the field(s) axis (TreeQSM's cylinder struct has radius, length, start, "
+            "axis, parent, extension, ...)");
   }
   {
     test::MatCylinders c = test::small_model();
@@ -629,12 +641,14 @@ TEST(TreeQsmMatErrors, MissingModelFieldsAndShapes) {
 TEST(TreeQsmMatErrors, NotAMatFile) {
   const std::string text = mat_path("text.mat");
   std::ofstream(text) << "radius length\n0.1 1\n";
-  EXPECT_EQ(input_error([&] { read_trees(text); }),
-            text + ": not a MATLAB .mat file of version 5 to 7 (no MAT-file header: the file has only 20 bytes)");
+  EXPECT_EQ(
+      input_error([&] { read_trees(text); }),
+      text + ": not a MATLAB .mat file of version 5 to 7 (no MAT-file header: the file has only 20 bytes)");
   const std::string empty = mat_path("empty.mat");
   std::ofstream(empty).flush();
-  EXPECT_EQ(input_error([&] { read_trees(empty); }),
-            empty + ": not a MATLAB .mat file of version 5 to 7 (no MAT-file header: the file has only 0 bytes)");
+  EXPECT_EQ(
+      input_error([&] { read_trees(empty); }),
+      empty + ": not a MATLAB .mat file of version 5 to 7 (no MAT-file header: the file has only 0 bytes)");
   // A file cut in the middle of its model.
   const std::string whole = mat_path("whole.mat"), cut = mat_path("cut.mat");
   ASSERT_TRUE(test::write_treeqsm_mat(whole, {test::small_model()}));
@@ -654,9 +668,10 @@ TEST(TreeQsmMatErrors, V73IsRefusedWithAWayOut) {
   if (!test::write_treeqsm_mat(path, {test::small_model()}, o))
     GTEST_SKIP() << "this matio has no HDF5 support to write a v7.3 file";
   EXPECT_EQ(input_error([&] { read_trees(path); }),
-            path + ": a MATLAB v7.3 (HDF5) file, which is not read: the HDF5 library crashes on damaged files "
-                   "instead of reporting them. Save the model as a v7 file in MATLAB, e.g. save('tree.mat', "
-                   "'OptQSM', '-v7')");
+            path +
+                ": a MATLAB v7.3 (HDF5) file, which is not read: the HDF5 library crashes on damaged files "
+                "instead of reporting them. Save the model as a v7 file in MATLAB, e.g. save('tree.mat', "
+                "'OptQSM', '-v7')");
 }
 
 // Damage matio itself would believe: a struct claiming a billion members (matio allocates a
@@ -679,13 +694,17 @@ TEST(TreeQsmMatErrors, DamagedStructureIsFoundBeforeMatio) {
   std::memcpy(&damaged[second_dim], &dim, 4);
   const std::string path = mat_path("billion_members.mat");
   std::ofstream(path, std::ios::binary) << damaged;
-  EXPECT_EQ(input_error([&] { read_trees(path); }),
-            path + ": damaged MATLAB file: variable 1 (at byte 128): 1000000000 members of 2 field(s) cannot fit in "
-                   "its " + std::to_string(bytes.size() - 128 - 8 - 16 - 16 - 16 - 8 - 24) + " bytes");
+  EXPECT_EQ(
+      input_error([&] { read_trees(path); }),
+      path +
+          ": damaged MATLAB file: variable 1 (at byte 128): 1000000000 members of 2 field(s) cannot fit in "
+          "its " +
+          std::to_string(bytes.size() - 128 - 8 - 16 - 16 - 16 - 8 - 24) + " bytes");
   const std::string cut = mat_path("cut_in_header.mat");
   std::ofstream(cut, std::ios::binary) << bytes.substr(0, 130);
-  EXPECT_EQ(input_error([&] { read_trees(cut); }),
-            cut + ": damaged MATLAB file: variable 1 (at byte 128): the file ends inside its header (a truncated file?)");
+  EXPECT_EQ(input_error([&] { read_trees(cut); }), cut +
+                                                       ": damaged MATLAB file: variable 1 (at byte 128): the "
+                                                       "file ends inside its header (a truncated file?)");
 }
 
 TEST(TreeQsmMat, FormatNames) {

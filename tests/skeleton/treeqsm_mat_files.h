@@ -40,8 +40,8 @@ namespace mat_detail {
 
 /// A column of n values, or an n x 3 block, in the given class (matio copies the data).
 template <class T>
-matvar_t* column(const char* name, matio_classes cls, matio_types type, const std::vector<T>& v, std::size_t cols = 1,
-                 bool logical = false) {
+matvar_t* column(const char* name, matio_classes cls, matio_types type, const std::vector<T>& v,
+                 std::size_t cols = 1, bool logical = false) {
   size_t dims[2] = {v.size() / cols, cols};
   return Mat_VarCreate(name, cls, type, 2, dims, const_cast<T*>(v.data()), logical ? MAT_F_LOGICAL : 0);
 }
@@ -68,8 +68,8 @@ std::vector<T> block(const std::vector<std::array<double, 3>>& rows) {
 /// TreeQSM 2.3+'s cylinder struct (1x1) with radius, length, start, axis, parent, extension,
 /// added, branch, BranchOrder; `omit` leaves one field out.
 inline matvar_t* cylinder_struct(const MatCylinders& c, const std::string& omit) {
-  const char* fields[] = {"radius", "length", "start", "axis", "parent", "extension", "added", "branch", "BranchOrder",
-                          nullptr};
+  const char* fields[] = {"radius",    "length", "start",  "axis",        "parent",
+                          "extension", "added",  "branch", "BranchOrder", nullptr};
   std::vector<const char*> kept;
   for (const char** f = fields; *f; ++f)
     if (omit != *f) kept.push_back(*f);
@@ -77,8 +77,10 @@ inline matvar_t* cylinder_struct(const MatCylinders& c, const std::string& omit)
   size_t dims[2] = {1, 1};
   matvar_t* s = Mat_VarCreateStruct2("cylinder", 2, dims, kept.data());
   auto set = [&](const char* name, matvar_t* v) {
-    if (omit == name) Mat_VarFree(v);
-    else Mat_VarSetStructFieldByName(s, name, 0, v);
+    if (omit == name)
+      Mat_VarFree(v);
+    else
+      Mat_VarSetStructFieldByName(s, name, 0, v);
   };
   set("radius", column("radius", MAT_C_SINGLE, MAT_T_SINGLE, cast<float>(c.radius)));
   set("length", column("length", MAT_C_SINGLE, MAT_T_SINGLE, cast<float>(c.length)));
@@ -86,7 +88,8 @@ inline matvar_t* cylinder_struct(const MatCylinders& c, const std::string& omit)
   set("axis", column("axis", MAT_C_SINGLE, MAT_T_SINGLE, block<float>(c.axis), 3));
   set("parent", column("parent", MAT_C_UINT16, MAT_T_UINT16, cast<mat_uint16_t>(c.parent)));
   set("extension", column("extension", MAT_C_UINT16, MAT_T_UINT16, cast<mat_uint16_t>(c.extension)));
-  set("added", column("added", MAT_C_UINT8, MAT_T_UINT8, std::vector<mat_uint8_t>(c.radius.size(), 0), 1, true));
+  set("added",
+      column("added", MAT_C_UINT8, MAT_T_UINT8, std::vector<mat_uint8_t>(c.radius.size(), 0), 1, true));
   set("branch", column("branch", MAT_C_UINT8, MAT_T_UINT8, cast<mat_uint8_t>(c.branch)));
   set("BranchOrder", column("BranchOrder", MAT_C_UINT8, MAT_T_UINT8, cast<mat_uint8_t>(c.branch_order)));
   return s;
@@ -107,10 +110,10 @@ inline matvar_t* treedata_struct(double height) {
 /// How write_treeqsm_mat lays the models out.
 struct MatOptions {
   std::string struct_name = "qsm";  ///< the model struct's variable name
-  bool compress = false;           ///< zlib (MATLAB's default for v7 files)
-  bool v73 = false;                ///< MATLAB v7.3 (HDF5) instead of v5
-  std::string omit_field;          ///< a cylinder field to leave out (for error tests)
-  bool with_decoy = true;          ///< also write a numeric array and a struct without cylinders first
+  bool compress = false;            ///< zlib (MATLAB's default for v7 files)
+  bool v73 = false;                 ///< MATLAB v7.3 (HDF5) instead of v5
+  std::string omit_field;           ///< a cylinder field to leave out (for error tests)
+  bool with_decoy = true;           ///< also write a numeric array and a struct without cylinders first
 };
 
 /// Writes TreeQSM 2.3+'s layout: a struct array of models.size() models, each with `cylinder`
@@ -152,22 +155,24 @@ inline bool write_treeqsm_2_0_mat(const std::string& path, const MatCylinders& c
   int max_branch = 0;
   for (int b : c.branch) max_branch = std::max(max_branch, b);
   std::vector<double> bord(static_cast<std::size_t>(max_branch), 0.0);
-  for (std::size_t i = 0; i < c.branch.size(); ++i) bord[static_cast<std::size_t>(c.branch[i] - 1)] = c.branch_order[i];
+  for (std::size_t i = 0; i < c.branch.size(); ++i)
+    bord[static_cast<std::size_t>(c.branch[i] - 1)] = c.branch_order[i];
   std::vector<double> points{0, 1, 0, 0, 0, 0, 0, 1, 2};
   std::vector<double> tree_data{2.0, 1.0};
   using mat_detail::cast;
   using mat_detail::column;
-  matvar_t* vars[] = {column("TreeData", MAT_C_DOUBLE, MAT_T_DOUBLE, tree_data),
-                      column("Sta", MAT_C_DOUBLE, MAT_T_DOUBLE, mat_detail::block<double>(c.start), 3),
-                      column("Axe", MAT_C_DOUBLE, MAT_T_DOUBLE, mat_detail::block<double>(c.axis), 3),
-                      column("Rad", MAT_C_DOUBLE, MAT_T_DOUBLE, c.radius),
-                      column("Len", MAT_C_DOUBLE, MAT_T_DOUBLE, c.length),
-                      column("CPar", MAT_C_DOUBLE, MAT_T_DOUBLE, cast<double>(c.parent)),
-                      column("CExt", MAT_C_DOUBLE, MAT_T_DOUBLE, cast<double>(c.extension)),
-                      column("BoC", MAT_C_DOUBLE, MAT_T_DOUBLE, cast<double>(c.branch)),
-                      column("BOrd", MAT_C_DOUBLE, MAT_T_DOUBLE, bord),
-                      column("Added", MAT_C_UINT8, MAT_T_UINT8, std::vector<mat_uint8_t>(c.radius.size(), 0), 1, true),
-                      column("P", MAT_C_DOUBLE, MAT_T_DOUBLE, points, 3)};
+  matvar_t* vars[] = {
+      column("TreeData", MAT_C_DOUBLE, MAT_T_DOUBLE, tree_data),
+      column("Sta", MAT_C_DOUBLE, MAT_T_DOUBLE, mat_detail::block<double>(c.start), 3),
+      column("Axe", MAT_C_DOUBLE, MAT_T_DOUBLE, mat_detail::block<double>(c.axis), 3),
+      column("Rad", MAT_C_DOUBLE, MAT_T_DOUBLE, c.radius),
+      column("Len", MAT_C_DOUBLE, MAT_T_DOUBLE, c.length),
+      column("CPar", MAT_C_DOUBLE, MAT_T_DOUBLE, cast<double>(c.parent)),
+      column("CExt", MAT_C_DOUBLE, MAT_T_DOUBLE, cast<double>(c.extension)),
+      column("BoC", MAT_C_DOUBLE, MAT_T_DOUBLE, cast<double>(c.branch)),
+      column("BOrd", MAT_C_DOUBLE, MAT_T_DOUBLE, bord),
+      column("Added", MAT_C_UINT8, MAT_T_UINT8, std::vector<mat_uint8_t>(c.radius.size(), 0), 1, true),
+      column("P", MAT_C_DOUBLE, MAT_T_DOUBLE, points, 3)};
   bool ok = true;
   for (matvar_t* v : vars) {
     ok = ok && Mat_VarWrite(mat, v, z) == 0;
