@@ -8,18 +8,21 @@ namespace arbormesh::app {
 void add_input_options(CLI::App& cmd, InputOptions& o) {
   cmd.add_option("INPUT", o.path,
                  "Input tree: .mtg (OpenAlea MTG), .swc, .txt/.csv (treetools tree file, TreeQSM "
-                 "cylinder text, QSM cylinder CSV), .mat (TreeQSM MATLAB model)")
+                 "cylinder text, QSM cylinder CSV), .mat (TreeQSM MATLAB model), .ply/.obj (skeleton graph: "
+                 "vertices with radii joined by edges or lines; one tree per component, largest first)")
       ->required();
   const char* group = "Input";
   cmd.add_option("--input-format", o.input_format,
                  "Override the format guessed from the extension: mtg, swc, treetools, treeqsm, qsm-csv, "
-                 "treeqsm-mat")
+                 "treeqsm-mat, ply, obj")
       ->group(group);
   cmd.add_option("--radius-feature", o.radius_feature,
-                 "MTG feature that holds the radius (default: the usual names, e.g. radius)")
+                 "MTG feature (or PLY graph property) that holds the radius (default: the usual names, e.g. "
+                 "radius)")
       ->group(group);
   cmd.add_option("--diameter-feature", o.diameter_feature,
-                 "MTG feature that holds the top diameter (default: TopDia, topdiameter, Diameter, ...)")
+                 "MTG feature (or PLY graph property) that holds the top diameter (default: TopDia, "
+                 "topdiameter, Diameter, ...)")
       ->group(group);
   cmd.add_option("--length-unit", o.length_unit,
                  std::string("Unit the file's coordinates are in (") + core::known_units_help() +

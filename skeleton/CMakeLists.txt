@@ -1,5 +1,6 @@
 add_library(arbormesh_skeleton
   src/ball_placement.cpp
+  src/graph_reader.cpp
   src/mtg_reader.cpp
   src/mtg_writer.cpp
   src/mat_reader.cpp

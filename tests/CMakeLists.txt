@@ -40,6 +40,7 @@ arbormesh_add_test_executable(arbormesh_skeleton_tests
     skeleton/qsm_test.cpp
     skeleton/real_files_test.cpp
     skeleton/lsystem_test.cpp
+    skeleton/graph_test.cpp
   LIBS arbormesh::skeleton arbormesh_lsystem TBB::tbb PkgConfig::MATIO)
 
 # Thousands of corrupted versions of the real files must each give a clean error or a valid tree.

@@ -1,6 +1,8 @@
 #include "arbormesh/skeleton/read_tree.h"
 
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "arbormesh/core/error.h"
 #include "arbormesh/core/units.h"
@@ -20,8 +22,10 @@ InputFormat parse_input_format(const std::string& name) {
   if (n == "treeqsm" || n == "treeqsm-txt" || n == "qsm-txt") return InputFormat::treeqsm_txt;
   if (n == "qsm-csv" || n == "qsm") return InputFormat::qsm_csv;
   if (n == "treeqsm-mat" || n == "mat") return InputFormat::treeqsm_mat;
+  if (n == "ply" || n == "ply-graph") return InputFormat::ply_graph;
+  if (n == "obj" || n == "obj-graph") return InputFormat::obj_graph;
   throw InputError("unknown input format '" + name +
-                   "' (known: mtg, swc, treetools, treeqsm, qsm-csv, treeqsm-mat)");
+                   "' (known: mtg, swc, treetools, treeqsm, qsm-csv, treeqsm-mat, ply, obj)");
 }
 
 namespace {
@@ -50,7 +54,17 @@ InputFormat sniff_text_format(const std::string& path) {
   }
   throw InputError(path, 0,
                    "cannot tell the format of this file from its extension or first lines; name it "
-                   "with --input-format (mtg, swc, treetools, treeqsm, qsm-csv, treeqsm-mat)");
+                   "with --input-format (mtg, swc, treetools, treeqsm, qsm-csv, treeqsm-mat, ply, obj)");
+}
+
+// The whole file as bytes.
+std::string read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, 0, "cannot open the file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw InputError(path, 0, "cannot read the file");
+  return ss.str();
 }
 
 }  // namespace
@@ -60,11 +74,14 @@ InputFormat detect_input_format(const std::string& path) {
   if (ext == ".mtg") return InputFormat::mtg;
   if (ext == ".swc") return InputFormat::swc;
   if (ext == ".mat") return InputFormat::treeqsm_mat;
+  if (ext == ".ply") return InputFormat::ply_graph;
+  if (ext == ".obj") return InputFormat::obj_graph;
   if (ext == ".txt" || ext == ".csv") return sniff_text_format(path);
   throw InputError(
       path, 0,
       "unknown input extension '" + ext +
-          "' (known: .mtg, .swc, .txt/.csv tree or QSM files, .mat TreeQSM models; or use --input-format)");
+          "' (known: .mtg, .swc, .txt/.csv tree or QSM files, .mat TreeQSM models, .ply/.obj skeleton graphs; or "
+          "use --input-format)");
 }
 
 std::vector<Tree> read_trees(const std::string& path, const ReadOptions& options) {
@@ -73,8 +90,11 @@ std::vector<Tree> read_trees(const std::string& path, const ReadOptions& options
   const InputFormat format =
       options.format == InputFormat::automatic ? detect_input_format(path) : options.format;
   std::vector<Tree> trees;
-  // The binary format reads the file itself; the others take its text.
-  const std::string text = format == InputFormat::treeqsm_mat ? std::string() : detail::read_text_file(path);
+  // .mat files are read by matio from the file, PLY from its bytes (it may be binary); the
+  // others take its text.
+  std::string text;
+  if (format == InputFormat::ply_graph) text = read_bytes(path);
+  else if (format != InputFormat::treeqsm_mat) text = detail::read_text_file(path);
   switch (format) {
     case InputFormat::mtg: trees = read_mtg(text, path, options); break;
     case InputFormat::swc: trees = read_swc(text, path, options); break;
@@ -82,6 +102,8 @@ std::vector<Tree> read_trees(const std::string& path, const ReadOptions& options
     case InputFormat::treeqsm_txt: trees = read_treeqsm_txt(text, path, options); break;
     case InputFormat::qsm_csv: trees = read_qsm_csv(text, path, options); break;
     case InputFormat::treeqsm_mat: trees = read_treeqsm_mat(path, options); break;
+    case InputFormat::ply_graph: trees = read_ply_graph(text, path, options); break;
+    case InputFormat::obj_graph: trees = read_obj_graph(text, path, options); break;
     case InputFormat::automatic: AM_ASSERT(false, "format not resolved");
   }
   if (trees.empty()) throw InputError(path, 0, "no tree found");

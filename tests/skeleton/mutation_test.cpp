@@ -7,7 +7,8 @@
 // starts with the file's path. Any other exception, a crash, or a hang is a reader bug.
 //
 // Besides the real files, a synthetic tree written by arbormesh's own SWC, MTG and treetools
-// writers is mutated (the data has no SWC file), so is the project's own aRchi QSM table
+// writers, and as PLY (ASCII and binary) and OBJ skeleton graphs, is mutated (the data has no
+// SWC or graph file), so is the project's own aRchi QSM table
 // (tests/data/archi_qsm.csv), and one chain 200,000 nodes deep is read in every format (a
 // reader that recurses per level would overflow the stack).
 //
@@ -754,6 +755,8 @@ std::vector<Tree> read_direct(InputFormat format, const std::string& text, const
     case InputFormat::treetools: return read_treetools(text, path, options);
     case InputFormat::treeqsm_txt: return read_treeqsm_txt(text, path, options);
     case InputFormat::qsm_csv: return read_qsm_csv(text, path, options);
+    case InputFormat::ply_graph: return read_ply_graph(text, path, options);
+    case InputFormat::obj_graph: return read_obj_graph(text, path, options);
     case InputFormat::treeqsm_mat:  // binary: run_mutations always sends it through a file
     case InputFormat::automatic: break;
   }
@@ -1000,6 +1003,56 @@ Tree synthetic_tree(int n, std::uint64_t seed) {
   return t;
 }
 
+/// `tree` as a skeleton graph, the way skeletonization tools write one: "ply" (ASCII), "ply-le"
+/// and "ply-be" (binary, double coordinates, float radius, int edge pairs) or "obj"
+/// (`v x y z r`, one `l` per edge).
+std::string write_graph(const Tree& tree, const std::string& kind) {
+  std::ostringstream out;
+  out.precision(17);
+  const std::size_t n = tree.nodes.size();
+  if (kind == "obj") {
+    out << "# skeleton graph\n";
+    for (const Node& v : tree.nodes)
+      out << "v " << v.position.x() << " " << v.position.y() << " " << v.position.z() << " " << v.radius << "\n";
+    for (std::size_t i = 0; i < n; ++i)
+      if (tree.nodes[i].parent >= 0) out << "l " << tree.nodes[i].parent + 1 << " " << i + 1 << "\n";
+    return out.str();
+  }
+  const bool binary = kind != "ply", little = kind == "ply-le";
+  out << "ply\nformat " << (binary ? (little ? "binary_little_endian" : "binary_big_endian") : "ascii")
+      << " 1.0\ncomment skeleton graph\nelement vertex " << n
+      << "\nproperty double x\nproperty double y\nproperty double z\nproperty float radius\n"
+      << "element edge " << (n - 1) << "\nproperty int vertex1\nproperty int vertex2\nend_header\n";
+  std::string body;
+  auto put = [&](const void* p, std::size_t size) {
+    unsigned char b[8];
+    std::memcpy(b, p, size);
+    if (!little)
+      for (std::size_t k = 0; k < size / 2; ++k) std::swap(b[k], b[size - 1 - k]);  // x86-64, aarch64: LE
+    body.append(reinterpret_cast<const char*>(b), size);
+  };
+  for (const Node& v : tree.nodes) {
+    if (!binary) {
+      out << v.position.x() << " " << v.position.y() << " " << v.position.z() << " " << v.radius << "\n";
+      continue;
+    }
+    for (int k = 0; k < 3; ++k) put(&v.position[k], 8);
+    const float r = static_cast<float>(v.radius);
+    put(&r, 4);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int32_t a = tree.nodes[i].parent, b = static_cast<std::int32_t>(i);
+    if (a < 0) continue;
+    if (!binary) {
+      out << a << " " << b << "\n";
+      continue;
+    }
+    put(&a, 4);
+    put(&b, 4);
+  }
+  return out.str() + body;
+}
+
 struct GeneratedBase {
   std::string name;  ///< e.g. "generated/tree.swc"
   InputFormat format;
@@ -1014,6 +1067,8 @@ TEST_P(MutationGenerated, CleanErrorOrValidTree) {
   switch (base.format) {
     case InputFormat::swc: write_swc(out, tree); break;
     case InputFormat::mtg: write_mtg(out, tree); break;
+    case InputFormat::ply_graph: out << write_graph(tree, "ply"); break;
+    case InputFormat::obj_graph: out << write_graph(tree, "obj"); break;
     default: write_treetools(out, {tree}); break;
   }
   const std::string path =
@@ -1027,11 +1082,17 @@ TEST_P(MutationGenerated, CleanErrorOrValidTree) {
 INSTANTIATE_TEST_SUITE_P(Written, MutationGenerated,
                          ::testing::Values(GeneratedBase{"generated/tree.swc", InputFormat::swc},
                                            GeneratedBase{"generated/tree.mtg", InputFormat::mtg},
-                                           GeneratedBase{"generated/tree.txt", InputFormat::treetools}),
+                                           GeneratedBase{"generated/tree.txt", InputFormat::treetools},
+                                           GeneratedBase{"generated/tree.ply", InputFormat::ply_graph},
+                                           GeneratedBase{"generated/tree.obj", InputFormat::obj_graph}),
                          [](const ::testing::TestParamInfo<GeneratedBase>& info) {
-                           return std::string(info.param.format == InputFormat::swc   ? "swc"
-                                              : info.param.format == InputFormat::mtg ? "mtg"
-                                                                                      : "treetools");
+                           switch (info.param.format) {
+                             case InputFormat::swc: return std::string("swc");
+                             case InputFormat::mtg: return std::string("mtg");
+                             case InputFormat::ply_graph: return std::string("ply");
+                             case InputFormat::obj_graph: return std::string("obj");
+                             default: return std::string("treetools");
+                           }
                          });
 
 // The project's own small QSM table in aRchi's columns.
@@ -1198,6 +1259,22 @@ TEST(MutationMat, WrittenFiles) {
   EXPECT_EQ(summary.failures, 0);
 }
 
+// Binary PLY skeleton graphs of both byte orders: cuts, bit flips and overwritten words (the
+// header's counts and the edges' indices among them).
+TEST(MutationPly, BinaryGraphs) {
+  const Tree tree = synthetic_tree(300, 7);
+  RunSummary summary;
+  for (const std::string kind : {"ply-le", "ply-be"}) {
+    const std::string bytes = write_graph(tree, kind);
+    const int n = binary_mutations() / 2;
+    run_binary_mutations("written/graph_" + kind + ".ply", bytes, n, std::min<int>(n / 4, static_cast<int>(bytes.size())),
+                         summary);
+  }
+  print_summary("written binary .ply graphs", summary);
+  EXPECT_GT(summary.trees, 0);
+  EXPECT_EQ(summary.failures, 0);
+}
+
 // A chain hundreds of thousands of nodes deep, in every format: a reader (or validation) that
 // recurses once per level overflows the stack on it. ARBORMESH_DEEP_CHAIN sets the depth.
 class MutationDeepChain : public ::testing::TestWithParam<std::string> {};
@@ -1235,6 +1312,8 @@ TEST_P(MutationDeepChain, ReadsOrFailsCleanly) {
       chain.root = 0;
       if (ext == ".swc") write_swc(out, chain);
       else if (ext == ".mtg") write_mtg(out, chain);
+      else if (ext == ".ply") out << write_graph(chain, "ply");
+      else if (ext == ".obj") out << write_graph(chain, "obj");
       else write_treetools(out, {chain});
     }
   }
@@ -1252,7 +1331,7 @@ TEST_P(MutationDeepChain, ReadsOrFailsCleanly) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Formats, MutationDeepChain,
-                         ::testing::Values(".swc", ".mtg", ".txt", ".qsm.csv", ".treeqsm.txt"),
+                         ::testing::Values(".swc", ".mtg", ".txt", ".qsm.csv", ".treeqsm.txt", ".ply", ".obj"),
                          [](const ::testing::TestParamInfo<std::string>& info) {
                            std::string n;
                            for (char c : info.param) if (std::isalnum(static_cast<unsigned char>(c))) n += c;

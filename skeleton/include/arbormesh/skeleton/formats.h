@@ -46,6 +46,30 @@ std::vector<Tree> read_qsm_csv(const std::string& text, const std::string& path,
 ///         `FILE: OptQSM.cylinder.radius(17) must be a positive number, found -0.1`)
 std::vector<Tree> read_treeqsm_mat(const std::string& path, const ReadOptions& options);
 
+/// Skeleton graph as a PLY file (ASCII, binary little or big endian; pass the file's bytes):
+/// `element vertex` with x, y, z and a radius (`radius`, `r`, `radii`; or `diameter`, `width`
+/// as twice the radius; or the property ReadOptions::radius_feature / diameter_feature names),
+/// `element edge` with `vertex1 vertex2` (also `v1 v2`, or a `vertex_indices` list, a longer
+/// list being a polyline). Without vertex radii, a radius on the edges is used: each vertex
+/// takes its edge to the parent's, the root its thickest edge's. Other scalar vertex
+/// properties are kept as attributes.
+/// The graph becomes trees: one per connected component, the largest (most vertices) first;
+/// the root is the component's lowest vertex (smallest z) of degree 1; parents by a
+/// breadth-first walk from it. Vertices on no edge are left out and an edge given twice kept
+/// once, both with a warning.
+/// @throws InputError for a cycle (naming two of its vertices and the edge that closes it), a
+///         self-loop, missing radii (saying which property is needed), a point cloud (no
+///         edges: the point-cloud front end is the way for those) or a surface mesh
+std::vector<Tree> read_ply_graph(const std::string& bytes, const std::string& path, const ReadOptions& options);
+
+/// Skeleton graph as an OBJ line set: `v x y z radius` (the 4th value is the radius; a vertex
+/// line of 3 values has none, 6 or 7 are colours) and `l a b [c ...]` polylines (1-based,
+/// negative indices relative, `a/t` texture indices ignored, `\` continues a line). Faces are
+/// ignored with a warning; a file of faces only is refused as a surface mesh. Trees as
+/// read_ply_graph; vertex labels are OBJ's 1-based indices.
+/// @throws InputError as read_ply_graph, naming the line
+std::vector<Tree> read_obj_graph(const std::string& text, const std::string& path, const ReadOptions& options);
+
 /// Writers. Each writes the tree in its unit and records it in a `# unit: <name>` comment.
 void write_swc(std::ostream& out, const Tree& tree);
 void write_treetools(std::ostream& out, const std::vector<Tree>& trees);

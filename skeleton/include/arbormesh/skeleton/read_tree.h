@@ -10,14 +10,16 @@
 
 namespace arbormesh::skeleton {
 
-enum class InputFormat { automatic, mtg, swc, treetools, treeqsm_txt, qsm_csv, treeqsm_mat };
+enum class InputFormat { automatic, mtg, swc, treetools, treeqsm_txt, qsm_csv, treeqsm_mat, ply_graph, obj_graph };
 
 /// Options shared by all readers.
 struct ReadOptions {
   InputFormat format = InputFormat::automatic;
-  /// MTG: feature holding the radius (overrides the usual names). Empty = search the usual ones.
+  /// MTG: feature holding the radius (overrides the usual names); PLY graphs: the vertex or
+  /// edge property. Empty = search the usual ones.
   std::string radius_feature;
-  /// MTG: feature holding a diameter (used as a top diameter). Empty = search the usual ones.
+  /// MTG: feature holding a diameter (used as a top diameter); PLY graphs: the property.
+  /// Empty = search the usual ones.
   std::string diameter_feature;
   /// Unit the file's coordinates are in ("" = as the file or its .drf says, else undeclared).
   std::string length_unit;
@@ -28,10 +30,11 @@ struct ReadOptions {
   bool merge_coincident = true;
 };
 
-/// Parses a format name ("mtg", "swc", "treetools", "treeqsm", "qsm-csv", "treeqsm-mat").
+/// Parses a format name ("mtg", "swc", "treetools", "treeqsm", "qsm-csv", "treeqsm-mat", "ply",
+/// "obj").
 /// @throws InputError for an unknown name
 InputFormat parse_input_format(const std::string& name);
-/// Guesses the format of `path` from its extension (.mtg, .swc, .mat) and, for .txt/.csv, its
+/// Guesses the format of `path` from its extension (.mtg, .swc, .mat, .ply, .obj) and, for .txt/.csv, its
 /// first lines.
 /// @throws InputError when it cannot tell
 InputFormat detect_input_format(const std::string& path);
