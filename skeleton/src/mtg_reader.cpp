@@ -835,6 +835,7 @@ class GeometryBuilder {
     resolve_cross_scale_parents(m_);
     locate();
     choose_size_features();
+    choose_classes();
     const DressingUnits units = read_dressing(path_);
     size_factor_ = units.length_unit / units.diameter_unit;
     if (!units.file.empty() && size_factor_ != 1.0)
@@ -844,6 +845,30 @@ class GeometryBuilder {
     read_sizes();
     interpolate_radii();
     return make_trees();
+  }
+
+  std::vector<MtgClassSummary> summary() {
+    link_components_of_connected_complexes(m_, path_);
+    resolve_cross_scale_parents(m_);
+    locate();
+    choose_size_features();
+    const std::vector<char> located = located_;  // choose_classes unlocates what it leaves out
+    choose_classes();
+    std::vector<MtgClassSummary> out(m_.classes.size());
+    for (std::size_t c = 0; c < out.size(); ++c) {
+      out[c].symbol = m_.classes[c].symbol;
+      out[c].scale = m_.classes[c].scale;
+      out[c].left_out = left_out_[c] != 0;
+    }
+    for (std::size_t e = 1; e < m_.entities.size(); ++e) {
+      const int c = m_.entities[e].cls;
+      if (c < 0) continue;
+      MtgClassSummary& k = out[static_cast<std::size_t>(c)];
+      ++k.entities;
+      k.with_coordinates += located[e] != 0;
+      k.with_diameter += has_size(static_cast<int>(e));
+    }
+    return out;
   }
 
  private:
@@ -998,6 +1023,109 @@ class GeometryBuilder {
     }
   }
 
+  /// Whether entity `e` has a value of the size feature(s) in use.
+  bool has_size(int e) const {
+    return (size_.top >= 0 && !m_.value(e, size_.top).empty()) ||
+           (size_.bottom >= 0 && !m_.value(e, size_.bottom).empty());
+  }
+
+  int class_index(const std::string& symbol, const char* option) const {
+    const auto it = m_.class_of.find(symbol);
+    if (it == m_.class_of.end()) {
+      std::vector<std::string> known;
+      for (const ClassInfo& c : m_.classes) known.push_back(c.symbol);
+      fail(0, std::string(option) + " " + in_quotes(symbol) + " is not a class of this file (classes: " +
+                  (known.empty() ? "none" : join(known)) + ")");
+    }
+    return it->second;
+  }
+
+  /// Which entities are left out (ReadOptions::symbols, drop_symbols, or classes without
+  /// diameters beside classes with them): excluded_ per entity, with what hangs on them.
+  void choose_classes() {
+    const std::size_t nc = m_.classes.size(), n = m_.entities.size();
+    std::vector<char> keep(nc, 0), drop(nc, 0);
+    for (const std::string& s : options_.symbols) keep[static_cast<std::size_t>(class_index(s, "--symbols"))] = 1;
+    for (const std::string& s : options_.drop_symbols) {
+      const auto c = static_cast<std::size_t>(class_index(s, "--drop-symbols"));
+      if (keep[c]) fail(0, "class " + in_quotes(s) + " is in both --symbols and --drop-symbols");
+      drop[c] = 1;
+    }
+    left_out_.assign(nc, 0);
+    excluded_.assign(n, 0);
+    // The class of an entity or of one of its complexes is in the list.
+    auto in_list = [&](std::size_t e, const std::vector<char>& list) {
+      for (int x = static_cast<int>(e); x > 0; x = ent(x).complex)
+        if (ent(x).cls >= 0 && list[static_cast<std::size_t>(ent(x).cls)]) return true;
+      return false;
+    };
+    std::vector<char> automatic(nc, 0);
+    std::vector<char> sized_below(n, 0);
+    const bool by_options = !options_.symbols.empty() || !options_.drop_symbols.empty();
+    std::vector<std::size_t> count(nc, 0);
+    if (!by_options) {
+      // Organs without measurements beside measured stems: leaves, flowers, petioles.
+      std::vector<std::size_t> sized(nc, 0);
+      for (std::size_t e = 1; e < n; ++e) {
+        const Entity& x = m_.entities[e];
+        if (x.scale != scale_ || x.cls < 0) continue;
+        ++count[static_cast<std::size_t>(x.cls)];
+        if (has_size(static_cast<int>(e))) {
+          ++sized[static_cast<std::size_t>(x.cls)];
+          sized_below[e] = 1;
+        }
+      }
+      bool any = false;
+      for (std::size_t c = 0; c < nc; ++c) any = any || sized[c] > 0;
+      for (std::size_t c = 0; c < nc; ++c) automatic[c] = any && count[c] > 0 && sized[c] == 0;
+      // Parents come before their children: one backward pass marks what bears a measured entity.
+      for (std::size_t e = n; e-- > 1;)
+        if (sized_below[e] && ent(static_cast<int>(e)).parent > 0)
+          sized_below[static_cast<std::size_t>(ent(static_cast<int>(e)).parent)] = 1;
+    }
+    std::vector<std::size_t> left(nc, 0);
+    std::size_t hanging = 0;
+    for (std::size_t e = 1; e < n; ++e) {
+      const Entity& x = m_.entities[e];
+      if (x.scale != scale_) continue;
+      bool out = false;
+      if (by_options)
+        out = (!options_.symbols.empty() && !in_list(e, keep)) || in_list(e, drop);
+      else
+        out = x.cls >= 0 && automatic[static_cast<std::size_t>(x.cls)] && !sized_below[e];
+      if (out && x.cls >= 0) ++left[static_cast<std::size_t>(x.cls)];
+      if (!out && x.parent > 0 && excluded_[static_cast<std::size_t>(x.parent)]) {
+        out = true;
+        ++hanging;
+      }
+      excluded_[e] = out;
+      if (out) located_[e] = 0;
+    }
+    std::vector<std::string> names, kept;
+    for (std::size_t c = 0; c < nc; ++c) {
+      if (left[c] > 0 && m_.classes[c].scale == scale_) left_out_[c] = 1;
+      if (automatic[c] && left[c] > 0) names.push_back(m_.classes[c].symbol + " (" + std::to_string(left[c]) + ")");
+      else if (!automatic[c] && count[c] > 0) kept.push_back(m_.classes[c].symbol);
+    }
+    if (!names.empty()) {
+      std::vector<std::string> all = kept;
+      for (std::size_t c = 0; c < nc; ++c)
+        if (automatic[c] && left[c] > 0) all.push_back(m_.classes[c].symbol);
+      warn("entities of class(es) " + join(names) + " at scale " + std::to_string(scale_) +
+           " carry no diameter while " + join(kept) + " do: left out" +
+           (hanging ? " with the " + std::to_string(hanging) + " entities that hang on them" : std::string()) +
+           "; to keep them (their radii interpolated from their neighbours'), give --symbols " +
+           join(all, ","));
+    } else if (by_options && hanging > 0) {
+      warn(std::to_string(hanging) + " entities left out because they hang on entities of the classes left out");
+    }
+    std::size_t remaining = 0;
+    for (std::size_t e = 1; e < n; ++e) remaining += m_.entities[e].scale == scale_ && located_[e];
+    if (remaining == 0)
+      fail(0, "no entity with coordinates is left at scale " + std::to_string(scale_) +
+                  " after --symbols/--drop-symbols: " + inventory());
+  }
+
   /// Nodes are the entities at the geometric scale with coordinates. One without coordinates
   /// lying on an axis between two located ones (agraf: `^/E1<<E5` with values on E5 only) is
   /// placed evenly between them by entity count, so branches it bears start at the right place.
@@ -1008,7 +1136,7 @@ class GeometryBuilder {
     std::vector<int> up(n, -1), up_steps(n, 0), down(n, -1), down_steps(n, 0);
     for (std::size_t e = 1; e < n; ++e) {
       const Entity& x = m_.entities[e];
-      if (x.scale != scale_) continue;
+      if (x.scale != scale_ || excluded_[e]) continue;
       if (x.parent < 0) {
         // PlantFrame's origin: the first entities of a plant (agraf: E1..E34 of the trunk,
         // located only at E35) start from the nearest complex with coordinates (U94 at 0,0,0).
@@ -1032,7 +1160,7 @@ class GeometryBuilder {
     }
     for (std::size_t e = n; e-- > 1;) {
       const Entity& x = m_.entities[e];
-      if (x.scale != scale_ || x.successor < 0) continue;
+      if (x.scale != scale_ || x.successor < 0 || excluded_[e]) continue;
       const auto s = static_cast<std::size_t>(x.successor);
       if (located_[s]) {
         down[e] = x.successor;
@@ -1048,7 +1176,7 @@ class GeometryBuilder {
     std::size_t interpolated = 0, dropped = 0;
     for (std::size_t e = 1; e < n; ++e) {
       const Entity& x = m_.entities[e];
-      if (x.scale != scale_) continue;
+      if (x.scale != scale_ || excluded_[e]) continue;
       const bool inside = !located_[e] && up[e] >= 0 && down[e] >= 0;
       const int p = x.parent;
       const int anchor = p < 0 ? -1 : kept_anchor[static_cast<std::size_t>(p)];
@@ -1389,6 +1517,8 @@ class GeometryBuilder {
   SizeFeatures size_;
   double size_factor_ = 1.0;
   std::vector<int> node_of_;
+  std::vector<char> excluded_;  ///< per entity: left out by class (choose_classes)
+  std::vector<char> left_out_;  ///< per class: some of its entities left out
   std::vector<NodeInfo> nodes_;
   std::vector<int> plant_;
   long nonpositive_ = 0;
@@ -1400,6 +1530,12 @@ class GeometryBuilder {
 std::vector<Tree> read_mtg(const std::string& text, const std::string& path, const ReadOptions& options) {
   Model model = Parser(text, path).parse();
   return GeometryBuilder(model, path, options).build();
+}
+
+std::vector<MtgClassSummary> summarize_mtg_classes(const std::string& text, const std::string& path,
+                                                   const ReadOptions& options) {
+  Model model = Parser(text, path).parse();
+  return GeometryBuilder(model, path, options).summary();
 }
 
 }  // namespace arbormesh::skeleton

@@ -84,6 +84,14 @@ InputFormat detect_input_format(const std::string& path) {
           "use --input-format)");
 }
 
+std::vector<MtgClassSummary> summarize_entity_classes(const std::string& path, const ReadOptions& options) {
+  if (!std::filesystem::exists(path)) throw InputError(path, 0, "no such file");
+  const InputFormat format =
+      options.format == InputFormat::automatic ? detect_input_format(path) : options.format;
+  if (format != InputFormat::mtg) return {};
+  return summarize_mtg_classes(detail::read_text_file(path), path, options);
+}
+
 std::vector<Tree> read_trees(const std::string& path, const ReadOptions& options) {
   if (!std::filesystem::exists(path)) throw InputError(path, 0, "no such file");
   if (std::filesystem::is_directory(path)) throw InputError(path, 0, "is a directory, not a file");

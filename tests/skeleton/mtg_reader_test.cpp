@@ -931,5 +931,96 @@ TEST(MtgRealFiles, EveryFileLoadsOrIsRejectedCleanly) {
   EXPECT_EQ(seen, expected.size());
 }
 
+// A rose-like plant: stems E with Diameter, leaflets L and flowers F at the same scale without
+// (as MTG_IN_THE_WILD.md's files mix leaves, flowers and internodes at one scale). L3 hangs on
+// L1, F1 on the side stem E4, F2 ends the main stem.
+std::string rose() {
+  const std::string h = tabs(
+      "CODE:|FORM-A\n\nCLASSES:\nSYMBOL|SCALE|DECOMPOSITION|INDEXATION|DEFINITION\n$|0|FREE|FREE|IMPLICIT\n"
+      "P|1|FREE|FREE|EXPLICIT\nU|2|FREE|FREE|EXPLICIT\nE|3|FREE|FREE|EXPLICIT\nL|3|FREE|FREE|EXPLICIT\n"
+      "F|3|FREE|FREE|EXPLICIT\n\nDESCRIPTION:\nLEFT|RIGHT|RELTYPE|MAX\n\nFEATURES:\nNAME|TYPE\nXX|REAL\n"
+      "YY|REAL\nZZ|REAL\nDiameter|REAL\n\nMTG:\nENTITY-CODE|||||XX|YY|ZZ|Diameter\n");
+  return h + code(0, "/P1/U1/E1", "0|0|1|8") + code(0, "^<E2", "0|0|2|6") + code(1, "+L1", "0.5|0|2.2|") +
+         code(1, "^<L3", "0.8|0|2.3|") + code(1, "+L2", "-0.5|0|2.2|") + code(0, "^<E3", "0|0|3|4") +
+         code(1, "+E4", "0.5|0|3.5|2") + code(1, "^<F1", "0.7|0|3.8|") + code(0, "^<F2", "0|0|3.6|");
+}
+
+std::size_t count_class(const Tree& t, char symbol) {
+  std::size_t n = 0;
+  for (const Node& node : t.nodes) {
+    const std::string& l = node.source.label;
+    const std::size_t slash = l.rfind('/');
+    n += l.size() > slash + 1 && l[slash + 1] == symbol;
+  }
+  return n;
+}
+
+TEST(MtgOrgans, ClassesWithoutDiametersBesideMeasuredStemsAreLeftOutWithAWarning) {
+  const Tree t = read_one(rose());
+  EXPECT_EQ(t.size(), 4u);
+  EXPECT_EQ(count_class(t, 'E'), 4u);
+  std::string all;
+  for (const auto& w : t.warnings) all += w + "\n";
+  EXPECT_CONTAINS(all, "class(es) L (3), F (2) at scale 3 carry no diameter while E do: left out");
+  EXPECT_CONTAINS(all, "--symbols E,L,F");
+}
+
+TEST(MtgOrgans, SymbolsKeepAndDropSymbolsLeaveOutWithWhatHangsOnThem) {
+  ReadOptions o = no_merge();
+  o.symbols = {"E", "L", "F"};
+  const Tree every = read_one(rose(), o);
+  EXPECT_EQ(every.size(), 9u);
+  for (const Node& n : every.nodes) EXPECT_GT(n.radius, 0.0);
+  o.symbols = {"E"};
+  EXPECT_EQ(read_one(rose(), o).size(), 4u);
+  o.symbols = {"U"};  // a coarser class keeps what it is made of
+  EXPECT_EQ(read_one(rose(), o).size(), 9u);
+  o.symbols.clear();
+  o.drop_symbols = {"F"};
+  const Tree no_flowers = read_one(rose(), o);
+  EXPECT_EQ(no_flowers.size(), 7u);
+  EXPECT_EQ(count_class(no_flowers, 'F'), 0u);
+  o.drop_symbols = {"L"};
+  const Tree no_leaves = read_one(rose(), o);
+  EXPECT_EQ(no_leaves.size(), 6u);
+  EXPECT_EQ(count_class(no_leaves, 'L'), 0u);
+  o.drop_symbols = {"E"};  // everything hangs on E1
+  EXPECT_CONTAINS(input_error([&] { read_mtg(rose(), "rose.mtg", o); }),
+                  "rose.mtg: no entity with coordinates is left at scale 3 after --symbols/--drop-symbols");
+}
+
+TEST(MtgOrgans, UnknownOrContradictorySymbolsAreInputErrors) {
+  ReadOptions o = no_merge();
+  o.symbols = {"X"};
+  EXPECT_CONTAINS(input_error([&] { read_mtg(rose(), "rose.mtg", o); }),
+                  "rose.mtg: --symbols 'X' is not a class of this file (classes: ");
+  o.symbols = {"E"};
+  o.drop_symbols = {"E"};
+  EXPECT_CONTAINS(input_error([&] { read_mtg(rose(), "rose.mtg", o); }), "in both --symbols and --drop-symbols");
+  o.drop_symbols.clear();
+  o.symbols = {"L"};  // leaflets only: coordinates but no diameters
+  EXPECT_CONTAINS(input_error([&] { read_mtg(rose(), "rose.mtg", o); }), "rose.mtg:");
+}
+
+TEST(MtgOrgans, ClassSummaryCountsEntitiesCoordinatesAndDiameters) {
+  const auto classes = summarize_mtg_classes(rose(), "rose.mtg", no_merge());
+  auto find = [&](const std::string& s) {
+    for (const auto& c : classes)
+      if (c.symbol == s) return c;
+    ADD_FAILURE() << "no class " << s;
+    return MtgClassSummary{};
+  };
+  EXPECT_EQ(find("E").entities, 4u);
+  EXPECT_EQ(find("E").with_coordinates, 4u);
+  EXPECT_EQ(find("E").with_diameter, 4u);
+  EXPECT_FALSE(find("E").left_out);
+  EXPECT_EQ(find("L").entities, 3u);
+  EXPECT_EQ(find("L").with_coordinates, 3u);
+  EXPECT_EQ(find("L").with_diameter, 0u);
+  EXPECT_TRUE(find("L").left_out);
+  EXPECT_EQ(find("F").entities, 2u);
+  EXPECT_EQ(find("P").entities, 1u);
+}
+
 }  // namespace
 }  // namespace arbormesh::skeleton

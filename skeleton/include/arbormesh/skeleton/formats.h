@@ -16,10 +16,17 @@ namespace arbormesh::skeleton {
 /// OpenAlea MTG text (FORM-A). One Tree per plant (top-level entity) that carries geometry.
 /// Geometry comes from the finest scale with XX/YY/ZZ (each entity's end point); radius from
 /// ReadOptions::radius_feature / diameter_feature or the usual feature names. Units from a
-/// `.drf` dressing file beside `path` when present.
+/// `.drf` dressing file beside `path` when present. Organs: ReadOptions::symbols and
+/// drop_symbols select entity classes; without them, classes at the geometric scale that never
+/// carry a diameter while others do are left out, with a warning.
 /// @throws InputError for syntax errors and for files without coordinates (saying what the
 ///         file has and what is missing)
 std::vector<Tree> read_mtg(const std::string& text, const std::string& path, const ReadOptions& options);
+
+/// The entity classes of an MTG file with their counts, in CLASSES order (classes without
+/// entities included). Same options and errors as read_mtg up to the choice of features.
+std::vector<MtgClassSummary> summarize_mtg_classes(const std::string& text, const std::string& path,
+                                                   const ReadOptions& options);
 
 /// SWC: `id type x y z radius parent` per line, `#` comments. One Tree per root.
 std::vector<Tree> read_swc(const std::string& text, const std::string& path, const ReadOptions& options);
