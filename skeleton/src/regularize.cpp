@@ -12,6 +12,7 @@
 #include <cstdio>
 
 #include "arbormesh/core/error.h"
+#include "arbormesh/core/log.h"
 #include "tree_edit.h"
 
 namespace arbormesh::skeleton {
@@ -258,6 +259,30 @@ Tree regularize_tree(const Tree& tree, const RegularizeOptions& o, RegularizeRep
     if (rep.da_vinci_joints > 0)
       rep.lines.push_back("da Vinci's rule: scaled the children at " + std::to_string(rep.da_vinci_joints) +
                           " joints (smallest factor " + fmt("%.3g", rep.da_vinci_min_factor) + ")");
+  }
+
+  // A regularization that removes more than a quarter of the tree says so, naming the option
+  // behind each removal: a skeleton this noisy (or options this strict) deserves a look.
+  std::size_t kept = 0;
+  for (const char a : g.alive) kept += a != 0;
+  const std::size_t removed = n - kept;
+  if (removed * 4 > n) {
+    std::vector<std::string> why;
+    auto add = [&](std::size_t count, const std::string& option) {
+      if (count > 0) why.push_back(std::to_string(count) + " by " + option);
+    };
+    add(rep.pruned_twig_nodes, "--min-radius " + fmt("%g", o.min_radius));
+    add(rep.merged_nodes, "--merge-fraction " + fmt("%g", o.merge_fraction));
+    add(rep.pruned_joint_nodes, "--max-joint-angle " + fmt("%g", o.max_joint_angle_deg));
+    add(rep.smoothed_bends, "--max-bend " + fmt("%g", o.max_bend_deg));
+    std::string list;
+    for (std::size_t k = 0; k < why.size(); ++k) list += (k == 0 ? "" : ", ") + why[k];
+    const std::string line = "regularization removed " + std::to_string(removed) + " of " + std::to_string(n) +
+                             " nodes (" + fmt("%.0f", 100.0 * static_cast<double>(removed) / static_cast<double>(n)) +
+                             "%, more than a quarter): " + list +
+                             "; loosen those options, or give --no-regularize, to keep more";
+    rep.lines.push_back("warning: " + line);
+    core::log_warning("skeleton", (tree.name.empty() ? std::string() : tree.name + ": ") + line);
   }
 
   // Compact: surviving nodes in input order.

@@ -85,8 +85,44 @@ TEST(Regularize, ZigZagsAreSmoothedAway) {
   EXPECT_LE(max_chain_turn(out), 100.0);
   EXPECT_GT(rep.smoothed_bends, 0u);
   EXPECT_EQ(out.nodes.size(), t.nodes.size() - rep.smoothed_bends);
-  ASSERT_EQ(rep.lines.size(), 1u);
+  ASSERT_GE(rep.lines.size(), 1u);  // and the warning below when more than a quarter went
   EXPECT_NE(rep.lines[0].find("turned by more than 100"), std::string::npos) << rep.lines[0];
+}
+
+// Removing more than a quarter of the nodes is a warning naming the option behind each removal;
+// a quarter or less is not.
+TEST(Regularize, RemovingMoreThanAQuarterIsAWarningNamingTheOptions) {
+  Sketch s;
+  const auto r = s.add(-1, {0, 0, 0}, 0.2);
+  const auto j = s.add(r, {0, 0, 1}, 0.2);
+  const auto close = s.add(j, {0, 0, 1.01}, 0.2);  // merged: 0.01 < 0.25 x 0.2
+  s.add(s.add(close, {0, 0, 2}, 0.15), {0, 0, 3}, 0.15);
+  const auto twig = s.add(j, {0.5, 0, 1.5}, 0.01);
+  s.add(s.add(twig, {0.8, 0, 1.8}, 0.01), {1.0, 0.2, 2.0}, 0.008);
+  const auto t = s.build();  // 8 nodes
+  RegularizeOptions o = all_off();
+  o.min_radius = 0.02;
+  o.merge_fraction = 0.25;
+  RegularizeReport rep;
+  const auto out = skeleton::regularize_tree(t, o, &rep);
+  EXPECT_EQ(out.nodes.size(), 4u);
+  ASSERT_FALSE(rep.lines.empty());
+  const std::string& w = rep.lines.back();
+  EXPECT_EQ(w.rfind("warning: regularization removed 4 of 8 nodes (50%, more than a quarter): ", 0), 0u) << w;
+  EXPECT_NE(w.find("3 by --min-radius 0.02"), std::string::npos) << w;
+  EXPECT_NE(w.find("1 by --merge-fraction 0.25"), std::string::npos) << w;
+  EXPECT_NE(w.find("--no-regularize"), std::string::npos) << w;
+
+  // One of four nodes merged: a quarter, no warning.
+  Sketch q;
+  const auto a = q.add(q.add(-1, {0, 0, 0}, 0.2), {0, 0, 1}, 0.2);
+  q.add(q.add(a, {0, 0, 1.01}, 0.2), {0, 0, 2}, 0.2);
+  RegularizeOptions m = all_off();
+  m.merge_fraction = 0.25;
+  RegularizeReport quarter;
+  skeleton::regularize_tree(q.build(), m, &quarter);
+  ASSERT_EQ(quarter.lines.size(), 1u);
+  EXPECT_EQ(quarter.lines[0].find("warning"), std::string::npos) << quarter.lines[0];
 }
 
 TEST(Regularize, ThinTwigsArePrunedWithWhatTheyCarry) {
