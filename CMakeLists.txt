@@ -11,6 +11,9 @@ option(ARBORMESH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSani
 set(ARBORMESH_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Folder of the real public input files used by tests")
 
+# The static libraries go into the Python package's shared module too.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
 list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
 include(ArbormeshTarget)
 
@@ -24,7 +27,38 @@ add_subdirectory(joints)
 add_subdirectory(branches)
 add_subdirectory(quadpatch)
 add_subdirectory(volume)
+add_subdirectory(pipeline)
 add_subdirectory(app)
+
+# The Python package (pybind11 from Debian's python3-pybind11), on wherever pybind11 is found;
+# built for Debian's python3 (numpy, meshio and gmsh come from Debian packages).
+if(EXISTS /usr/bin/python3 AND NOT PYTHON_EXECUTABLE)
+  set(PYTHON_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python the package is built for")
+endif()
+find_package(pybind11 CONFIG QUIET)
+option(ARBORMESH_PYTHON "Build the arbormesh Python package" ${pybind11_FOUND})
+if(ARBORMESH_PYTHON)
+  add_subdirectory(python)
+endif()
+
+# cmake --install: headers, the static libraries, the command line and a CMake package
+# (find_package(arbormesh), target arbormesh::pipeline).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set(arbormesh_libraries core skeleton joints branches volume pipeline)
+foreach(m IN LISTS arbormesh_libraries)
+  set_target_properties(arbormesh_${m} PROPERTIES EXPORT_NAME ${m})
+  install(TARGETS arbormesh_${m} EXPORT arbormeshTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY ${m}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+endforeach()
+install(TARGETS arbormesh RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+set(arbormesh_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/arbormesh)
+install(EXPORT arbormeshTargets NAMESPACE arbormesh:: DESTINATION ${arbormesh_cmake_dir})
+configure_package_config_file(cmake/arbormeshConfig.cmake.in ${CMAKE_BINARY_DIR}/arbormeshConfig.cmake
+                              INSTALL_DESTINATION ${arbormesh_cmake_dir})
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/arbormeshConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/arbormeshConfig.cmake ${CMAKE_BINARY_DIR}/arbormeshConfigVersion.cmake
+              cmake/ArbormeshImportedLibraries.cmake DESTINATION ${arbormesh_cmake_dir})
 
 # Benchmark programs (bench/*.sh run them; each is listed in its own .cmake file).
 if(EXISTS ${PROJECT_SOURCE_DIR}/bench/joints.cmake)

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "arbormesh/skeleton/read_tree.h"
 #include "arbormesh/skeleton/tree.h"
 #include "commands.h"
 #include "input_options.h"
@@ -34,8 +35,39 @@ nlohmann::json stats_json(const skeleton::Tree& t) {
           {"warnings", t.warnings}};
 }
 
-void print_text(std::ostream& out, const std::string& path, const std::vector<skeleton::Tree>& trees) {
+/// The MTG entity classes of the input (none for other formats), read with the same options.
+std::vector<skeleton::MtgClassSummary> entity_classes(const InputOptions& o) {
+  skeleton::ReadOptions ro;
+  if (!o.input_format.empty()) ro.format = skeleton::parse_input_format(o.input_format);
+  ro.radius_feature = o.radius_feature;
+  ro.diameter_feature = o.diameter_feature;
+  ro.symbols = o.symbols;
+  ro.drop_symbols = o.drop_symbols;
+  return skeleton::summarize_entity_classes(o.path, ro);
+}
+
+nlohmann::json classes_json(const std::vector<skeleton::MtgClassSummary>& classes) {
+  nlohmann::json j = nlohmann::json::array();
+  for (const auto& c : classes)
+    j.push_back({{"symbol", c.symbol},
+                 {"scale", c.scale},
+                 {"entities", c.entities},
+                 {"with_coordinates", c.with_coordinates},
+                 {"with_diameter", c.with_diameter},
+                 {"left_out", c.left_out}});
+  return j;
+}
+
+void print_text(std::ostream& out, const std::string& path, const std::vector<skeleton::Tree>& trees,
+                const std::vector<skeleton::MtgClassSummary>& classes) {
   out << path << ": " << trees.size() << (trees.size() == 1 ? " tree\n" : " trees\n");
+  if (!classes.empty()) {
+    out << "entity classes (symbol, scale: entities, with coordinates, with diameters):\n";
+    for (const auto& c : classes)
+      out << "  " << std::left << std::setw(6) << c.symbol << std::right << " scale " << c.scale << ": "
+          << c.entities << " entities, " << c.with_coordinates << " with coordinates, " << c.with_diameter
+          << " with diameters" << (c.left_out ? " (left out)" : "") << "\n";
+  }
   for (std::size_t k = 0; k < trees.size(); ++k) {
     const auto& t = trees[k];
     const auto s = skeleton::compute_stats(t);
@@ -65,24 +97,29 @@ CommandRunner add_check_command(CLI::App& app) {
   add_input_options(*cmd, opts->input);
   cmd->add_flag("--json", opts->json,
                 "Print one JSON object {\"trees\": [{\"nodes\", \"joints\", \"branches\", \"tips\", "
-                "\"max_children\", \"height\", \"bbox\", \"radius\", \"length\", \"warnings\"}]}");
+                "\"max_children\", \"height\", \"bbox\", \"radius\", \"length\", \"warnings\"}]}, with \"classes\": "
+                "[{\"symbol\", \"scale\", \"entities\", \"with_coordinates\", \"with_diameter\", \"left_out\"}] "
+                "for an MTG file");
   cmd->footer(
       "Lengths are in the file's units unless a unit option is given.\n"
       "Examples:\n"
       "  arbormesh check walnut.mtg\n"
       "  arbormesh check agraf.mtg --json\n"
+      "  arbormesh check rose.mtg --symbols E,L   # keep stems and leaflets, leave out the rest\n"
       "  arbormesh check tree.mtg --length-unit cm --radius-unit mm --to-unit m");
   return [cmd, opts]() {
     if (!cmd->parsed()) return -1;
     const auto trees = load_trees(opts->input);
+    const auto classes = entity_classes(opts->input);
     if (opts->json) {
       nlohmann::json j;
       j["file"] = opts->input.path;
+      if (!classes.empty()) j["classes"] = classes_json(classes);
       j["trees"] = nlohmann::json::array();
       for (const auto& t : trees) j["trees"].push_back(stats_json(t));
       std::cout << j.dump(2) << "\n";
     } else {
-      print_text(std::cout, opts->input.path, trees);
+      print_text(std::cout, opts->input.path, trees, classes);
     }
     return 0;
   };

@@ -1,6 +1,5 @@
 #include "input_options.h"
 
-#include "arbormesh/core/error.h"
 #include "arbormesh/core/units.h"
 
 namespace arbormesh::app {
@@ -24,6 +23,17 @@ void add_input_options(CLI::App& cmd, InputOptions& o) {
                  "MTG feature (or PLY graph property) that holds the top diameter (default: TopDia, "
                  "topdiameter, Diameter, ...)")
       ->group(group);
+  cmd.add_option("--symbols", o.symbols,
+                 "MTG: keep only entities of these classes (e.g. --symbols E,B), or inside complexes of them, "
+                 "leaving out the others with what hangs on them. Default: every class, except that classes "
+                 "never carrying a diameter beside classes that do (leaves, flowers) are left out with a warning")
+      ->delimiter(',')
+      ->group(group);
+  cmd.add_option("--drop-symbols", o.drop_symbols,
+                 "MTG: leave out entities of these classes (e.g. --drop-symbols F,L) with everything that hangs "
+                 "on them")
+      ->delimiter(',')
+      ->group(group);
   cmd.add_option("--length-unit", o.length_unit,
                  std::string("Unit the file's coordinates are in (") + core::known_units_help() +
                      "; default: as the file or its .drf says, else undeclared)")
@@ -39,36 +49,6 @@ void add_input_options(CLI::App& cmd, InputOptions& o) {
                  "named with _<K> before the extension")
       ->check(CLI::NonNegativeNumber)
       ->group(group);
-}
-
-std::vector<skeleton::Tree> load_trees(const InputOptions& o) {
-  skeleton::ReadOptions ro;
-  if (!o.input_format.empty()) ro.format = skeleton::parse_input_format(o.input_format);
-  ro.radius_feature = o.radius_feature;
-  ro.diameter_feature = o.diameter_feature;
-  ro.length_unit = o.length_unit;
-  ro.radius_unit = o.radius_unit;
-  std::vector<skeleton::Tree> trees = skeleton::read_trees(o.path, ro);
-  if (o.tree >= 0) {
-    if (static_cast<std::size_t>(o.tree) >= trees.size())
-      throw core::InputError(o.path, 0,
-                             "--tree " + std::to_string(o.tree) + ": the file holds " +
-                                 std::to_string(trees.size()) + " tree(s), numbered from 0");
-    skeleton::Tree one = std::move(trees[static_cast<std::size_t>(o.tree)]);
-    trees.clear();
-    trees.push_back(std::move(one));
-  }
-  if (!o.to_unit.empty()) {
-    for (auto& t : trees) {
-      if (t.unit.empty())
-        throw core::InputError(o.path, 0,
-                               "--to-unit " + o.to_unit +
-                                   ": the file does not say which unit it is in; give --length-unit");
-      const double f = core::unit_conversion_factor(t.unit, o.to_unit);
-      skeleton::scale_tree(t, f, f, o.to_unit);
-    }
-  }
-  return trees;
 }
 
 }  // namespace arbormesh::app

@@ -7,27 +7,14 @@
 #include <string>
 #include <vector>
 
-#include "arbormesh/skeleton/read_tree.h"
-#include "arbormesh/skeleton/tree.h"
+#include "arbormesh/pipeline/load.h"
 
 namespace arbormesh::app {
 
-struct InputOptions {
-  std::string path;
-  std::string input_format;  ///< "" = from the extension
-  std::string radius_feature;
-  std::string diameter_feature;
-  std::string length_unit;
-  std::string radius_unit;
-  std::string to_unit;  ///< convert all lengths to this unit after reading ("" = keep)
-  int tree = -1;        ///< --tree K (0-based); -1 = every tree
-};
+using pipeline::InputOptions;
+using pipeline::load_trees;
 
 /// Adds INPUT and the input options to a subcommand, in an "Input" group.
 void add_input_options(CLI::App& cmd, InputOptions& options);
-
-/// Reads the trees the options select (all, or the one --tree names).
-/// @throws core::InputError
-std::vector<skeleton::Tree> load_trees(const InputOptions& options);
 
 }  // namespace arbormesh::app

@@ -50,6 +50,9 @@ int main(int argc, char** argv) {
   } catch (const core::InputError& e) {
     std::cerr << "arbormesh: error: " << e.what() << "\n";
     return 1;
+  } catch (const core::OutputError& e) {
+    std::cerr << "arbormesh: error: " << e.what() << "\n";
+    return 1;
   } catch (const core::MeshingError& e) {
     std::cerr << "arbormesh: error: meshing failed: " << e.what() << "\n";
     return 2;

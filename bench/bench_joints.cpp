@@ -16,9 +16,8 @@
 
 #include "arbormesh/joints/skin_joint.h"
 #include "arbormesh/joints/surface_checks.h"
-#include "arbormesh/skeleton/collisions.h"
+#include "arbormesh/pipeline/mesh_tree.h"
 #include "arbormesh/skeleton/read_tree.h"
-#include "arbormesh/skeleton/regularize.h"
 #include "arbormesh/skeleton/tree_model.h"
 
 namespace {
@@ -67,7 +66,7 @@ Run run(const arbormesh::skeleton::TreeModel& model, int count, bool parallel) {
     const auto start = Clock::now();
     try {
       const arbormesh::core::SurfaceMesh m =
-          arbormesh::joints::build_joint_surface(model, j, {}, &info[static_cast<std::size_t>(j)]);
+          arbormesh::joints::build_joint_surface(model, j, {}, &info[static_cast<std::size_t>(j)]).mesh;
       faces[static_cast<std::size_t>(j)] = m.triangles.size();
       sums[static_cast<std::size_t>(j)] = fnv1a(m);
       angles[static_cast<std::size_t>(j)] = arbormesh::joints::smallest_angles_deg(m);
@@ -116,10 +115,8 @@ int main(int argc, char** argv) {
   const std::string path = argc > 1 ? argv[1] : std::string(ARBORMESH_SHARED_DATA_DIR) + "/mtg/walnut.mtg";
   try {
     const auto trees = arbormesh::skeleton::read_trees(path);
-    arbormesh::skeleton::Tree tree = arbormesh::skeleton::regularize_tree(trees.at(0), {});
-    const arbormesh::skeleton::TreeModelOptions options;
-    arbormesh::skeleton::TreeModel model = arbormesh::skeleton::build_tree_model(tree, options);
-    arbormesh::skeleton::resolve_collisions(tree, model, options, arbormesh::skeleton::CollisionPolicy::prune);
+    // The model exactly as `arbormesh mesh` prepares it with the default options.
+    const arbormesh::skeleton::TreeModel model = arbormesh::pipeline::prepare_tree(trees.at(0), {}).model;
     int count = static_cast<int>(model.joints.size());
     if (argc > 2) count = std::min(count, std::stoi(argv[2]));
     std::printf("%s: %d joints (of %zu)\n", path.c_str(), count, model.joints.size());

@@ -57,12 +57,11 @@ void tetgen_direct(const arbormesh::core::SurfaceMesh& s) {
   std::printf("tetgen -%s\n", switches);
   std::setvbuf(stdout, nullptr, _IONBF, 0);  // TetGen's own lines survive a crash
   const auto t0 = std::chrono::steady_clock::now();
-  std::string why;
-  const auto m = arbormesh::volume::detail::run_tetgen(s, switches, false, false, why);
+  const auto m = arbormesh::volume::detail::run_tetgen(s, switches, false, false);
   const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (!m) throw std::runtime_error(why);
-  std::printf("triangles %zu tetrahedra %zu seconds %.2f tets_per_second %.0f\n", s.triangles.size(), m->tets.size(),
-              sec, static_cast<double>(m->tets.size()) / sec);
+  if (!m) throw std::runtime_error(m.why);
+  std::printf("triangles %zu tetrahedra %zu seconds %.2f tets_per_second %.0f\n", s.triangles.size(),
+              m.mesh->tets.size(), sec, static_cast<double>(m.mesh->tets.size()) / sec);
 }
 
 int main(int argc, char** argv) {

@@ -1,5 +1,5 @@
 add_library(arbormesh_branches src/branch_surface.cpp)
 add_library(arbormesh::branches ALIAS arbormesh_branches)
-target_include_directories(arbormesh_branches PUBLIC include)
+target_include_directories(arbormesh_branches PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(arbormesh_branches PUBLIC arbormesh::skeleton)
 arbormesh_target_settings(arbormesh_branches)

@@ -16,6 +16,6 @@ add_library(arbormesh_joints
   src/skin_surface.cpp
   src/surface_checks.cpp)
 add_library(arbormesh::joints ALIAS arbormesh_joints)
-target_include_directories(arbormesh_joints PUBLIC include PRIVATE src)
+target_include_directories(arbormesh_joints PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include> PRIVATE src)
 target_link_libraries(arbormesh_joints PUBLIC arbormesh::skeleton PRIVATE CGAL::CGAL)
 arbormesh_target_settings(arbormesh_joints)

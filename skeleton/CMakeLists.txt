@@ -19,7 +19,7 @@ add_library(arbormesh_skeleton
   src/validate.cpp
   src/write_trees.cpp)
 add_library(arbormesh::skeleton ALIAS arbormesh_skeleton)
-target_include_directories(arbormesh_skeleton PUBLIC include PRIVATE src)
+target_include_directories(arbormesh_skeleton PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include> PRIVATE src)
 find_package(TBB REQUIRED)
 # TreeQSM's .mat files (mat_reader.cpp): matio reads them, zlib inflates v5 variables for the
 # structure check before it. GLOBAL: the tests write .mat files with matio too.

@@ -5,9 +5,11 @@ find_package(GTest REQUIRED)
 find_package(TBB REQUIRED)
 include(GoogleTest)
 
-# One test executable per module.
+# One test executable per module. Its tests are labelled `unit` (ctest -L unit: the edit-compile-
+# test loop, under a minute), except those matched by REALDATA (gtest filter patterns: they read
+# ../shared/data) and SLOW (long property tests), labelled `realdata` and `slow`.
 function(arbormesh_add_test_executable name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "REALDATA;SLOW" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common
@@ -18,8 +20,25 @@ function(arbormesh_add_test_executable name)
     ARBORMESH_BINARY="$<TARGET_FILE:arbormesh>"
     ARBORMESH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   arbormesh_target_settings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  set(others "")
+  foreach(label IN ITEMS realdata slow)
+    string(TOUPPER ${label} key)
+    if(ARG_${key})
+      gtest_discover_tests(${name} TEST_FILTER "${ARG_${key}}" DISCOVERY_TIMEOUT 60
+                           PROPERTIES TIMEOUT 600 LABELS ${label})
+      string(APPEND others ":${ARG_${key}}")
+    endif()
+  endforeach()
+  if(others)
+    string(SUBSTRING "${others}" 1 -1 others)
+    gtest_discover_tests(${name} TEST_FILTER "-${others}" DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS unit)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS unit)
+  endif()
 endfunction()
+
+# Tests reading ../shared/data, by name.
+set(arbormesh_realdata_tests "*Real*:*Walnut*:*walnut*:*Archi*:*Mapple*:*Agraf*:*RTwig*")
 
 arbormesh_add_test_executable(arbormesh_core_tests
   SOURCES core/error_test.cpp core/largest_first_test.cpp core/port_disk_test.cpp core/units_test.cpp
@@ -41,20 +60,25 @@ arbormesh_add_test_executable(arbormesh_skeleton_tests
     skeleton/real_files_test.cpp
     skeleton/lsystem_test.cpp
     skeleton/graph_test.cpp
+  REALDATA "${arbormesh_realdata_tests}"
   LIBS arbormesh::skeleton arbormesh_lsystem TBB::tbb PkgConfig::MATIO)
 
 # Thousands of corrupted versions of the real files must each give a clean error or a valid tree.
 arbormesh_add_test_executable(arbormesh_mutation_tests
   SOURCES skeleton/mutation_test.cpp
+  REALDATA "RealFiles/*"
   LIBS arbormesh::skeleton PkgConfig::MATIO)
 
 arbormesh_add_test_executable(arbormesh_branches_tests
   SOURCES branches/branch_surface_test.cpp
+  REALDATA "${arbormesh_realdata_tests}"
   LIBS arbormesh::branches arbormesh_lsystem)
 
 arbormesh_add_test_executable(arbormesh_volume_tests
   SOURCES volume/volume_test.cpp
   LIBS arbormesh::volume arbormesh::branches TBB::tbb)
+# White-box tests of the mesher runs (volume/src/mesher_process.h).
+target_include_directories(arbormesh_volume_tests PRIVATE ${PROJECT_SOURCE_DIR}/volume/src)
 
 # An independent check of written surfaces (CGAL's OFF reader and self-intersection test), run
 # by the python read-back tests on the whole-tree surfaces.
@@ -79,6 +103,14 @@ arbormesh_add_test_executable(arbormesh_app_tests
   SOURCES app/cli_test.cpp
   LIBS arbormesh::skeleton arbormesh_lsystem nlohmann_json::nlohmann_json)
 add_dependencies(arbormesh_app_tests arbormesh arbormesh-lsystem)
+
+# cmake --install, then a project of its own built against the installed package.
+if(NOT ARBORMESH_SANITIZE)
+  add_test(NAME Install.ConsumerProject
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${CMAKE_BINARY_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/scratch/install ${PROJECT_SOURCE_DIR}/examples/trees/straight_trunk.swc)
+  set_tests_properties(Install.ConsumerProject PROPERTIES TIMEOUT 600 LABELS slow)
+endif()
 
 # Independent read-back of written meshes (meshio and gmsh's own reader), when python3-meshio
 # and python3-gmsh are installed (scripts/setup.sh installs them).
@@ -115,20 +147,23 @@ elseif(arbormesh_no_meshio EQUAL 0)
            COMMAND ${ARBORMESH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/volume/synthetic_trees.py $<TARGET_FILE:arbormesh>
                    $<TARGET_FILE:arbormesh-lsystem> ${CMAKE_CURRENT_BINARY_DIR}/scratch/synthetic_hundred 100
                    --max-joints 20 --surface-check $<TARGET_FILE:arbormesh_surface_check>)
-  set_tests_properties(ReadBack.StraightTrunk ReadBack.StraightTrunkGmsh ReadBack.SyntheticTrees
-                       ReadBack.SyntheticTreesFoldedJoints ReadBack.HundredSyntheticTreeSurfaces PROPERTIES
-                       PASS_REGULAR_EXPRESSION " 0 failed" TIMEOUT 1200)
+  set_tests_properties(ReadBack.StraightTrunk ReadBack.StraightTrunkGmsh PROPERTIES TIMEOUT 600 LABELS python)
+  set_tests_properties(ReadBack.SyntheticTrees ReadBack.SyntheticTreesFoldedJoints ReadBack.HundredSyntheticTreeSurfaces
+                       PROPERTIES TIMEOUT 1200 LABELS "python;slow")
   # The longest test (~6 min): started first, so the rest of the suite runs beside it.
   set_tests_properties(ReadBack.HundredSyntheticTreeSurfaces PROPERTIES COST 10000)
   # Whole-tree surfaces of real files, read back by CGAL: closed, outward, no self-intersection
-  # between pieces (walnut has sibling twigs crossing each other further out: pruned).
-  add_test(NAME ReadBack.WholeSurfaceRealFiles
-           COMMAND ${ARBORMESH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/volume/whole_surface.py $<TARGET_FILE:arbormesh>
-                   $<TARGET_FILE:arbormesh_surface_check> ${CMAKE_CURRENT_BINARY_DIR}/scratch/whole_surface
-                   "${ARBORMESH_SHARED_DATA_DIR}/mtg/walnut.mtg" "${ARBORMESH_SHARED_DATA_DIR}/mtg/agraf.mtg"
-                   "${ARBORMESH_SHARED_DATA_DIR}/qsm/rTwig_QSM.csv")
-  set_tests_properties(ReadBack.WholeSurfaceRealFiles PROPERTIES PASS_REGULAR_EXPRESSION " 0 failed"
-                       SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 900)
+  # between pieces (walnut has sibling twigs crossing each other further out: pruned). One test
+  # per file, so a missing file skips only its own.
+  foreach(input IN ITEMS mtg/walnut.mtg mtg/agraf.mtg qsm/rTwig_QSM.csv)
+    get_filename_component(stem ${input} NAME_WE)
+    add_test(NAME ReadBack.WholeSurface.${stem}
+             COMMAND ${ARBORMESH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/volume/whole_surface.py $<TARGET_FILE:arbormesh>
+                     $<TARGET_FILE:arbormesh_surface_check> ${CMAKE_CURRENT_BINARY_DIR}/scratch/whole_surface_${stem}
+                     "${ARBORMESH_SHARED_DATA_DIR}/${input}")
+    set_tests_properties(ReadBack.WholeSurface.${stem} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900
+                         LABELS "python;realdata;slow")
+  endforeach()
   # A real tree end to end with default options: the TreeQSM cylinder model of aRchi's tree 1
   # (160 joints, ~1M tetrahedra).
   set(arbormesh_archi "${ARBORMESH_SHARED_DATA_DIR}/qsm/aRchi_Tree_1_TreeQSM.txt")
@@ -138,7 +173,20 @@ elseif(arbormesh_no_meshio EQUAL 0)
                      "${arbormesh_archi}" ${CMAKE_CURRENT_BINARY_DIR}/scratch/read_back_archi
                      # 6 before TetGen was run again with points inside the slivers it left
                      --max-slivers 0 --no-fallbacks)
-    set_tests_properties(ReadBack.ArchiQsm PROPERTIES PASS_REGULAR_EXPRESSION " 0 failed" TIMEOUT 900)
+    set_tests_properties(ReadBack.ArchiQsm PROPERTIES TIMEOUT 900 LABELS "python;realdata;slow")
+  endif()
+  # The Python package (tests/python): read -> mesh -> write and to_meshio against the command
+  # line, on the bundled trunk and on a small synthetic tree with joints (second order).
+  if(TARGET _arbormesh)
+    add_test(NAME Python.PackageTrunk
+             COMMAND ${ARBORMESH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_package.py $<TARGET_FILE:arbormesh>
+                     ${CMAKE_BINARY_DIR}/python ${PROJECT_SOURCE_DIR}/examples/trees/straight_trunk.swc
+                     ${CMAKE_CURRENT_BINARY_DIR}/scratch/python_trunk)
+    add_test(NAME Python.PackageSyntheticTreeOrder2
+             COMMAND ${ARBORMESH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_package.py $<TARGET_FILE:arbormesh>
+                     ${CMAKE_BINARY_DIR}/python ${CMAKE_CURRENT_SOURCE_DIR}/data/lsystem_5_joints_seed_4.mtg
+                     ${CMAKE_CURRENT_BINARY_DIR}/scratch/python_lsystem order=2)
+    set_tests_properties(Python.PackageTrunk Python.PackageSyntheticTreeOrder2 PROPERTIES TIMEOUT 600 LABELS python)
   endif()
 else()
   message(WARNING "python3 with meshio, gmsh and numpy not found: the read-back tests are not registered")

@@ -16,6 +16,9 @@ std::string located(const std::string& file, long line, const std::string& what)
 InputError::InputError(const std::string& file_, long line_, const std::string& what)
     : Error(located(file_, line_, what)), file(file_), line(line_) {}
 
+OutputError::OutputError(const std::string& file_, const std::string& what)
+    : Error(located(file_, 0, what)), file(file_) {}
+
 void throw_logic_error(const char* file, int line, const std::string& what) {
   throw LogicError(std::string("internal error at ") + file + ":" + std::to_string(line) + ": " + what);
 }

@@ -15,10 +15,10 @@ double enclosed_volume(const SurfaceMesh& mesh) {
   return v / 6.0;
 }
 
-void write_off(std::ostream& out, const SurfaceMesh& mesh, const std::string& comment) {
+void write_off(std::ostream& out, const SurfaceMesh& mesh) {
+  // No comment line: TetGen's and other readers take the line after OFF for the counts.
   const std::streamsize precision = out.precision(17);
   out << "OFF\n";
-  if (!comment.empty()) out << "# " << comment << '\n';
   out << mesh.positions.size() << ' ' << mesh.triangles.size() << " 0\n";
   for (const Eigen::Vector3d& p : mesh.positions) out << p.x() << ' ' << p.y() << ' ' << p.z() << '\n';
   for (const auto& t : mesh.triangles) out << "3 " << t[0] << ' ' << t[1] << ' ' << t[2] << '\n';

@@ -9,6 +9,7 @@
 #include <utility>
 #include <unordered_map>
 
+#include "arbormesh/core/math.h"
 #include "arbormesh/core/error.h"
 #include "mesh_topology.h"
 
@@ -16,7 +17,7 @@ namespace arbormesh::joints::detail {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using core::kPi;
 constexpr int kSections = 72;  // angular samples of a port section (5 degrees)
 
 std::size_t at(int i) { return static_cast<std::size_t>(i); }

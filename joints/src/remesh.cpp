@@ -13,6 +13,7 @@
 #include <string>
 #include <utility>
 
+#include "arbormesh/core/math.h"
 #include "arbormesh/core/error.h"
 #include "closest_point.h"
 #include "mesh_topology.h"
@@ -60,7 +61,7 @@ double radians_of(double measure) { return std::asin(std::sqrt(measure)); }
 /// ~11 degrees, and the sliver pass works on triangles under 12 degrees.
 const double kMinMoveAngle = angle_measure(0.1);
 const double kMinValenceFlipAngle = angle_measure(0.2);
-const double kSliverAngle = angle_measure(12.0 * 3.14159265358979323846 / 180.0);
+const double kSliverAngle = angle_measure(12.0 * core::kPi / 180.0);
 
 /// Above every measure: the starting value of a running minimum.
 constexpr double kNoFace = 3.0;

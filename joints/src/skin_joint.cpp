@@ -61,7 +61,6 @@ double seconds_since(Clock::time_point t0) {
 
 void check_options(const JointOptions& o) {
   auto bad = [](const std::string& what) { throw core::InputError("joint options: " + what); };
-  if (!(o.shrink > 0.0 && o.shrink < 1.0)) bad("shrink must be in (0, 1)");
   if (!(o.max_skin_excess >= 0.0 && o.max_skin_excess <= 10.0)) bad("max_skin_excess must be in [0, 10]");
   if (!(o.max_shrink > 0.0 && o.max_shrink < 1.0)) bad("max_shrink must be in (0, 1)");
   if (o.subdivisions < 0 || o.subdivisions > 4) bad("subdivisions must be in [0, 4]");
@@ -178,6 +177,8 @@ struct Candidate {
   /// The same surface with its vertices where the remesher left them (on the reference mesh):
   /// the fallback when snapping onto the exact skin makes it fail its check.
   std::vector<Eigen::Vector3d> unsnapped;
+  /// Per port (in the joint's order): the mesh vertex of each ring point.
+  std::vector<std::vector<int>> port_rings;
 };
 
 /// Snapped vertices closer than this x the mesh's mean edge length are one point to the meshers.
@@ -485,7 +486,9 @@ Candidate open_and_remesh(core::SurfaceMesh initial, bool remesh_closed_first,
     const core::Port& port = model.ports[at(ports[i].port_id)];
     const std::size_t n = port.ring.size();
     const int first = static_cast<int>(out.positions.size());
+    std::vector<int>& ring = c.port_rings.emplace_back();
     for (const Eigen::Vector3d& x : port.ring) {
+      ring.push_back(static_cast<int>(out.positions.size()));
       out.positions.push_back(x);
       c.unsnapped.push_back(x);
     }
@@ -524,6 +527,8 @@ Candidate open_and_remesh(core::SurfaceMesh initial, bool remesh_closed_first,
       if (map[v] >= 0) unsnapped[at(map[v])] = c.unsnapped[v], snapped[at(map[v])] = c.snapped[v];
     c.unsnapped = std::move(unsnapped);
     c.snapped = std::move(snapped);
+    for (std::vector<int>& ring : c.port_rings)
+      for (int& v : ring) v = map[at(v)];
   }
   c.mesh = std::move(out);
   return c;
@@ -736,6 +741,7 @@ Attempt build_from_skin(const std::vector<detail::SkinBall>& balls, double balls
         Candidate on_reference;
         on_reference.mesh.triangles = a.built.mesh.triangles;
         on_reference.mesh.positions = std::move(unsnapped);
+        on_reference.port_rings = a.built.port_rings;
         on_reference.inexact_vertices = a.built.exact_vertices + a.built.inexact_vertices;
         Attempt b = scored(std::move(on_reference), model_ports);
         if (b.better_than(a)) a = std::move(b);
@@ -751,9 +757,12 @@ Attempt build_from_skin(const std::vector<detail::SkinBall>& balls, double balls
 
 }  // namespace
 
-core::SurfaceMesh build_joint_surface(const skeleton::TreeModel& model, int joint_id, const JointOptions& options,
-                                      JointSurfaceInfo* info) {
+JointSurface build_joint_surface(const skeleton::TreeModel& model, int joint_id, const JointOptions& options,
+                                 JointSurfaceInfo* info) {
   check_options(options);
+  if (!(model.skin_shrink > 0.0 && model.skin_shrink < 1.0))
+    throw core::InputError("the tree model's skin_shrink is " + std::to_string(model.skin_shrink) +
+                           ": a skin needs a shrink factor in (0, 1) (TreeModelOptions::skin_shrink)");
   if (joint_id < 0 || at(joint_id) >= model.joints.size())
     throw core::InputError("joint " + std::to_string(joint_id) + " does not exist (the model has " +
                            std::to_string(model.joints.size()) + " joints)");
@@ -780,7 +789,7 @@ core::SurfaceMesh build_joint_surface(const skeleton::TreeModel& model, int join
   frame.origin /= static_cast<double>(joint.balls.size());
   frame.scale = std::ldexp(1.0, -static_cast<int>(std::lround(std::log2(r_min))));
 
-  inf.shrink = options.shrink;
+  inf.shrink = model.skin_shrink;
   const double balls_volume = skeleton::balls_union_volume(joint.balls).volume * std::pow(frame.scale, 3);
   std::vector<detail::SkinBall> balls;
   balls.reserve(joint.balls.size());
@@ -829,8 +838,13 @@ core::SurfaceMesh build_joint_surface(const skeleton::TreeModel& model, int join
   inf.exact_vertices = best.built.exact_vertices;
   inf.inexact_vertices = best.built.inexact_vertices;
   inf.edge_nodes = std::move(best.built.edge_nodes);
-  core::SurfaceMesh out = std::move(best.built.mesh);
-  out.face_tags.assign(out.triangles.size(), joint_id);
+  JointSurface out;
+  out.mesh = std::move(best.built.mesh);
+  out.mesh.face_tags.assign(out.mesh.triangles.size(), joint_id);
+  out.port_rings = std::move(best.built.port_rings);
+  out.genus = best.genus;
+  out.shrink = inf.shrink;
+  AM_ASSERT(out.port_rings.size() == joint.ports.size(), "a joint surface lost a port ring");
   return out;
 }
 

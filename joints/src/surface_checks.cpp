@@ -14,6 +14,7 @@
 #include <map>
 #include <string>
 
+#include "arbormesh/core/math.h"
 #include "mesh_topology.h"
 
 namespace arbormesh::joints {
@@ -23,7 +24,7 @@ namespace {
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Mesh = CGAL::Surface_mesh<Kernel::Point_3>;
 
-constexpr double kDeg = 180.0 / 3.14159265358979323846;
+constexpr double kDeg = core::kDegPerRad;
 
 std::size_t at(int i) { return static_cast<std::size_t>(i); }
 
@@ -79,7 +80,7 @@ std::vector<double> smallest_angles_deg(const core::SurfaceMesh& mesh) {
     }
     const double a0 = angle_at(P[at(t[0])], P[at(t[1])], P[at(t[2])]);
     const double a1 = angle_at(P[at(t[1])], P[at(t[2])], P[at(t[0])]);
-    out.push_back(std::min({a0, a1, 3.14159265358979323846 - a0 - a1}) * kDeg);
+    out.push_back(std::min({a0, a1, core::kPi - a0 - a1}) * kDeg);
   }
   return out;
 }

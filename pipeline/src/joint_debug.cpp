@@ -10,7 +10,7 @@
 
 #include "arbormesh/core/error.h"
 
-namespace arbormesh::app {
+namespace arbormesh::pipeline {
 namespace {
 
 /// The unit icosphere: an icosahedron split `levels` times, vertices pushed onto the sphere.
@@ -48,7 +48,7 @@ core::SurfaceMesh unit_icosphere(int levels) {
 }
 
 void write_or_throw(const std::string& path, const core::SurfaceMesh& mesh) {
-  if (!core::write_off(path, mesh)) throw core::InputError(path, 0, "cannot write file");
+  if (!core::write_off(path, mesh)) throw core::OutputError(path, "cannot write the file");
 }
 
 }  // namespace
@@ -68,7 +68,7 @@ void write_joint_debug(const std::string& dir, const skeleton::TreeModel& model,
           << b.centre.z() << ',' << b.radius << ',' << b.branch << ',' << port << '\n';
     }
     csv.close();
-    if (!csv) throw core::InputError(path, 0, "cannot write file");
+    if (!csv) throw core::OutputError(path, "cannot write the file");
   }
   static const core::SurfaceMesh sphere = unit_icosphere(2);
   core::SurfaceMesh spheres;
@@ -83,4 +83,4 @@ void write_joint_debug(const std::string& dir, const skeleton::TreeModel& model,
   if (surface) write_or_throw(stem + ".surface.off", *surface);
 }
 
-}  // namespace arbormesh::app
+}  // namespace arbormesh::pipeline

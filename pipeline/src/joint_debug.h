@@ -9,7 +9,7 @@
 #include "arbormesh/joints/skin_joint.h"
 #include "arbormesh/skeleton/tree_model.h"
 
-namespace arbormesh::app {
+namespace arbormesh::pipeline {
 
 /// Writes, for joint `joint_id`, into `dir` (files named joint_<id>.*):
 /// - balls.csv: every ball (active ones first, one per port, then the dormant ones) with its
@@ -23,4 +23,4 @@ namespace arbormesh::app {
 void write_joint_debug(const std::string& dir, const skeleton::TreeModel& model, int joint_id,
                        const joints::JointSurfaceInfo& info, const core::SurfaceMesh* surface);
 
-}  // namespace arbormesh::app
+}  // namespace arbormesh::pipeline

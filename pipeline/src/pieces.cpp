@@ -1,8 +1,10 @@
-#include "pipeline.h"
+#include "arbormesh/pipeline/mesh_tree.h"
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <chrono>
+#include <exception>
 
 #include "arbormesh/core/error.h"
 #include "arbormesh/core/largest_first.h"
@@ -10,29 +12,27 @@
 #include "arbormesh/core/thread_limit.h"
 #include "joint_debug.h"
 
-namespace arbormesh::app {
+namespace arbormesh::pipeline {
 namespace {
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-std::vector<std::vector<Eigen::Vector3d>> rings_of(const skeleton::TreeModel& model, const std::vector<int>& ports) {
-  std::vector<std::vector<Eigen::Vector3d>> rings;
-  for (int p : ports) rings.push_back(model.ports[static_cast<std::size_t>(p)].ring);
-  return rings;
-}
-
-core::Piece joint_piece(const skeleton::TreeModel& model, int id, core::SurfaceMesh surface) {
+core::Piece joint_piece(const skeleton::TreeModel& model, int id, joints::JointSurface surface) {
   const auto& j = model.joints[static_cast<std::size_t>(id)];
   core::Piece p;
   p.kind = core::PieceKind::joint;
   p.id = id;
   p.name = "joint_" + std::to_string(id);
-  p.surface = std::move(surface);
+  p.surface = std::move(surface.mesh);
   p.ports = j.ports;
-  if (!core::find_ring_vertices(p.surface, rings_of(model, j.ports), p.port_rings))
-    throw core::MeshingError(p.name + ": its surface does not carry its port rings exactly");
+  p.port_rings = std::move(surface.port_rings);
+  p.genus = surface.genus;
+  p.skin_shrink = surface.shrink;
+  std::vector<std::vector<Eigen::Vector3d>> rings;
+  for (int pid : j.ports) rings.push_back(model.ports[static_cast<std::size_t>(pid)].ring);
+  AM_ASSERT(core::rings_match_exactly(p.surface, rings, p.port_rings), p.name + ": its port rings are not exact");
   p.skeleton_nodes = j.nodes;
   // Fibre: the cross-section-weighted mean of the incident branch axes, all turned to point
   // away from the root (the parent port's axis points down into the parent branch).
@@ -78,14 +78,19 @@ core::Piece branch_piece(const skeleton::TreeModel& model, int id, branches::Bra
 
 }  // namespace
 
-std::vector<core::Piece> build_pieces(const skeleton::Tree& tree, const skeleton::TreeModel& model,
-                                      const PipelineOptions& options, StageTimes& times) {
-  (void)tree;
+std::vector<core::Piece> build_pieces(const skeleton::TreeModel& model, const MeshTreeOptions& options,
+                                      std::vector<StageTime>* times) {
   const core::ThreadLimit limit(options.threads);
   const std::size_t nj = options.parts == Parts::branches ? 0 : model.joints.size();
   const std::size_t nb = options.parts == Parts::joints ? 0 : model.branches.size();
   std::vector<core::Piece> pieces(nj + nb);
-  std::vector<std::string> errors(nj + nb);
+  // Each piece's own exception, class and all: the first in piece order is rethrown.
+  std::vector<std::exception_ptr> errors(nj + nb);
+  joints::JointOptions joint_options = options.joint;
+  joint_options.keep_stages = !options.debug_dir.empty();
+  joint_options.edge_nodes = options.order == 2;
+  branches::BranchOptions branch_options = options.branch;
+  branch_options.edge_nodes = options.order == 2;
 
   auto t0 = std::chrono::steady_clock::now();
   {
@@ -100,39 +105,36 @@ std::vector<core::Piece> build_pieces(const skeleton::Tree& tree, const skeleton
     core::run_largest_first(cost, [&](std::size_t i) {
       const int id = static_cast<int>(i);
       joints::JointSurfaceInfo info;
-      joints::JointOptions joint_options = options.joint;
-      joint_options.keep_stages = !options.debug_dir.empty();
       try {
         pieces[i] = joint_piece(model, id, joints::build_joint_surface(model, id, joint_options, &info));
         pieces[i].edge_nodes = std::move(info.edge_nodes);
-        pieces[i].skin_shrink = info.shrink;
-      } catch (const core::Error& e) {
-        errors[i] = e.what();
+      } catch (...) {
+        errors[i] = std::current_exception();
       }
       if (!options.debug_dir.empty()) {
         try {
-          write_joint_debug(options.debug_dir, model, id, info, errors[i].empty() ? &pieces[i].surface : nullptr);
-        } catch (const core::Error& e) {
-          if (errors[i].empty()) errors[i] = e.what();
+          write_joint_debug(options.debug_dir, model, id, info, errors[i] ? nullptr : &pieces[i].surface);
+        } catch (...) {
+          if (!errors[i]) errors[i] = std::current_exception();
         }
       }
       progress.advance();
     }, kExclusiveBalls);
   }
-  times.add("joints", seconds_since(t0));
+  if (times) times->push_back({"joints", seconds_since(t0)});
   t0 = std::chrono::steady_clock::now();
   tbb::parallel_for(std::size_t(0), nb, [&](std::size_t i) {
     try {
       const int id = static_cast<int>(i);
-      pieces[nj + i] = branch_piece(model, id, branches::build_branch_surface(model, id, options.branch));
-    } catch (const core::Error& e) {
-      errors[nj + i] = e.what();
+      pieces[nj + i] = branch_piece(model, id, branches::build_branch_surface(model, id, branch_options));
+    } catch (...) {
+      errors[nj + i] = std::current_exception();
     }
   });
-  times.add("branches", seconds_since(t0));
+  if (times) times->push_back({"branches", seconds_since(t0)});
   for (const auto& e : errors)
-    if (!e.empty()) throw core::MeshingError(e);
+    if (e) std::rethrow_exception(e);
   return pieces;
 }
 
-}  // namespace arbormesh::app
+}  // namespace arbormesh::pipeline

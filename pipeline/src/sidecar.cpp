@@ -6,7 +6,7 @@
 
 #include "arbormesh/core/error.h"
 
-namespace arbormesh::app {
+namespace arbormesh::pipeline {
 
 nlohmann::json sidecar_json(const skeleton::Tree& tree, const skeleton::TreeModel& model,
                             const std::vector<core::Piece>& pieces) {
@@ -16,6 +16,7 @@ nlohmann::json sidecar_json(const skeleton::Tree& tree, const skeleton::TreeMode
   j["tree"] = tree.name;
   j["unit"] = tree.unit;
   j["attribute_names"] = tree.attribute_names;
+a piece's 'fibre' below is one representative direction";
   nlohmann::json list = nlohmann::json::array();
   for (std::size_t i = 0; i < pieces.size(); ++i) {
     const core::Piece& p = pieces[i];
@@ -61,26 +62,4 @@ nlohmann::json sidecar_json(const skeleton::Tree& tree, const skeleton::TreeMode
   return j;
 }
 
-std::string sidecar_path(const std::string& mesh_path) {
-  return std::filesystem::path(mesh_path).replace_extension(".parts.json").string();
-}
-
-void write_json_atomically(const std::string& path, const nlohmann::json& json) {
-  const std::string tmp = path + ".part";
-  {
-    std::ofstream out(tmp);
-    out << json.dump(1) << '\n';
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw core::InputError(path, 0, "cannot write the file");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw core::InputError(path, 0, "cannot write the file: " + ec.message());
-  }
-}
-
-}  // namespace arbormesh::app
+}  // namespace arbormesh::pipeline

@@ -11,16 +11,9 @@
 #include "arbormesh/skeleton/tree.h"
 #include "arbormesh/skeleton/tree_model.h"
 
-namespace arbormesh::app {
+namespace arbormesh::pipeline {
 
 nlohmann::json sidecar_json(const skeleton::Tree& tree, const skeleton::TreeModel& model,
                             const std::vector<core::Piece>& pieces);
 
-/// `mesh.msh` -> `mesh.parts.json` (same folder, extension replaced).
-std::string sidecar_path(const std::string& mesh_path);
-
-/// Writes `json` to `path` through a temporary file renamed when complete.
-/// @throws core::InputError when the file cannot be written
-void write_json_atomically(const std::string& path, const nlohmann::json& json);
-
-}  // namespace arbormesh::app
+}  // namespace arbormesh::pipeline

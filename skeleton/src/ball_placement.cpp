@@ -4,6 +4,7 @@
 #include <cmath>
 #include <utility>
 
+#include "arbormesh/core/math.h"
 #include "arbormesh/core/error.h"
 
 namespace arbormesh::skeleton::detail {
@@ -284,7 +285,7 @@ class Placer {
     const Eigen::Vector3d chord = a.centre - previous;
     const double length = chord.norm();
     if (length <= 1e-9 * a.radius) return false;
-    return chord.dot(a.axis) < std::cos(options_.max_port_bend * 3.14159265358979323846 / 180.0) * length;
+    return chord.dot(a.axis) < std::cos(options_.max_port_bend * core::kPi / 180.0) * length;
   }
 
   /// A corner of the branch just ahead of the port (PlacementOptions::corner_room): a tube

@@ -4,6 +4,7 @@
 /// input order. Steps, in order: twig pruning, merging of close nodes, pruning of branches that
 /// turn back at a joint, bend smoothing, radius averaging, da Vinci's rule.
 
+#include "arbormesh/core/math.h"
 #include "arbormesh/skeleton/regularize.h"
 
 #include <Eigen/Geometry>
@@ -18,7 +19,7 @@
 namespace arbormesh::skeleton {
 namespace {
 
-constexpr double kDeg = 180.0 / 3.14159265358979323846;
+constexpr double kDeg = core::kDegPerRad;
 
 std::size_t at(int i) { return static_cast<std::size_t>(i); }
 

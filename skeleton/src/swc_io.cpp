@@ -124,17 +124,7 @@ void write_swc(std::ostream& out, const Tree& tree) {
             "write_swc: tree has no root");
   // Parent-first (depth-first preorder) numbering, so every parent line precedes its children
   // and each branch is a contiguous run of lines. Iterative: trees can be deeper than the stack.
-  std::vector<int> order;
-  order.reserve(tree.nodes.size());
-  std::vector<int> stack{tree.root};
-  while (!stack.empty()) {
-    const int i = stack.back();
-    stack.pop_back();
-    order.push_back(i);
-    const auto& ch = tree.nodes[static_cast<std::size_t>(i)].children;
-    for (auto it = ch.rbegin(); it != ch.rend(); ++it) stack.push_back(*it);
-    AM_ASSERT(order.size() <= tree.nodes.size(), "write_swc: tree links form a cycle");
-  }
+  const std::vector<int> order = preorder(tree);
   AM_ASSERT(order.size() == tree.nodes.size(), "write_swc: nodes not reachable from the root");
   std::vector<long long> id(tree.nodes.size(), -1);
   for (std::size_t k = 0; k < order.size(); ++k)

@@ -19,6 +19,21 @@ const std::string& Tree::attribute(int i, const std::string& n) const {
   return static_cast<std::size_t>(k) < values.size() ? values[static_cast<std::size_t>(k)] : empty;
 }
 
+std::vector<int> preorder(const Tree& tree) {
+  std::vector<int> order;
+  order.reserve(tree.nodes.size());
+  std::vector<int> stack{tree.root};
+  while (!stack.empty()) {
+    const int i = stack.back();
+    stack.pop_back();
+    order.push_back(i);
+    const auto& ch = tree.nodes[static_cast<std::size_t>(i)].children;
+    for (auto it = ch.rbegin(); it != ch.rend(); ++it) stack.push_back(*it);
+    AM_ASSERT(order.size() <= tree.nodes.size(), "preorder: tree links form a cycle");
+  }
+  return order;
+}
+
 TreeStats compute_stats(const Tree& tree) {
   AM_ASSERT(tree.root >= 0 && !tree.nodes.empty(), "compute_stats on a tree without a root");
   TreeStats s;

@@ -41,6 +41,7 @@
 ///   the start u parallel-transported (rotation-minimising) along the branch path, so a tube
 ///   sweeping the path with a rotation-minimising frame meets its end ring without twist.
 
+#include "arbormesh/core/math.h"
 #include "arbormesh/skeleton/tree_model.h"
 
 #include <Eigen/Geometry>
@@ -71,7 +72,7 @@ struct TopoBranch {
   bool is_virtual = false;
 };
 
-constexpr double kPi = 3.14159265358979323846;
+using core::kPi;
 
 std::size_t at(int i) { return static_cast<std::size_t>(i); }
 
@@ -140,22 +141,10 @@ TreeModel build_tree_model(const Tree& tree, const TreeModelOptions& options) {
   auto node = [&](int i) -> const Node& { return tree.nodes[at(i)]; };
   auto is_joint = [&](int i) { return node(i).children.size() >= 2; };
 
-  // Preorder (iterative: chains of 100k nodes must not overflow the stack).
-  std::vector<int> preorder;
-  preorder.reserve(tree.nodes.size());
-  {
-    std::vector<int> stack{root};
-    while (!stack.empty()) {
-      const int i = stack.back();
-      stack.pop_back();
-      preorder.push_back(i);
-      const auto& ch = node(i).children;
-      for (auto it = ch.rbegin(); it != ch.rend(); ++it) stack.push_back(*it);
-    }
-  }
+  const std::vector<int> order = skeleton::preorder(tree);
   std::vector<int> joint_of_node(tree.nodes.size(), -1);
   std::vector<int> joint_node;  // placement joint -> skeleton node, in preorder
-  for (int i : preorder)
+  for (int i : order)
     if (is_joint(i)) {
       joint_of_node[at(i)] = static_cast<int>(joint_node.size());
       joint_node.push_back(i);
@@ -213,7 +202,7 @@ TreeModel build_tree_model(const Tree& tree, const TreeModelOptions& options) {
   } else {
     make_branch(root, node(root).children.front(), true);
   }
-  for (int i : preorder)
+  for (int i : order)
     if (is_joint(i))
       for (int c : node(i).children) make_branch(i, c, false);
 
@@ -332,7 +321,7 @@ TreeModel build_tree_model(const Tree& tree, const TreeModelOptions& options) {
     absorbed.insert(absorbed.end(), topo[b].nodes.begin(), topo[b].nodes.end());
   }
   std::vector<int> preorder_index(tree.nodes.size(), 0);
-  for (std::size_t i = 0; i < preorder.size(); ++i) preorder_index[at(preorder[i])] = static_cast<int>(i);
+  for (std::size_t i = 0; i < order.size(); ++i) preorder_index[at(order[i])] = static_cast<int>(i);
   for (std::size_t g = 0; g < placed.groups.size(); ++g) {
     const detail::PlacedGroup& pg = placed.groups[g];
     ModelJoint& mj = model.joints[g];

@@ -316,17 +316,7 @@ void write_treetools(std::ostream& out, const std::vector<Tree>& trees) {
     AM_ASSERT(t.root >= 0 && static_cast<std::size_t>(t.root) < t.nodes.size(),
               "write_treetools: tree has no root");
     // Depth-first preorder, iterative: the root is segment 0 and parents precede children.
-    std::vector<int> order;
-    order.reserve(t.nodes.size());
-    std::vector<int> stack{t.root};
-    while (!stack.empty()) {
-      const int i = stack.back();
-      stack.pop_back();
-      order.push_back(i);
-      const auto& ch = t.nodes[static_cast<std::size_t>(i)].children;
-      for (auto it = ch.rbegin(); it != ch.rend(); ++it) stack.push_back(*it);
-      AM_ASSERT(order.size() <= t.nodes.size(), "write_treetools: tree links form a cycle");
-    }
+    const std::vector<int> order = preorder(t);
     AM_ASSERT(order.size() == t.nodes.size(), "write_treetools: nodes not reachable from the root");
     std::vector<long long> seg(t.nodes.size(), -1);
     for (std::size_t k = 0; k < order.size(); ++k)

@@ -8,11 +8,13 @@
 #include <unordered_map>
 #include <vector>
 
+#include "arbormesh/core/math.h"
+
 namespace arbormesh::skeleton {
 namespace {
 
 using Vec = Eigen::Vector3d;
-constexpr double kPi = 3.14159265358979323846;
+using core::kPi;
 
 struct Capsule {
   Vec a, b;

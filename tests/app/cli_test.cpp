@@ -15,7 +15,9 @@
 #include <vector>
 #include <nlohmann/json.hpp>
 
+#include "arbormesh/skeleton/formats.h"
 #include "arbormesh/skeleton/read_tree.h"
+#include "lsystem_tree.h"
 #include "test_helpers.h"
 
 namespace {
@@ -308,4 +310,57 @@ TEST(Cli, DebugDirShowsEveryJointStage) {
   while (std::getline(in, line) && line != "end_header")
     if (line.rfind("element face ", 0) == 0) faces = std::stoul(line.substr(13));
   EXPECT_EQ(faces, surface.triangles.size());
+}
+
+TEST(Cli, OneShrinkSetsTheBallsAndTheSkin) {
+  // --shrink used to set the skin's factor but not the one ball placement keeps the ports on:
+  // at 0.1 without the excess rule this 8-joint tree failed with "the skin's section at the
+  // port plane is 0.503 port radii away from the port circle".
+  const auto dir = arbormesh::test::scratch_dir("Cli.OneShrink");
+  arbormesh::examples::LSystemOptions lo;
+  lo.joints = 8;
+  lo.seed = 3;
+  {
+    std::ofstream out(dir / "t.mtg");
+    arbormesh::skeleton::write_mtg(out, arbormesh::examples::generate_lsystem_tree(lo));
+  }
+  const auto r = run("mesh " + (dir / "t.mtg").string() + " -o " + (dir / "t.off").string() +
+                     " --shrink 0.1 --max-skin-excess 0 -q --report " + (dir / "r.json").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  std::ifstream in(dir / "r.json");
+  const auto rep = nlohmann::json::parse(in);
+  EXPECT_TRUE(rep["trees"][0]["pieces"]["joints_with_raised_shrink"].empty());
+}
+
+TEST(Cli, AnUnwritableOutputIsItsOwnErrorAndLeavesNothing) {
+  const std::string in = write_file("Cli.Unwritable", "y.swc", kYTree);
+  const auto dir = arbormesh::test::scratch_dir("Cli.Unwritable");
+  const std::string ok = (dir / "written.vtu").string();
+  std::filesystem::remove(ok);
+  const auto r = run("mesh " + in + " -o " + ok + " -o " + (dir / "no_such_folder" / "t.msh").string());
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("no_such_folder/t.msh: cannot write the file"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(ok)) << "all or nothing: the other output must not be written";
+  for (const auto& f : std::filesystem::directory_iterator(dir))
+    EXPECT_EQ(f.path().filename().string().find(".partial"), std::string::npos) << f.path();
+}
+
+TEST(Cli, GmshReachesTheQualityOfTetGensPath) {
+  // A 5-joint synthetic tree (seed 4) through Gmsh kept a tetrahedron of 1.3 degrees where
+  // TetGen's path has none: now the same sliver rounds (points inside the slivers, embedded).
+  const auto dir = arbormesh::test::scratch_dir("Cli.GmshQuality");
+  arbormesh::examples::LSystemOptions lo;
+  lo.joints = 5;
+  lo.seed = 4;
+  {
+    std::ofstream out(dir / "t.mtg");
+    arbormesh::skeleton::write_mtg(out, arbormesh::examples::generate_lsystem_tree(lo));
+  }
+  const auto r = run("mesh " + (dir / "t.mtg").string() + " -o " + (dir / "t.msh").string() +
+                     " --mesher gmsh -q --report " + (dir / "r.json").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  std::ifstream in(dir / "r.json");
+  const auto rep = nlohmann::json::parse(in)["trees"][0];
+  EXPECT_EQ(rep["quality"]["tets_below_5deg"], 0) << rep["quality"].dump();
+  EXPECT_TRUE(rep["volume"]["pieces_meshed_after_a_failure"].empty()) << rep["volume"].dump();
 }

@@ -11,6 +11,7 @@
 
 #include "arbormesh/core/port_disk.h"
 #include "arbormesh/skeleton/read_tree.h"
+#include "checks.h"
 #include "lsystem_tree.h"
 #include "sketch_tree.h"
 #include "test_helpers.h"
@@ -90,17 +91,16 @@ void expect_valid_branch(const skeleton::TreeModel& model, int id, const std::st
   const auto s = branches::build_branch_surface(model, id);
   SCOPED_TRACE(what + " branch " + std::to_string(id));
   const auto& ps = model.ports[static_cast<std::size_t>(b.start_port)];
-  ASSERT_EQ(s.start_ring.size(), ps.ring.size());
-  for (std::size_t k = 0; k < ps.ring.size(); ++k)
-    ASSERT_TRUE(s.mesh.positions[static_cast<std::size_t>(s.start_ring[k])] == ps.ring[k]) << "start ring point " << k;
+  std::vector<core::Port> ports{ps};
+  std::vector<std::vector<int>> rings{s.start_ring};
   std::size_t expected_boundary = b.start_port == model.ground_port ? 0 : ps.ring.size();
   if (b.end_port >= 0) {
     const auto& pe = model.ports[static_cast<std::size_t>(b.end_port)];
-    ASSERT_EQ(s.end_ring.size(), pe.ring.size());
-    for (std::size_t k = 0; k < pe.ring.size(); ++k)
-      ASSERT_TRUE(s.mesh.positions[static_cast<std::size_t>(s.end_ring[k])] == pe.ring[k]) << "end ring point " << k;
+    ports.push_back(pe);
+    rings.push_back(s.end_ring);
     expected_boundary += pe.ring.size();
   }
+  ASSERT_EQ(test::rings_exact(s.mesh, ports, rings), "");
   const auto edges = check_edges(s.mesh);
   EXPECT_EQ(edges.misoriented, 0u);
   EXPECT_EQ(edges.boundary, expected_boundary);

@@ -1,7 +1,9 @@
 """Pass/fail bookkeeping shared by the python read-back tests.
 
 check(cond, what) records one check (and prints FAIL lines); run_checks(main) calls main, records an
-exception as a failure, prints 'N passed, N failed' (what ctest matches) and exits 1 on failure.
+exception as a failure, prints 'N passed, N failed' and exits 1 on a failure or when no check ran
+(ctest judges the drivers by their exit code). skip(why) prints 'SKIPPED: why' and exits 77
+(ctest's SKIP_RETURN_CODE).
 """
 import sys
 
@@ -25,4 +27,11 @@ def run_checks(main):
         failures.append("exception: %r" % (e,))
         print("FAIL: exception", repr(e))
     print("%d passed, %d failed" % (passed, len(failures)))
-    sys.exit(1 if failures else 0)
+    if passed == 0 and not failures:
+        print("FAIL: no check ran")
+    sys.exit(1 if failures or passed == 0 else 0)
+
+
+def skip(why):
+    print("SKIPPED:", why)
+    sys.exit(77)

@@ -8,5 +8,7 @@ arbormesh_add_test_executable(arbormesh_joints_tests
     joints/joint_factory.cpp
     joints/skin_complex_test.cpp
     joints/skin_joint_test.cpp
+  SLOW "SkinJoint.RandomJointsAreValid:SkinJoint.CrowdedJoint*:SkinComplex.SameMeshAsCgalOnRandomBalls"
+  REALDATA "${arbormesh_realdata_tests}"
   LIBS arbormesh::joints arbormesh::skeleton TBB::tbb)
 target_include_directories(arbormesh_joints_tests PRIVATE ${PROJECT_SOURCE_DIR}/joints/src)

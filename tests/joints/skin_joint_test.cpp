@@ -15,6 +15,7 @@
 #include "arbormesh/skeleton/collisions.h"
 #include "arbormesh/skeleton/read_tree.h"
 #include "arbormesh/skeleton/regularize.h"
+#include "checks.h"
 #include "joint_factory.h"
 #include "test_helpers.h"
 
@@ -32,15 +33,19 @@ std::vector<core::Port> ports_of(const skeleton::TreeModel& model, int joint) {
 /// issue 3. Returns "" when it is valid, else what is wrong.
 std::string check_joint(const skeleton::TreeModel& model, int joint, std::size_t* faces = nullptr,
                         const joints::JointOptions& options = {}) {
-  core::SurfaceMesh mesh;
+  joints::JointSurface built;
   try {
-    mesh = joints::build_joint_surface(model, joint, options);
+    built = joints::build_joint_surface(model, joint, options);
   } catch (const std::exception& e) {
     return std::string("threw: ") + e.what();
   }
+  const core::SurfaceMesh& mesh = built.mesh;
   if (faces) *faces = mesh.triangles.size();
   const joints::SurfaceCheck c = joints::check_joint_surface(mesh, ports_of(model, joint));
-  std::string problems;
+  // The ring vertices the joint lists are its ports' ring points, bit for bit.
+  std::string problems = test::rings_exact(mesh, ports_of(model, joint), built.port_rings);
+  if (!problems.empty()) problems += "; ";
+  if (built.genus != c.genus) problems += "the genus returned differs from the surface's; ";
   for (const auto& p : c.problems) problems += p + "; ";
   if (c.fraction_below_20deg > 0.01)
     problems += std::to_string(100.0 * c.fraction_below_20deg) + "% of triangles below 20 degrees; ";
@@ -73,7 +78,7 @@ TEST(SkinJoint, YForkIsValidAtEveryScale) {
 TEST(SkinJoint, FacesAreTaggedAndRingsAreExact) {
   const auto model = test::make_joint_model(y_fork(1.0));
   joints::JointSurfaceInfo info;
-  const core::SurfaceMesh m = joints::build_joint_surface(model, 0, {}, &info);
+  const core::SurfaceMesh m = joints::build_joint_surface(model, 0, {}, &info).mesh;
   EXPECT_EQ(info.balls, static_cast<int>(model.joints[0].balls.size()));
   EXPECT_GE(info.skin_attempts, 1);
   // Every ring point is a vertex, bit for bit.
@@ -109,7 +114,7 @@ TEST(SkinJoint, VerticesAndEdgeNodesLieOnTheExactSkin) {
   joints::JointOptions options;
   options.edge_nodes = true;
   joints::JointSurfaceInfo info;
-  const core::SurfaceMesh m = joints::build_joint_surface(model, 0, options, &info);
+  const core::SurfaceMesh m = joints::build_joint_surface(model, 0, options, &info).mesh;
   ASSERT_EQ(info.edge_nodes.size(), m.triangles.size());
   EXPECT_GT(info.exact_vertices, 0);
   EXPECT_EQ(info.inexact_vertices, 0);
@@ -126,7 +131,7 @@ TEST(SkinJoint, VerticesAndEdgeNodesLieOnTheExactSkin) {
   // The distance of x to the sphere of its patch, x the ball radius; -1 when x is in no patch.
   auto off_sphere = [&](const Eigen::Vector3d& x) {
     if (near_port(x)) return -1.0;
-    const int i = sphere_patch_of(balls, options.shrink, x, 0.05);
+    const int i = sphere_patch_of(balls, model.skin_shrink, x, 0.05);
     if (i < 0) return -1.0;
     const skeleton::Ball& b = balls[static_cast<std::size_t>(i)];
     return std::abs((x - b.centre).norm() - b.radius) / b.radius;
@@ -253,7 +258,7 @@ TEST(SkinJoint, GradedSizing) {
   EXPECT_EQ(ports[2].segments(), 8u);
   std::size_t faces = 0;
   EXPECT_EQ(check_joint(model, 0, &faces), "");
-  const core::SurfaceMesh m = joints::build_joint_surface(model, 0);
+  const core::SurfaceMesh m = joints::build_joint_surface(model, 0).mesh;
   double shortest = 1e300, longest = 0.0;
   for (const auto& t : m.triangles)
     for (int k = 0; k < 3; ++k) {
@@ -357,9 +362,11 @@ TEST(SkinJoint, RejectsBadArguments) {
   const auto model = test::make_joint_model(y_fork(1.0));
   EXPECT_THROW(joints::build_joint_surface(model, 1), core::InputError);
   EXPECT_THROW(joints::build_joint_surface(model, -1), core::InputError);
-  joints::JointOptions bad;
-  bad.shrink = 1.5;
-  EXPECT_THROW(joints::build_joint_surface(model, 0, bad), core::InputError);
+  auto bad = model;
+  bad.skin_shrink = 1.5;
+  EXPECT_THROW(joints::build_joint_surface(bad, 0), core::InputError);
+  bad.skin_shrink = 0.0;  // a model placed without the skin-side test has no skin to build
+  EXPECT_THROW(joints::build_joint_surface(bad, 0), core::InputError);
   joints::JointOptions below;
   below.max_shrink = 1.0;  // the union of the balls: not a smooth skin
   EXPECT_THROW(joints::build_joint_surface(model, 0, below), core::InputError);
@@ -369,10 +376,10 @@ TEST(SkinJoint, Deterministic) {
   // Bit-identical surfaces run after run and on any thread: CGAL's skin code orders its
   // containers by memory address, so skin_surface.cpp gives it address-ordered allocations.
   const auto model = test::make_joint_model(test::random_joint(7));
-  const core::SurfaceMesh a = joints::build_joint_surface(model, 0);
-  const core::SurfaceMesh b = joints::build_joint_surface(model, 0);
+  const core::SurfaceMesh a = joints::build_joint_surface(model, 0).mesh;
+  const core::SurfaceMesh b = joints::build_joint_surface(model, 0).mesh;
   std::vector<core::SurfaceMesh> parallel(3);
-  tbb::parallel_for(0, 3, [&](int i) { parallel[static_cast<std::size_t>(i)] = joints::build_joint_surface(model, 0); });
+  tbb::parallel_for(0, 3, [&](int i) { parallel[static_cast<std::size_t>(i)] = joints::build_joint_surface(model, 0).mesh; });
   for (const core::SurfaceMesh* m : std::vector<const core::SurfaceMesh*>{&b, &parallel[0], &parallel[1], &parallel[2]}) {
     ASSERT_EQ(a.positions.size(), m->positions.size());
     ASSERT_EQ(a.triangles, m->triangles);

@@ -17,16 +17,17 @@
 #include "arbormesh/skeleton/formats.h"
 #include "arbormesh/skeleton/read_tree.h"
 #include "arbormesh/skeleton/validate.h"
+#include "checks.h"
 #include "test_helpers.h"
 #include "text_file.h"
 
 namespace arbormesh::skeleton {
 namespace {
 
+using arbormesh::test::input_error;
+
 namespace fs = std::filesystem;
 
-#define EXPECT_CONTAINS(haystack, needle) \
-  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "in: " << (haystack)
 
 // '|' stands for a tab, so the inline files stay readable.
 std::string tabs(std::string s) {
@@ -98,15 +99,6 @@ Tree read_one(const std::string& text, const ReadOptions& options = no_merge()) 
   return trees.empty() ? Tree{} : trees.front();
 }
 
-template <class F>
-std::string input_error(F&& f) {
-  try {
-    f();
-  } catch (const core::InputError& e) {
-    return e.what();
-  }
-  return "<no InputError thrown>";
-}
 
 std::string read_error(const std::string& text, const ReadOptions& options = no_merge()) {
   return input_error([&] { read_mtg(text, "inline.mtg", options); });

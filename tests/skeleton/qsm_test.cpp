@@ -14,6 +14,7 @@
 #include "arbormesh/core/error.h"
 #include "arbormesh/skeleton/formats.h"
 #include "arbormesh/skeleton/read_tree.h"
+#include "checks.h"
 #include "test_helpers.h"
 #include "text_file.h"
 #include "treeqsm_mat_files.h"
@@ -21,21 +22,12 @@
 namespace arbormesh::skeleton {
 namespace {
 
-#define EXPECT_CONTAINS(haystack, needle) \
-  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "in: " << (haystack)
+using arbormesh::test::input_error;
+
 
 std::vector<Tree> qsm_txt(const std::string& text) { return read_treeqsm_txt(text, "q.txt", ReadOptions{}); }
 std::vector<Tree> qsm_csv(const std::string& text) { return read_qsm_csv(text, "q.csv", ReadOptions{}); }
 
-template <class F>
-std::string input_error(F&& f) {
-  try {
-    f();
-  } catch (const core::InputError& e) {
-    return e.what();
-  }
-  return "<no InputError thrown>";
-}
 
 std::size_t count_points(const Tree& t, const std::string& kind) {
   std::size_t n = 0;

@@ -798,12 +798,8 @@ TEST(TreeModel, LSystemTreesWithShortInternodes) {
 
 namespace {
 void check_real_file(const std::string& path) {
-  std::vector<skeleton::Tree> trees;
-  try {
-    trees = skeleton::read_trees(path);
-  } catch (const core::Error& e) {
-    GTEST_SKIP() << "reader not ready for " << path << ": " << e.what();
-  }
+  // A reader error is a failure here, never a skip: these files are known to load.
+  const std::vector<skeleton::Tree> trees = skeleton::read_trees(path);
   ASSERT_FALSE(trees.empty());
   for (const skeleton::Tree& tree : trees) {
     if (tree.nodes.size() < 2) continue;

@@ -10,42 +10,23 @@
 
 #include "arbormesh/core/error.h"
 #include "arbormesh/skeleton/formats.h"
+#include "checks.h"
 #include "test_helpers.h"
 #include "text_file.h"
 
 namespace arbormesh::skeleton {
 namespace {
 
+using arbormesh::test::input_error;
+
 namespace fs = std::filesystem;
 
-#define EXPECT_CONTAINS(haystack, needle) \
-  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "in: " << (haystack)
 
 std::vector<Tree> tt(const std::string& text) { return read_treetools(text, "t.txt", ReadOptions{}); }
 
-template <class F>
-std::string input_error(F&& f) {
-  try {
-    f();
-  } catch (const core::InputError& e) {
-    return e.what();
-  }
-  return "<no InputError thrown>";
-}
 
 const char* const kHeader = "# Tree file\nx,y,z,radius,parent_id\n";
 
-std::vector<int> preorder(const Tree& t) {
-  std::vector<int> order, stack{t.root};
-  while (!stack.empty()) {
-    const int i = stack.back();
-    stack.pop_back();
-    order.push_back(i);
-    const auto& ch = t.nodes[static_cast<std::size_t>(i)].children;
-    for (auto it = ch.rbegin(); it != ch.rend(); ++it) stack.push_back(*it);
-  }
-  return order;
-}
 
 // Same topology (in preorder), bit-identical positions and radii, same attribute values.
 void expect_same_tree(const Tree& a, const Tree& b, bool attributes = false) {

@@ -308,10 +308,10 @@ def main():
     extra = sys.argv[6:]
     if case != "rules" and not shutil.which(ccx) and not os.path.exists(ccx):
         print("SKIPPED: CalculiX (ccx) not found; install calculix-ccx to run the solver checks")
-        return 0
+        return "skipped"
     if inp is not None and inp != "Y" and not os.path.exists(inp):
         print("SKIPPED: input %s not found" % inp)
-        return 0
+        return "skipped"
     os.makedirs(work, exist_ok=True)
     if case == "tree_loads":
         case_tree_loads(exe, ccx, work, inp, extra)
@@ -321,10 +321,15 @@ def main():
 
 
 if __name__ == "__main__":
+    status = None
     try:
         status = main()
     except Exception as e:  # a failed mesh or solver run is a failure, reported as such
         failures.append("exception: %s" % (e,))
         print("FAIL: exception:", e)
+    if status == "skipped":
+        sys.exit(77)
     print("%d passed, %d failed" % (passed, len(failures)))
-    sys.exit(1 if failures else 0)
+    if passed == 0 and not failures:
+        print("FAIL: no check ran")
+    sys.exit(1 if failures or passed == 0 else 0)

@@ -1,7 +1,8 @@
 # Solver checks of the .inp export with CalculiX (issue 6), and read-back of second-order and
 # MSH 2.2 files with meshio and gmsh. Included by tests/CMakeLists.txt. The drivers use the
 # system python (/usr/bin/python3 with numpy, meshio and gmsh from Debian); a test prints
-# "SKIPPED: ..." and is reported as skipped when ccx or an input file is absent.
+# "SKIPPED: ..." and exits 77 (reported as skipped) when ccx or an input file is absent; every
+# driver is judged by its exit code.
 find_program(ARBORMESH_CCX ccx)
 if(NOT ARBORMESH_CCX)
   message(STATUS "NOTICE: CalculiX (ccx) not found: the solver tests will report themselves skipped")
@@ -15,8 +16,8 @@ function(arbormesh_solver_test name case)
   add_test(NAME Solver.${name}
            COMMAND ${arbormesh_solver_python} ${CMAKE_CURRENT_SOURCE_DIR}/solver/solver_check.py
                    $<TARGET_FILE:arbormesh> ${ARBORMESH_CCX} ${arbormesh_solver_dir}/${name} ${case} ${ARGN})
-  set_tests_properties(Solver.${name} PROPERTIES PASS_REGULAR_EXPRESSION " 0 failed" FAIL_REGULAR_EXPRESSION "FAIL"
-                       SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 300)
+  set_tests_properties(Solver.${name} PROPERTIES FAIL_REGULAR_EXPRESSION "FAIL" SKIP_RETURN_CODE 77 TIMEOUT 300
+                       LABELS "solver;python")
 endfunction()
 
 # Straight 5 m x 0.15 m trunk, C3D10, clamped at BASE: Euler-Bernoulli and the cantilever formula.
@@ -33,11 +34,11 @@ if(arbormesh_no_meshio EQUAL 0)
   add_test(NAME ReadBack.SecondOrder
            COMMAND ${arbormesh_solver_python} ${CMAKE_CURRENT_SOURCE_DIR}/solver/read_back_order2.py
                    $<TARGET_FILE:arbormesh> ${arbormesh_trunk} ${arbormesh_solver_dir}/read_back_order2)
-  set_tests_properties(ReadBack.SecondOrder PROPERTIES PASS_REGULAR_EXPRESSION " 0 failed" TIMEOUT 300)
+  set_tests_properties(ReadBack.SecondOrder PROPERTIES TIMEOUT 300 LABELS python)
   add_test(NAME ReadBack.StraightTrunkMsh22
            COMMAND ${arbormesh_solver_python} ${CMAKE_CURRENT_SOURCE_DIR}/volume/read_back.py $<TARGET_FILE:arbormesh>
                    ${arbormesh_trunk} ${arbormesh_solver_dir}/read_back_msh22 --msh-version 2.2)
-  set_tests_properties(ReadBack.StraightTrunkMsh22 PROPERTIES PASS_REGULAR_EXPRESSION " 0 failed" TIMEOUT 300)
+  set_tests_properties(ReadBack.StraightTrunkMsh22 PROPERTIES TIMEOUT 300 LABELS python)
 endif()
 
 # The wind-load example runs end to end on the bundled trunk.
@@ -45,8 +46,7 @@ add_test(NAME Example.WindLoad
          COMMAND ${arbormesh_solver_python} ${PROJECT_SOURCE_DIR}/examples/wind_load/wind_load.py
                  ${arbormesh_trunk} --arbormesh $<TARGET_FILE:arbormesh> --ccx ${ARBORMESH_CCX}
                  --workdir ${arbormesh_solver_dir}/wind_load)
-set_tests_properties(Example.WindLoad PROPERTIES PASS_REGULAR_EXPRESSION "first three natural frequencies: [0-9]"
-                     TIMEOUT 300)
+set_tests_properties(Example.WindLoad PROPERTIES TIMEOUT 300 LABELS "solver;python")
 
 # Trees with joints under self-weight and a lateral pressure on the windward bark: the job
 # converges and the base reaction balances the loads to 0.5%.

@@ -18,6 +18,7 @@
 #include "arbormesh/volume/assemble.h"
 #include "arbormesh/volume/quality.h"
 #include "arbormesh/volume/tetrahedralize.h"
+#include "mesher_process.h"
 
 using namespace arbormesh;
 
@@ -362,4 +363,35 @@ TEST(MesherWorkers, SameMeshesAsForkedChildrenAndAFailedRunLeavesThemWorking) {
   const core::TetMesh after = volume::mesh_volume({trunk}, model.ports, o);
   EXPECT_EQ(after.tets, forked.tets);
   EXPECT_GT(volume::mesher_peak_memory_mib(), 0.0);  // the runners report their peaks
+}
+
+TEST(MesherRuns, FailuresAreTypedNotWorded) {
+  // The retry policy switches on the kind: a crash, a reported error, a broken contract, none.
+  const auto model = skeleton::build_tree_model(straight_trunk(3.0, 0.2));
+  core::Piece trunk = trunk_piece(model);
+  core::SurfaceMesh closed = trunk.surface;
+  volume::detail::MeshJob sorted;
+  sorted.tetgen_switches = "pYQ";
+  sorted.mend_slivers = false;
+  // TetGen 1.5.0's sorted insertion trips an assertion on agraf's branch_171: its process dies.
+  const volume::detail::RunResult crash = volume::detail::run_job(sorted, agraf_branch_171());
+  ASSERT_FALSE(crash);
+  EXPECT_EQ(crash.kind, volume::detail::FailureKind::crashed) << crash.why;
+  // Two tetrahedra crossing each other: Gmsh reports an error (TetGen 1.5's error paths end its
+  // process: a crash).
+  core::SurfaceMesh crossing;
+  crossing.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0.2, 0.2, -0.5}, {1.2, 0.2, 0.5}, {0.2, 1.2, 0.5}, {0.2, 0.2, 1.5}};
+  crossing.triangles = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}, {4, 6, 5}, {4, 5, 7}, {4, 7, 6}, {5, 6, 7}};
+  volume::detail::MeshJob gmsh;
+  gmsh.mesher = volume::Mesher::gmsh;
+  const volume::detail::RunResult reported = volume::detail::run_job(gmsh, crossing);
+  ASSERT_FALSE(reported);
+  EXPECT_EQ(reported.kind, volume::detail::FailureKind::reported) << reported.why;
+  const auto none = volume::detail::checked_tet_mesh(closed, closed.positions, {}, "TestMesher");
+  EXPECT_EQ(none.kind, volume::detail::FailureKind::no_tetrahedra);
+  std::vector<Eigen::Vector3d> moved = closed.positions;
+  moved[0].x() += 1e-3;
+  const auto broke = volume::detail::checked_tet_mesh(closed, moved, {{0, 1, 2, 3}}, "TestMesher");
+  EXPECT_EQ(broke.kind, volume::detail::FailureKind::broke_contract);
+  EXPECT_NE(broke.why.find("TestMesher moved input point 0"), std::string::npos) << broke.why;
 }

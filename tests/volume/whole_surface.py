@@ -17,7 +17,7 @@ import subprocess
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
-from checks import check, run_checks  # noqa: E402
+from checks import check, run_checks, skip  # noqa: E402
 
 
 def main():
@@ -28,6 +28,8 @@ def main():
         args = args[:args.index("--")]
     exe, tool, work = args[:3]
     os.makedirs(work, exist_ok=True)
+    if not any(os.path.exists(inp) for inp in args[3:]):
+        skip("none of %s is present" % " ".join(args[3:]))
     for inp in args[3:]:
         name = os.path.basename(inp)
         if not os.path.exists(inp):

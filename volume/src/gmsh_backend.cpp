@@ -31,8 +31,10 @@ struct GmshSession {
 
 }  // namespace
 
-std::optional<core::TetMesh> run_gmsh(const core::SurfaceMesh& s, int algorithm, double size_factor,
-                                      std::string& why) {
+namespace {
+
+RunResult gmsh_once(const core::SurfaceMesh& s, int algorithm, double size_factor,
+                    const std::vector<Eigen::Vector3d>& added) {
   try {
     GmshSession session;
     gmsh::model::add("piece");
@@ -54,10 +56,23 @@ std::optional<core::TetMesh> run_gmsh(const core::SurfaceMesh& s, int algorithm,
     // A built-in-kernel volume bounded by the discrete surface (a discrete volume is not
     // meshed by generate(3) in Gmsh 4.8).
     const int loop = gmsh::model::geo::addSurfaceLoop({surface});
-    gmsh::model::geo::addVolume({loop});
+    const int volume = gmsh::model::geo::addVolume({loop});
+    // Points inside the slivers of an earlier run (mend_slivers): discrete point entities with
+    // node tags after the surface's (so the surface keeps tags 1..n), embedded in the volume.
+    std::vector<int> embedded;
+    for (std::size_t k = 0; k < added.size(); ++k) {
+      const int point = gmsh::model::addDiscreteEntity(0);
+      gmsh::model::mesh::addNodes(0, point, {s.positions.size() + k + 1}, {added[k].x(), added[k].y(), added[k].z()});
+      embedded.push_back(point);
+    }
     gmsh::model::geo::synchronize();
+    if (!embedded.empty()) gmsh::model::mesh::embed(0, embedded, 3, volume);
+    // Node tags as given (Gmsh renumbers by entity, points first, after meshing by default).
+    gmsh::option::setNumber("Mesh.Renumber", 0);
     gmsh::option::setNumber("Mesh.Algorithm3D", algorithm);
     gmsh::option::setNumber("Mesh.MeshSizeFactor", size_factor);
+    // Gmsh's own optimizer (Debian's Gmsh has no Netgen): it moves and swaps inside the volume
+    // only (the boundary is checked afterwards all the same).
     gmsh::option::setNumber("Mesh.Optimize", 1);
     gmsh::model::mesh::generate(3);
 
@@ -92,17 +107,24 @@ std::optional<core::TetMesh> run_gmsh(const core::SurfaceMesh& s, int algorithm,
         const std::size_t t = el_nodes[4 * e + static_cast<std::size_t>(k)];
         tets[e][static_cast<std::size_t>(k)] = t <= max_tag ? index[t] : -1;
       }
-    return checked_tet_mesh(s, std::move(points), std::move(tets), "Gmsh", why);
+    return checked_tet_mesh(s, std::move(points), std::move(tets), "Gmsh");
   } catch (const std::string& e) {  // Gmsh 4.8's API throws its last error message
-    why = "Gmsh: " + e;
-    return std::nullopt;
+    return RunResult::failed(FailureKind::reported, "Gmsh: " + e);
   } catch (const std::exception& e) {
-    why = std::string("Gmsh: ") + e.what();
-    return std::nullopt;
+    return RunResult::failed(FailureKind::reported, std::string("Gmsh: ") + e.what());
   } catch (...) {
-    why = "Gmsh failed";
-    return std::nullopt;
+    return RunResult::failed(FailureKind::reported, "Gmsh failed");
   }
+}
+
+}  // namespace
+
+RunResult run_gmsh(const core::SurfaceMesh& s, int algorithm, double size_factor, bool mend) {
+  RunResult first = gmsh_once(s, algorithm, size_factor, {});
+  if (!mend) return first;
+  return mend_slivers(std::move(first), s, [&](const std::vector<Eigen::Vector3d>& added) {
+    return gmsh_once(s, algorithm, size_factor, added);
+  });
 }
 
 }  // namespace arbormesh::volume::detail

@@ -110,42 +110,41 @@ struct Reader {
   }
 };
 
-// A result is [u64 1][positions][tets][boundary][boundary tags] or [u64 0][why].
-std::string failure_message(const std::string& why) {
+// A result is [u64 1][positions][tets][boundary][boundary tags] or [u64 0][u8 kind][why].
+std::string failure_message(FailureKind kind, const std::string& why) {
   Writer w;
   w.value(std::uint64_t(0));
+  w.value(static_cast<std::uint8_t>(kind));
   w.text(why);
   return std::move(w.out);
 }
 
-std::string result_message(const std::optional<core::TetMesh>& m, const std::string& why) {
-  if (!m) return failure_message(why);
+std::string result_message(const RunResult& r) {
+  if (!r) return failure_message(r.kind, r.why);
   Writer w;
   w.value(std::uint64_t(1));
-  w.vector(m->positions);
-  w.vector(m->tets);
-  w.vector(m->boundary);
-  w.vector(m->boundary_tags);
+  w.vector(r.mesh->positions);
+  w.vector(r.mesh->tets);
+  w.vector(r.mesh->boundary);
+  w.vector(r.mesh->boundary_tags);
   return std::move(w.out);
 }
 
-std::optional<core::TetMesh> read_result(const std::string& message, const std::string& name, std::string& why) {
+RunResult read_result(const std::string& message, const std::string& name) {
   Reader r{message};
   std::uint64_t ok = 0;
-  if (!r.value(ok)) {
-    why = name + "'s process ended without a result";
-    return std::nullopt;
-  }
+  if (!r.value(ok)) return RunResult::failed(FailureKind::crashed, name + "'s process ended without a result");
   if (ok == 0) {
-    if (!r.text(why)) why = name + " failed without saying why";
-    return std::nullopt;
+    std::uint8_t kind = 0;
+    std::string why;
+    if (!r.value(kind) || kind < 1 || kind > 4 || !r.text(why))
+      return RunResult::failed(FailureKind::crashed, name + " failed without saying why");
+    return RunResult::failed(static_cast<FailureKind>(kind), why);
   }
   core::TetMesh m;
-  if (!r.vector(m.positions) || !r.vector(m.tets) || !r.vector(m.boundary) || !r.vector(m.boundary_tags)) {
-    why = name + "'s result was cut short";
-    return std::nullopt;
-  }
-  return m;
+  if (!r.vector(m.positions) || !r.vector(m.tets) || !r.vector(m.boundary) || !r.vector(m.boundary_tags))
+    return RunResult::failed(FailureKind::crashed, name + "'s result was cut short");
+  return RunResult::of(std::move(m));
 }
 
 // A job is [u32 mesher][switches][u8 unsorted][u8 mend slivers][i32 algorithm][f64 size factor]
@@ -155,7 +154,7 @@ std::string job_message(const MeshJob& job, const core::SurfaceMesh& s) {
   w.value(static_cast<std::uint32_t>(job.mesher));
   w.text(job.tetgen_switches);
   w.value(static_cast<std::uint8_t>(job.tetgen_unsorted));
-  w.value(static_cast<std::uint8_t>(job.tetgen_mend_slivers));
+  w.value(static_cast<std::uint8_t>(job.mend_slivers));
   w.value(static_cast<std::int32_t>(job.gmsh_algorithm));
   w.value(job.size_factor);
   w.vector(s.positions);
@@ -176,7 +175,7 @@ bool read_job(const std::string& message, MeshJob& job, core::SurfaceMesh& s) {
   job.mesher = mesher == static_cast<std::uint32_t>(Mesher::gmsh) ? Mesher::gmsh : Mesher::tetgen;
   job.gmsh_algorithm = algorithm;
   job.tetgen_unsorted = unsorted != 0;
-  job.tetgen_mend_slivers = mend != 0;
+  job.mend_slivers = mend != 0;
   return true;
 }
 
@@ -190,23 +189,22 @@ std::string run_in_child(const MeshJob& job, const core::SurfaceMesh& s) {
   const std::string name = mesher_name(job);
   int fds[2];
   if (::socketpair(AF_UNIX, SOCK_STREAM, 0, fds) != 0)
-    return failure_message("cannot create a socket for " + name + ": " + std::strerror(errno));
+    return failure_message(FailureKind::reported, "cannot create a socket for " + name + ": " + std::strerror(errno));
   const pid_t pid = ::fork();
   if (pid < 0) {
     ::close(fds[0]);
     ::close(fds[1]);
-    return failure_message("cannot start a process for " + name + ": " + std::strerror(errno));
+    return failure_message(FailureKind::reported, "cannot start a process for " + name + ": " + std::strerror(errno));
   }
   if (pid == 0) {  // child: mesh, send, leave without running any exit handler
     ::close(fds[0]);
-    std::string why;
-    std::optional<core::TetMesh> m;
+    RunResult r;
     try {
-      m = run_job_here(job, s, why);
+      r = run_job_here(job, s);
     } catch (const std::exception& e) {
-      why = e.what();
+      r = RunResult::failed(FailureKind::reported, e.what());
     }
-    const bool sent = send_message(fds[1], result_message(m, why));
+    const bool sent = send_message(fds[1], result_message(r));
     ::_exit(sent ? 0 : 3);
   }
   ::close(fds[1]);
@@ -216,9 +214,10 @@ std::string run_in_child(const MeshJob& job, const core::SurfaceMesh& s) {
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
-  if (WIFSIGNALED(status)) return failure_message(name + kCrashed + std::to_string(WTERMSIG(status)) + ")");
+  if (WIFSIGNALED(status))
+    return failure_message(FailureKind::crashed, name + kCrashed + std::to_string(WTERMSIG(status)) + ")");
   if (!received || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    return failure_message(name + "'s process ended without a result");
+    return failure_message(FailureKind::crashed, name + "'s process ended without a result");
   return message;
 }
 
@@ -247,19 +246,18 @@ bool is_failure(const std::string& result) {
   while (recv_message(fd, request)) {
     MeshJob job;
     core::SurfaceMesh s;
-    std::string why = "a garbled mesher job";
-    std::optional<core::TetMesh> m;
+    RunResult r = RunResult::failed(FailureKind::reported, "a garbled mesher job");
     if (read_job(request, job, s)) {
       try {
-        m = run_job_here(job, s, why);
+        r = run_job_here(job, s);
       } catch (const std::exception& e) {
-        why = e.what();
+        r = RunResult::failed(FailureKind::reported, e.what());
       }
     }
     Writer reply;
     reply.value(max_rss_kib(RUSAGE_SELF));
-    reply.out += result_message(m, why);
-    if (!send_message(fd, reply.out) || !m) break;
+    reply.out += result_message(r);
+    if (!send_message(fd, reply.out) || !r) break;
   }
   ::_exit(0);
 }
@@ -275,7 +273,8 @@ class Runner {
   explicit Runner(int worker_fd) : worker_fd_(worker_fd) {}
   /// The result message of `request`, a TetGen job; `peak_kib` is raised to the runner's peak.
   std::string run(const std::string& request, std::uint64_t& peak_kib) {
-    if (fd_ < 0 && !start()) return failure_message(std::string("cannot start a process for TetGen: ") + std::strerror(errno));
+    if (fd_ < 0 && !start())
+      return failure_message(FailureKind::reported, std::string("cannot start a process for TetGen: ") + std::strerror(errno));
     std::string reply;
     std::uint64_t peak = 0;
     if (send_message(fd_, request) && recv_message(fd_, reply) && Reader{reply}.value(peak)) {
@@ -285,8 +284,9 @@ class Runner {
       return reply;
     }
     const int status = stop();  // it died during the run
-    if (WIFSIGNALED(status)) return failure_message(std::string("TetGen") + kCrashed + std::to_string(WTERMSIG(status)) + ")");
-    return failure_message("TetGen's process ended without a result");
+    if (WIFSIGNALED(status))
+      return failure_message(FailureKind::crashed, std::string("TetGen") + kCrashed + std::to_string(WTERMSIG(status)) + ")");
+    return failure_message(FailureKind::crashed, "TetGen's process ended without a result");
   }
 
  private:
@@ -334,13 +334,14 @@ class Runner {
     std::uint32_t mesher = 0;
     std::string result;
     if (!Reader{request}.value(mesher)) {
-      result = failure_message("a garbled mesher job");
+      result = failure_message(FailureKind::reported, "a garbled mesher job");
     } else if (mesher == static_cast<std::uint32_t>(Mesher::tetgen)) {
       result = runner.run(request, runner_peak_kib);
     } else {
       MeshJob job;
       core::SurfaceMesh s;
-      result = read_job(request, job, s) ? run_in_child(job, s) : failure_message("a garbled mesher job");
+      result = read_job(request, job, s) ? run_in_child(job, s)
+                                         : failure_message(FailureKind::reported, "a garbled mesher job");
     }
     Writer reply;
     reply.value(std::max(max_rss_kib(RUSAGE_CHILDREN), runner_peak_kib));
@@ -456,17 +457,15 @@ WorkerPool& pool() {
 
 }  // namespace
 
-std::optional<core::TetMesh> run_job_here(const MeshJob& job, const core::SurfaceMesh& surface, std::string& why) {
+RunResult run_job_here(const MeshJob& job, const core::SurfaceMesh& surface) {
   if (job.mesher == Mesher::tetgen)
-    return run_tetgen(surface, job.tetgen_switches, job.tetgen_unsorted, job.tetgen_mend_slivers, why);
-  return run_gmsh(surface, job.gmsh_algorithm, job.size_factor, why);
+    return run_tetgen(surface, job.tetgen_switches, job.tetgen_unsorted, job.mend_slivers);
+  return run_gmsh(surface, job.gmsh_algorithm, job.size_factor, job.mend_slivers);
 }
 
-bool is_crash(const std::string& why) { return why.find(kCrashed) != std::string::npos; }
-
-std::optional<core::TetMesh> run_job(const MeshJob& job, const core::SurfaceMesh& surface, std::string& why) {
+RunResult run_job(const MeshJob& job, const core::SurfaceMesh& surface) {
   const std::string message = pool().has_workers() ? pool().run(job, surface) : run_in_child(job, surface);
-  return read_result(message, mesher_name(job), why);
+  return read_result(message, mesher_name(job));
 }
 
 }  // namespace arbormesh::volume::detail

@@ -19,6 +19,7 @@
 #include "arbormesh/core/surface_mesh.h"
 #include "arbormesh/core/tet_mesh.h"
 #include "arbormesh/volume/tetrahedralize.h"
+#include "tetgen_backend.h"
 
 namespace arbormesh::volume::detail {
 
@@ -30,21 +31,18 @@ struct MeshJob {
   /// TetGen 1.5.0's sorted insertion trips an assertion in its point location on some small
   /// pieces with many cocircular points (a short branch of two rings: agraf's branch_88).
   bool tetgen_unsorted = false;
-  bool tetgen_mend_slivers = true;  ///< TetOptions::mend_slivers
+  bool mend_slivers = true;     ///< TetOptions::mend_slivers, for either mesher
   int gmsh_algorithm = 1;       ///< Gmsh's Mesh.Algorithm3D (1 Delaunay, 10 HXT)
   double size_factor = 1.0;     ///< Gmsh's Mesh.MeshSizeFactor
 };
 
 /// Runs `job` on `surface` in a process of its own: in a mesher worker when workers were
-/// started, else in a child forked from this process. Returns nullopt with `why` set when the
-/// mesher fails, breaks a rule of checked_tet_mesh, or its process dies.
-std::optional<core::TetMesh> run_job(const MeshJob& job, const core::SurfaceMesh& surface, std::string& why);
-
-/// Whether a failure reason from run_job says that the mesher's process died (a crash or an
-/// assertion in the mesher) rather than that the mesher reported a failure.
-bool is_crash(const std::string& why);
+/// started, else in a child forked from this process. A failure says its kind: the mesher
+/// reported one, broke a rule of checked_tet_mesh, made no tetrahedra, or its process died
+/// (FailureKind::crashed).
+RunResult run_job(const MeshJob& job, const core::SurfaceMesh& surface);
 
 /// The same run in this process, unprotected (what the child process does).
-std::optional<core::TetMesh> run_job_here(const MeshJob& job, const core::SurfaceMesh& surface, std::string& why);
+RunResult run_job_here(const MeshJob& job, const core::SurfaceMesh& surface);
 
 }  // namespace arbormesh::volume::detail

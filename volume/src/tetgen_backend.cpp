@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <functional>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -69,34 +70,29 @@ Face sorted(Face f) {
 
 }  // namespace
 
-std::optional<core::TetMesh> checked_tet_mesh(const core::SurfaceMesh& s, std::vector<Eigen::Vector3d> points,
-                                              std::vector<std::array<int, 4>> tets, const std::string& mesher,
-                                              std::string& why) {
+RunResult checked_tet_mesh(const core::SurfaceMesh& s, std::vector<Eigen::Vector3d> points,
+                           std::vector<std::array<int, 4>> tets, const std::string& mesher) {
   const std::size_t n_in = s.positions.size();
   if (points.size() < n_in || tets.empty()) {
-    why = mesher + " produced no tetrahedra";
-    return std::nullopt;
+    return RunResult::failed(FailureKind::no_tetrahedra, mesher + " produced no tetrahedra");
   }
   core::TetMesh m;
   m.positions = std::move(points);
   for (std::size_t i = 0; i < n_in; ++i)
     if (m.positions[i] != s.positions[i]) {
-      why = mesher + " moved input point " + std::to_string(i);
-      return std::nullopt;
+      return RunResult::failed(FailureKind::broke_contract, mesher + " moved input point " + std::to_string(i));
     }
   m.tets = std::move(tets);
   for (std::size_t t = 0; t < m.tets.size(); ++t) {
     auto& e = m.tets[t];
     for (int v : e)
       if (v < 0 || static_cast<std::size_t>(v) >= m.positions.size()) {
-        why = mesher + " returned a tetrahedron with an unknown node";
-        return std::nullopt;
+        return RunResult::failed(FailureKind::broke_contract, mesher + " returned a tetrahedron with an unknown node");
       }
     // Mesher orientation conventions differ (TetGen's fourth point lies below the first three).
     if (core::tet_volume(m, t) < 0) std::swap(e[2], e[3]);
     if (!(core::tet_volume(m, t) > 0)) {
-      why = mesher + " returned a flat tetrahedron";
-      return std::nullopt;
+      return RunResult::failed(FailureKind::broke_contract, mesher + " returned a flat tetrahedron");
     }
   }
   // Boundary check: the tets' free faces must be exactly the input triangles.
@@ -109,28 +105,24 @@ std::optional<core::TetMesh> checked_tet_mesh(const core::SurfaceMesh& s, std::v
     free_faces.push_back(f);
   });
   if (over_shared) {
-    why = mesher + " returned a face shared by more than two tetrahedra";
-    return std::nullopt;
+    return RunResult::failed(FailureKind::broke_contract, mesher + " returned a face shared by more than two tetrahedra");
   }
   if (steiner) {
-    why = mesher + " inserted a Steiner point on the boundary";
-    return std::nullopt;
+    return RunResult::failed(FailureKind::broke_contract, mesher + " inserted a Steiner point on the boundary");
   }
   std::vector<Face> input_faces;
   input_faces.reserve(s.triangles.size());
   for (const Face& t : s.triangles) input_faces.push_back(sorted(t));
   std::sort(input_faces.begin(), input_faces.end());
   if (!std::includes(free_faces.begin(), free_faces.end(), input_faces.begin(), input_faces.end())) {
-    why = "a boundary triangle is missing from " + mesher + "'s tetrahedralization";
-    return std::nullopt;
+    return RunResult::failed(FailureKind::broke_contract, "a boundary triangle is missing from " + mesher + "'s tetrahedralization");
   }
   if (free_faces.size() != input_faces.size()) {
-    why = mesher + "'s tetrahedralization has boundary faces that are not input triangles";
-    return std::nullopt;
+    return RunResult::failed(FailureKind::broke_contract, mesher + "'s tetrahedralization has boundary faces that are not input triangles");
   }
   m.boundary = s.triangles;
   m.boundary_tags = s.face_tags.empty() ? std::vector<int>(s.triangles.size(), 0) : s.face_tags;
-  return m;
+  return RunResult::of(std::move(m));
 }
 
 namespace {
@@ -227,9 +219,8 @@ std::vector<Eigen::Vector3d> sliver_points(const core::TetMesh& m, const core::S
   return out;
 }
 
-std::optional<core::TetMesh> tetgen_once(const core::SurfaceMesh& s, const std::string& switches,
-                                         bool unsorted, const std::vector<Eigen::Vector3d>& added,
-                                         std::string& why) {
+RunResult tetgen_once(const core::SurfaceMesh& s, const std::string& switches, bool unsorted,
+                      const std::vector<Eigen::Vector3d>& added) {
   // The added points go in as isolated points of the PLC, not with -i: TetGen 1.5's insertion
   // of -i points after carving starts its point location from a tetrahedron that may have been
   // carved away, and crashes (seen on aRchi's joint_0 and branch_169).
@@ -239,19 +230,16 @@ std::optional<core::TetMesh> tetgen_once(const core::SurfaceMesh& s, const std::
   sw.push_back('\0');
   tetgenbehavior b;
   if (!b.parse_commandline(sw.data())) {
-    why = "bad TetGen switches '" + switches + "'";
-    return std::nullopt;
+    return RunResult::failed(FailureKind::reported, "bad TetGen switches '" + switches + "'");
   }
   if (unsorted) b.no_sort = 1;
   try {
     ::tetrahedralize(&b, &in, &out);
   } catch (int code) {
-    why = "TetGen: " + tetgen_error_text(code);
-    return std::nullopt;
+    return RunResult::failed(FailureKind::reported, "TetGen: " + tetgen_error_text(code));
   }
   if (out.numberoftetrahedra <= 0) {
-    why = "TetGen produced no tetrahedra";
-    return std::nullopt;
+    return RunResult::failed(FailureKind::no_tetrahedra, "TetGen produced no tetrahedra");
   }
   std::vector<Eigen::Vector3d> points(static_cast<std::size_t>(out.numberofpoints));
   for (std::size_t i = 0; i < points.size(); ++i)
@@ -259,18 +247,18 @@ std::optional<core::TetMesh> tetgen_once(const core::SurfaceMesh& s, const std::
   std::vector<std::array<int, 4>> tets(static_cast<std::size_t>(out.numberoftetrahedra));
   for (std::size_t t = 0; t < tets.size(); ++t)
     for (int k = 0; k < 4; ++k) tets[t][static_cast<std::size_t>(k)] = out.tetrahedronlist[4 * t + static_cast<std::size_t>(k)];
-  return checked_tet_mesh(s, std::move(points), std::move(tets), "TetGen", why);
+  return checked_tet_mesh(s, std::move(points), std::move(tets), "TetGen");
 }
 
 }  // namespace
 
-std::optional<core::TetMesh> run_tetgen(const core::SurfaceMesh& s, const std::string& switches,
-                                        bool unsorted, bool mend_slivers, std::string& why) {
-  std::optional<core::TetMesh> best = tetgen_once(s, switches, unsorted, {}, why);
-  if (!best || !mend_slivers) return best;
-  // Slivers TetGen leaves on the boundary: run again with points inside them (and inside the
-  // slivers of that run, the points accumulating), keep the run with the fewest. Deterministic:
-  // the points depend only on the previous run.
+RunResult mend_slivers(RunResult first, const core::SurfaceMesh& s,
+                       const std::function<RunResult(const std::vector<Eigen::Vector3d>&)>& rerun) {
+  if (!first) return first;
+  std::optional<core::TetMesh> best = std::move(first.mesh);
+  // Slivers the mesher leaves on the boundary: run again with points inside them (and inside
+  // the slivers of that run, the points accumulating), keep the run with the fewest.
+  // Deterministic: the points depend only on the previous run.
   std::vector<std::size_t> slivers = slivers_of(*best);
   std::size_t fewest = slivers.size();
   std::optional<core::TetMesh> last;  // the latest re-run when it is not the best (no copies)
@@ -279,10 +267,15 @@ std::optional<core::TetMesh> run_tetgen(const core::SurfaceMesh& s, const std::s
     const std::vector<Eigen::Vector3d> more = sliver_points(last ? *last : *best, s, slivers);
     if (more.empty()) break;
     added.insert(added.end(), more.begin(), more.end());
-    std::string ignored;
-    std::optional<core::TetMesh> next = tetgen_once(s, switches, unsorted, added, ignored);
-    if (!next) break;
+    RunResult again = rerun(added);
+    if (!again) {
+      core::log_debug("volume", "sliver round " + std::to_string(round + 1) + ": " + again.why);
+      break;
+    }
+    std::optional<core::TetMesh> next = std::move(again.mesh);
     slivers = slivers_of(*next);
+    core::log_debug("volume", "sliver round " + std::to_string(round + 1) + ": " + std::to_string(added.size()) +
+                                  " points added, " + std::to_string(slivers.size()) + " slivers left");
     if (slivers.size() < fewest) {
       fewest = slivers.size();
       best = std::move(next);
@@ -291,7 +284,15 @@ std::optional<core::TetMesh> run_tetgen(const core::SurfaceMesh& s, const std::s
       last = std::move(next);
     }
   }
-  return best;
+  return RunResult::of(std::move(*best));
+}
+
+RunResult run_tetgen(const core::SurfaceMesh& s, const std::string& switches, bool unsorted, bool mend) {
+  RunResult first = tetgen_once(s, switches, unsorted, {});
+  if (!mend) return first;
+  return mend_slivers(std::move(first), s, [&](const std::vector<Eigen::Vector3d>& added) {
+    return tetgen_once(s, switches, unsorted, added);
+  });
 }
 
 }  // namespace arbormesh::volume::detail

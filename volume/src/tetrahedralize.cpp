@@ -67,12 +67,13 @@ core::TetMesh tetrahedralize(const core::SurfaceMesh& surface, const TetOptions&
   }
   std::string why, first_why;
   auto run = [&](const detail::MeshJob& job, const std::string& label) {
-    std::optional<core::TetMesh> m = detail::run_job(job, surface, why);
-    if (!m) {
+    detail::RunResult r = detail::run_job(job, surface);
+    if (!r) {
+      why = r.why;
       if (first_why.empty()) first_why = why;
       core::log_debug("volume", what + ": " + label + " failed: " + why);
     }
-    return m;
+    return r;
   };
   constexpr const char* kUnsortedLabel = " (points in input order)";
   bool unsorted = false;  // after a TetGen crash: TetGen inserts the points in input order
@@ -81,20 +82,20 @@ core::TetMesh tetrahedralize(const core::SurfaceMesh& surface, const TetOptions&
     detail::MeshJob job;
     job.mesher = a.mesher;
     job.size_factor = options.size_factor;
+    job.mend_slivers = options.mend_slivers;
     std::string label;
     if (a.mesher == Mesher::tetgen) {
       job.tetgen_switches = tetgen_switches(options, a.level, max_volume);
       job.tetgen_unsorted = unsorted;
-      job.tetgen_mend_slivers = options.mend_slivers;
       label = "TetGen -" + job.tetgen_switches + (unsorted ? kUnsortedLabel : "");
     } else {
       job.gmsh_algorithm = a.level == 0 ? 1 : 10;  // Delaunay, then HXT
       label = std::string("Gmsh ") + (job.gmsh_algorithm == 1 ? "Delaunay" : "HXT");
     }
-    std::optional<core::TetMesh> m = run(job, label);
+    detail::RunResult m = run(job, label);
     // A TetGen crash is most often TetGen 1.5.0's sorted point insertion (MeshJob): the same
     // attempt again with the points unsorted, before any relaxed one.
-    if (!m && a.mesher == Mesher::tetgen && !unsorted && detail::is_crash(why)) {
+    if (!m && a.mesher == Mesher::tetgen && !unsorted && m.kind == detail::FailureKind::crashed) {
       unsorted = job.tetgen_unsorted = true;
       label += kUnsortedLabel;
       m = run(job, label);
@@ -108,7 +109,7 @@ core::TetMesh tetrahedralize(const core::SurfaceMesh& surface, const TetOptions&
         core::log_warning("volume", what + ": " + note);
         if (fallback) *fallback = note;
       }
-      return std::move(*m);
+      return std::move(*m.mesh);
     }
   }
   throw core::MeshingError(what + ": " + first_why + (first_why == why ? "" : "; last attempt: " + why));

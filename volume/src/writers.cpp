@@ -11,6 +11,7 @@
 #include <string_view>
 
 #include "arbormesh/core/error.h"
+#include "arbormesh/core/file_set.h"
 #include "arbormesh/volume/inp.h"
 #include "text_out.h"
 
@@ -28,27 +29,7 @@ std::string lower_ext(const std::string& path) {
 
 /// Writes through a temporary file renamed into place only when the writer succeeded.
 void write_atomically(const std::string& path, const std::function<void(std::ostream&)>& body) {
-  const fs::path target(path);
-  const fs::path tmp = target.parent_path() / ("." + target.filename().string() + ".partial");
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw core::InputError(path, 0, "cannot write file");
-    try {
-      body(out);
-    } catch (...) {
-      out.close();
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw;
-    }
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw core::InputError(path, 0, "write failed (disk full?)");
-    }
-  }
-  fs::rename(tmp, target);
+  core::write_file_atomically(path, body);
 }
 
 template <typename T>
@@ -117,7 +98,8 @@ void write_stl(std::ostream& out, const AssembledSurface& s, const ExportOptions
 }
 
 void write_off(std::ostream& out, const AssembledSurface& s, const ExportOptions& o) {
-  core::write_off(out, s.mesh, "arbormesh tree surface, unit: " + unit_text(o.unit));
+  // OFF has no room for the unit: readers (TetGen's among them) take no comment line.
+  core::write_off(out, s.mesh);
 }
 
 // ---- volumes ----------------------------------------------------------------------------------

@@ -1,7 +1,8 @@
 #pragma once
 /// @file error.h
 /// The one error hierarchy of arbormesh. Library code throws these; `app/` maps them to exit
-/// statuses (InputError -> 1, MeshingError/ExternalToolError -> 2, anything else -> 2).
+/// statuses (InputError and OutputError -> 1, MeshingError/ExternalToolError -> 2, anything
+/// else -> 2).
 
 #include <stdexcept>
 #include <string>
@@ -24,6 +25,14 @@ struct InputError : Error {
   explicit InputError(const std::string& what) : Error(what) {}
   std::string file;
   long line = 0;
+};
+
+/// An output that cannot be written (no such folder, no permission, disk full). The message
+/// reads `FILE: what went wrong`. Nothing of a failed set of outputs is left behind
+/// (core::AtomicFileSet).
+struct OutputError : Error {
+  OutputError(const std::string& file, const std::string& what);
+  std::string file;
 };
 
 /// A meshing stage failed on a piece; the message names the piece and its skeleton node ids.

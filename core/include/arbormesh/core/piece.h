@@ -35,6 +35,9 @@ struct Piece {
   /// Joints: the skin shrink factor used (above the option's where the skin would have bulged,
   /// see joints::JointOptions::max_skin_excess); 0 for branches.
   double skin_shrink = 0.0;
+  /// Joints: handles of the surface (where balls of two of its branches meet again away from
+  /// the joint); 0 for branches.
+  int genus = 0;
   /// Empty, or per surface face the points of the true surface (the exact skin of a joint) on
   /// its edges (0,1) (1,2) (2,0), for the mid-edge nodes of second-order elements; NaN where
   /// the piece gives none.
@@ -47,10 +50,10 @@ inline std::array<Eigen::Vector3d, 3> no_edge_nodes() {
   return {nan, nan, nan};
 }
 
-/// Finds, for each port ring, the surface vertices that are its points, by exact equality of
-/// coordinates (the port contract makes them bit for bit the same; no tolerance).
-/// @returns false (and leaves `rings` partial) when a ring point is missing or appears twice
-bool find_ring_vertices(const SurfaceMesh& surface, const std::vector<std::vector<Eigen::Vector3d>>& rings,
-                        std::vector<std::vector<int>>& ring_vertices);
+/// Whether vertex ring_vertices[r][k] of `surface` is ring point rings[r][k], bit for bit (the
+/// port contract: the pieces that build the rings list their vertices; nothing searches for
+/// them by coordinates).
+bool rings_match_exactly(const SurfaceMesh& surface, const std::vector<std::vector<Eigen::Vector3d>>& rings,
+                         const std::vector<std::vector<int>>& ring_vertices);
 
 }  // namespace arbormesh::core

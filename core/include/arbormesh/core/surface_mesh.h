@@ -25,10 +25,10 @@ struct SurfaceMesh {
 /// faces); for an open mesh, the signed volume of the cone from the origin over its faces.
 double enclosed_volume(const SurfaceMesh& mesh);
 
-/// Writes `mesh` as ASCII OFF with 17 significant digits, with `comment` (when not empty) as a
-/// `#` line after the header keyword. The one OFF writer: surface output (volume/writers.h)
+/// Writes `mesh` as ASCII OFF with 17 significant digits and no comment line (TetGen's reader
+/// and others take the line after `OFF` for the counts). The one OFF writer: surface output (volume/writers.h)
 /// and diagnostics (--debug-dir) both use it.
-void write_off(std::ostream& out, const SurfaceMesh& mesh, const std::string& comment = "");
+void write_off(std::ostream& out, const SurfaceMesh& mesh);
 /// The same into a file; false when the file cannot be written.
 bool write_off(const std::string& path, const SurfaceMesh& mesh);
 

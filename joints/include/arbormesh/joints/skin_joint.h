@@ -14,9 +14,11 @@
 namespace arbormesh::joints {
 
 /// Options of build_joint_surface. Lengths relative to a port are multiples of its radius.
+///
+/// The skin's shrink factor is not an option here: it is the one the ports were placed for,
+/// TreeModel::skin_shrink (skeleton::TreeModelOptions::skin_shrink, paper §4.1.1: 0.25), so
+/// that the port circles lie on the skin; only max_skin_excess may raise it for one joint.
 struct JointOptions {
-  /// Skin shrink factor s in (0, 1): smaller blends balls more widely. Paper §4.1.1: 0.25.
-  double shrink = 0.25;
   /// Largest accepted excess of the closed skin's volume over the union of the joint's balls,
   /// as a fraction. Where many branches leave a merged joint close together, the skin at the
   /// paper's shrink fills the crotches between them into one lump (synthetic seed 27: 1.32 x
@@ -24,7 +26,7 @@ struct JointOptions {
   /// the balls itself) in steps of 0.1, up to max_shrink. 0 disables. [0, 10].
   double max_skin_excess = 0.2;
   /// Largest shrink factor max_skin_excess may raise a joint's to (none is raised when it is
-  /// not above `shrink`). (0, 1).
+  /// not above the model's). (0, 1).
   double max_shrink = 0.5;
   /// CGAL subdivision steps of the reference skin mesh the remesher projects onto; each step
   /// quarters the triangles and halves the chordal error (2 steps: ~1% of a ball radius).
@@ -98,12 +100,22 @@ struct JointSurfaceInfo {
   core::SurfaceMesh cut;
 };
 
+/// The open surface of one joint and what the volume stage needs to know about it.
+struct JointSurface {
+  core::SurfaceMesh mesh;  ///< face_tags = the joint id; outward normals
+  /// For each entry of ModelJoint::ports, the mesh vertex of ring point k (k = 0..N-1): the
+  /// vertices the joint appended for the ring, so no one has to find them by coordinates.
+  std::vector<std::vector<int>> port_rings;
+  int genus = 0;        ///< handles (see SurfaceCheck::genus)
+  double shrink = 0.0;  ///< the skin's shrink factor (the model's, or raised by max_skin_excess)
+};
+
 /// Builds the open surface of joint `joint_id`.
 ///
 /// The result is an oriented 2-manifold with one boundary loop per port of the joint; the loop
 /// of port p consists of p.ring's points, with exactly the same coordinates, in ring order
-/// (counter-clockwise about p.axis). Faces are counter-clockwise seen from outside, and
-/// `face_tags` holds `joint_id` for every face. The result is checked with
+/// (counter-clockwise about p.axis), listed in JointSurface::port_rings. Faces are counter-clockwise seen from outside, and
+/// `mesh.face_tags` holds `joint_id` for every face. The result is checked with
 /// check_joint_surface (and rebuilt by a second, slower route when it fails); when neither
 /// route gives a surface that passes (no self-intersections, < 1% of triangles under 20
 /// degrees, ring normals within 10 degrees of the tube), the better one is returned and a
@@ -113,11 +125,12 @@ struct JointSurfaceInfo {
 /// @param[in] joint_id  index into model.joints
 /// @param[in] options   see JointOptions
 /// @param[out] info     optional figures about the run
-/// @throws core::InputError      an option is out of range or joint_id does not exist
+/// @throws core::InputError      an option is out of range, the model's skin_shrink is not in
+///                               (0, 1) or joint_id does not exist
 /// @throws core::MeshingError    the joint cannot be meshed (the message names the joint, its
 ///                               skeleton nodes and the port)
 /// @throws core::ExternalToolError CGAL failed on every perturbation of the balls
-core::SurfaceMesh build_joint_surface(const skeleton::TreeModel& model, int joint_id, const JointOptions& options = {},
-                                      JointSurfaceInfo* info = nullptr);
+JointSurface build_joint_surface(const skeleton::TreeModel& model, int joint_id, const JointOptions& options = {},
+                                 JointSurfaceInfo* info = nullptr);
 
 }  // namespace arbormesh::joints

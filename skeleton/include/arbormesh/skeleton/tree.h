@@ -64,6 +64,12 @@ struct TreeStats {
 /// Computes the summary figures. The tree must have a root.
 TreeStats compute_stats(const Tree& tree);
 
+/// The nodes reachable from the root in depth-first preorder, children in their order (parents
+/// before children; each branch a contiguous run). Iterative: trees can be deeper than the
+/// stack. The order every writer numbers nodes in.
+/// @throws core::LogicError when the links form a cycle
+std::vector<int> preorder(const Tree& tree);
+
 /// Multiplies positions by `length_factor` and radii by `radius_factor`, and sets `unit`.
 void scale_tree(Tree& tree, double length_factor, double radius_factor, const std::string& unit);
 

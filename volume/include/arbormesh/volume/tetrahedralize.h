@@ -23,9 +23,9 @@ struct TetOptions {
   /// tetrahedron whose edge is this factor times the piece's mean surface edge (TetGen -a;
   /// Gmsh Mesh.MeshSizeFactor). Steep: 0.7 gives about 14 times the elements on a trunk.
   double size_factor = 1.0;
-  /// TetGen: a run that leaves tetrahedra with a dihedral angle under 5 degrees is run again
-  /// with points inside them, up to four times, keeping the run with the fewest. Off: one
-  /// TetGen run per attempt (the benchmarks' reference of TetGen alone).
+  /// A run (TetGen's or Gmsh's) that leaves tetrahedra with a dihedral angle under 5 degrees is
+  /// run again with points inside them, up to eight times, keeping the run with the fewest.
+  /// Off: one mesher run per attempt (the benchmarks' reference of TetGen alone).
   bool mend_slivers = true;
 };
 

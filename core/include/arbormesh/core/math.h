@@ -1,0 +1,11 @@
+#pragma once
+/// @file math.h
+/// The one home of the constants and angle conversions every module uses.
+
+namespace arbormesh::core {
+
+constexpr double kPi = 3.14159265358979323846;
+/// Degrees per radian: `angle_rad * kDegPerRad` is in degrees.
+constexpr double kDegPerRad = 180.0 / kPi;
+
+}  // namespace arbormesh::core

@@ -1,0 +1,15 @@
+add_library(arbormesh_pipeline
+  src/joint_debug.cpp
+  src/load.cpp
+  src/mesh_tree.cpp
+  src/outputs.cpp
+  src/pieces.cpp
+  src/sidecar.cpp)
+add_library(arbormesh::pipeline ALIAS arbormesh_pipeline)
+target_include_directories(arbormesh_pipeline PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                                     $<INSTALL_INTERFACE:include> PRIVATE src)
+find_package(TBB REQUIRED)
+target_link_libraries(arbormesh_pipeline
+  PUBLIC arbormesh::skeleton arbormesh::joints arbormesh::branches arbormesh::volume
+  PRIVATE TBB::tbb nlohmann_json::nlohmann_json)
+arbormesh_target_settings(arbormesh_pipeline)

@@ -1,0 +1,44 @@
+// Reading input trees (load.h).
+
+#include "arbormesh/pipeline/load.h"
+
+#include "arbormesh/core/error.h"
+#include "arbormesh/core/units.h"
+#include "arbormesh/skeleton/formats.h"
+#include "arbormesh/skeleton/read_tree.h"
+
+namespace arbormesh::pipeline {
+
+std::vector<skeleton::Tree> load_trees(const InputOptions& o) {
+  skeleton::ReadOptions ro;
+  if (!o.input_format.empty()) ro.format = skeleton::parse_input_format(o.input_format);
+  ro.radius_feature = o.radius_feature;
+  ro.diameter_feature = o.diameter_feature;
+  ro.length_unit = o.length_unit;
+  ro.radius_unit = o.radius_unit;
+  ro.symbols = o.symbols;
+  ro.drop_symbols = o.drop_symbols;
+  std::vector<skeleton::Tree> trees = skeleton::read_trees(o.path, ro);
+  if (o.tree >= 0) {
+    if (static_cast<std::size_t>(o.tree) >= trees.size())
+      throw core::InputError(o.path, 0,
+                             "--tree " + std::to_string(o.tree) + ": the file holds " +
+                                 std::to_string(trees.size()) + " tree(s), numbered from 0");
+    skeleton::Tree one = std::move(trees[static_cast<std::size_t>(o.tree)]);
+    trees.clear();
+    trees.push_back(std::move(one));
+  }
+  if (!o.to_unit.empty()) {
+    for (auto& t : trees) {
+      if (t.unit.empty())
+        throw core::InputError(o.path, 0,
+                               "--to-unit " + o.to_unit +
+                                   ": the file does not say which unit it is in; give --length-unit");
+      const double f = core::unit_conversion_factor(t.unit, o.to_unit);
+      skeleton::scale_tree(t, f, f, o.to_unit);
+    }
+  }
+  return trees;
+}
+
+}  // namespace arbormesh::pipeline

@@ -1,0 +1,236 @@
+// The pipeline's sequence (mesh_tree.h): each step a library call, timed and reported.
+
+#include "arbormesh/pipeline/mesh_tree.h"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <chrono>
+#include <set>
+
+#include "arbormesh/core/error.h"
+#include "arbormesh/core/log.h"
+#include "arbormesh/core/thread_limit.h"
+#include "arbormesh/skeleton/union_volume.h"
+#include "arbormesh/volume/tetrahedralize.h"
+
+namespace arbormesh::pipeline {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+/// Centre lines of the pieces (for second-order boundary nodes and material frames): the swept
+/// path of a branch, a line along the fibre through the joint's first skeleton node.
+void add_centre_lines(const skeleton::Tree& tree, const skeleton::TreeModel& model,
+                      const std::vector<core::Piece>& pieces, std::vector<volume::PieceInfo>& infos) {
+  for (std::size_t i = 0; i < pieces.size(); ++i) {
+    const core::Piece& p = pieces[i];
+    volume::PieceInfo& info = infos[i];
+    if (p.kind == core::PieceKind::joint) {
+      const auto& j = model.joints.at(static_cast<std::size_t>(p.id));
+      if (j.nodes.empty()) continue;
+      const Eigen::Vector3d c = tree.nodes.at(static_cast<std::size_t>(j.nodes[0])).position;
+      const double reach = 10.0 * std::max(p.radius, 1e-12);
+      info.centre_line = {c - reach * p.fibre, c + reach * p.fibre};
+    } else {
+      const auto& b = model.branches.at(static_cast<std::size_t>(p.id));
+      info.centre_line = b.path;
+      info.centre_radius = b.path_radius;
+    }
+  }
+}
+
+/// Kind, order, radius and input attributes of each piece, for the material rules.
+std::vector<volume::PieceFacts> piece_facts(const skeleton::Tree& tree, const std::vector<core::Piece>& pieces) {
+  std::vector<volume::PieceFacts> out;
+  for (const auto& p : pieces) {
+    volume::PieceFacts f;
+    f.kind = p.kind;
+    f.branch_order = p.branch_order;
+    f.radius = p.radius;
+    for (const auto& name : tree.attribute_names) {
+      std::string value;
+      for (int n : p.skeleton_nodes) {
+        const std::string& v = tree.attribute(n, name);
+        if (!v.empty()) {
+          value = v;
+          break;
+        }
+      }
+      f.attributes.emplace_back(name, value);
+    }
+    out.push_back(std::move(f));
+  }
+  return out;
+}
+
+/// The pieces as they are, open at their ports (Parts::joints or Parts::branches).
+volume::AssembledSurface open_parts(const std::vector<core::Piece>& pieces) {
+  volume::AssembledSurface s;
+  for (std::size_t i = 0; i < pieces.size(); ++i) {
+    const core::SurfaceMesh& m = pieces[i].surface;
+    const int off = static_cast<int>(s.mesh.positions.size());
+    s.mesh.positions.insert(s.mesh.positions.end(), m.positions.begin(), m.positions.end());
+    std::vector<char> base(m.triangles.size(), 0);
+    for (int f : pieces[i].base_faces) base[static_cast<std::size_t>(f)] = 1;
+    for (std::size_t f = 0; f < m.triangles.size(); ++f) {
+      const auto& t = m.triangles[f];
+      s.mesh.triangles.push_back({t[0] + off, t[1] + off, t[2] + off});
+      s.mesh.face_tags.push_back(static_cast<int>(i));
+      s.face_kind.push_back(base[f] ? volume::SurfaceTag::base : volume::SurfaceTag::bark);
+    }
+  }
+  return s;
+}
+
+void report_pieces(const std::vector<core::Piece>& pieces, const skeleton::TreeModel& model, MeshReport& rep) {
+  for (const auto& p : pieces) {
+    rep.pieces.surface_triangles += p.surface.triangles.size();
+    if (p.kind != core::PieceKind::joint) {
+      ++rep.pieces.branches;
+      continue;
+    }
+    ++rep.pieces.joints;
+    if (p.genus > 0) {
+      rep.pieces.handles += p.genus;
+      rep.pieces.joints_with_handles.push_back(p.name);
+    }
+    if (p.skin_shrink > model.skin_shrink) rep.pieces.joints_with_raised_shrink.push_back(p.name);
+  }
+  rep.pieces.ports = model.ports.size();
+}
+
+/// Tetrahedra, stitching, the conformity check and quality figures.
+void build_volume(const std::vector<core::Piece>& pieces, const skeleton::TreeModel& model,
+                  const MeshTreeOptions& o, volume::VolumeOutput& out, MeshReport& rep) {
+  auto t0 = Clock::now();
+  volume::VolumeOptions vo = o.volume;
+  vo.threads = o.threads;
+  if (vo.diagnostics_dir.empty()) vo.diagnostics_dir = o.debug_dir;
+  MeshReport::Volume v;
+  out.mesh = volume::mesh_volume(pieces, model.ports, vo, &v.pieces_meshed_after_a_failure);
+  rep.seconds.push_back({"tetrahedralize", seconds_since(t0)});
+  t0 = Clock::now();
+  const volume::ConformityReport c = volume::check_conformity(out.mesh);
+  rep.seconds.push_back({"check", seconds_since(t0)});
+  if (!c.ok())
+    throw core::MeshingError("the stitched mesh is not conforming: " + std::to_string(c.nonconforming_faces) +
+                             " bad faces, " + std::to_string(c.inverted) + " inverted elements, " +
+                             std::to_string(c.unused_nodes) + " unused nodes");
+  v.nodes = out.mesh.positions.size();
+  v.tetrahedra = out.mesh.tets.size();
+  v.boundary_faces = out.mesh.boundary.size();
+  v.volume = c.volume;
+  t0 = Clock::now();
+  v.quality = volume::measure_quality(out.mesh);
+  for (const auto& p : pieces) v.piece_names.push_back(p.name);
+  rep.seconds.push_back({"quality", seconds_since(t0)});
+  if (v.quality.below_5deg > 0)
+    core::log_warning("mesh", std::to_string(v.quality.below_5deg) +
+                                  " tetrahedra have a dihedral angle below 5 degrees (min " +
+                                  std::to_string(v.quality.min_dihedral_deg) + ")");
+  rep.volume = std::move(v);
+}
+
+void assign_materials(const skeleton::Tree& tree, const std::vector<core::Piece>& pieces, const MeshTreeOptions& o,
+                      volume::VolumeOutput& out, MeshReport& rep) {
+  if (o.materials) {
+    std::vector<std::string> names;
+    for (const auto& p : pieces) names.push_back(p.name);
+    out.materials = volume::assign_materials(*o.materials, piece_facts(tree, pieces), names);
+  } else {
+    out.materials = volume::default_materials(pieces.size());
+    if (tree.unit != "m")
+      core::log_warning("mesh", "the default material is in SI units (Pa, kg/m^3) but the mesh is in " +
+                                    (tree.unit.empty() ? std::string("an undeclared unit") : tree.unit) +
+                                    ": use --to-unit m, or give --materials in consistent units");
+  }
+  for (std::size_t m = 0; m < out.materials.materials.size(); ++m) {
+    const auto& mt = out.materials.materials[m];
+    const auto n = std::count(out.materials.piece_material.begin(), out.materials.piece_material.end(),
+                              static_cast<int>(m));
+    rep.materials.push_back({mt.name, static_cast<std::size_t>(n), mt.E_L, mt.density});
+  }
+}
+
+}  // namespace
+
+PreparedTree prepare_tree(const skeleton::Tree& input, const MeshTreeOptions& o, std::vector<StageTime>* times) {
+  PreparedTree p;
+  auto t0 = Clock::now();
+  p.tree = o.regularize ? skeleton::regularize_tree(input, o.regularization, &p.regularization) : input;
+  for (const auto& line : p.regularization.lines) core::log_info("regularize", line);
+  if (times) times->push_back({"regularize", seconds_since(t0)});
+  t0 = Clock::now();
+  p.model = skeleton::build_tree_model(p.tree, o.model);
+  skeleton::resolve_collisions(p.tree, p.model, o.model, o.on_collision, &p.collisions);
+  for (const auto& line : p.collisions.lines) core::log_info("collisions", line);
+  if (times) times->push_back({"model", seconds_since(t0)});
+  return p;
+}
+
+MeshTreeResult mesh_tree(const skeleton::Tree& input, const MeshTreeOptions& o) {
+  if (o.order != 1 && o.order != 2) throw core::InputError("the element order must be 1 or 2");
+  if (o.build_volume && o.parts != Parts::all)
+    throw core::InputError("only surfaces can be made of some of the parts (.obj, .ply, .stl, .off), not a volume mesh");
+  MeshTreeResult result;
+  MeshReport& rep = result.report;
+  rep.input = skeleton::compute_stats(input);
+  rep.input_warnings = input.warnings;
+  rep.order = o.order;
+
+  PreparedTree prepared = prepare_tree(input, o, &rep.seconds);
+  result.tree = std::move(prepared.tree);
+  result.model = std::move(prepared.model);
+  rep.unit = result.tree.unit;
+  rep.regularization = prepared.regularization.lines;
+  rep.regularized_nodes = result.tree.nodes.size();
+  rep.collisions = prepared.collisions.lines;
+
+  result.pieces = build_pieces(result.model, o, &rep.seconds);
+  const std::vector<core::Piece>& pieces = result.pieces;
+  report_pieces(pieces, result.model, rep);
+  std::vector<volume::PieceInfo> info = volume::piece_infos(pieces);
+  add_centre_lines(result.tree, result.model, pieces, info);
+  result.piece_info = std::make_shared<const std::vector<volume::PieceInfo>>(std::move(info));
+
+  if (o.build_surface) {
+    const auto t0 = Clock::now();
+    auto s = std::make_shared<volume::AssembledSurface>(o.parts == Parts::all ? volume::assemble_surface(pieces, result.model.ports)
+                                                                              : open_parts(pieces));
+    MeshReport::Surface sr;
+    sr.vertices = s->mesh.positions.size();
+    sr.triangles = s->mesh.triangles.size();
+    if (o.parts == Parts::all) {
+      // The closed surface's volume against the skeleton's (union of capsules and balls).
+      sr.closed = true;
+      sr.enclosed_volume = core::enclosed_volume(s->mesh);
+      sr.skeleton_union_volume = skeleton::skeleton_union_volume(result.model).volume;
+      sr.volume_ratio = sr.skeleton_union_volume > 0 ? sr.enclosed_volume / sr.skeleton_union_volume : 0.0;
+    }
+    rep.surface = sr;
+    result.surface = std::move(s);
+    rep.seconds.push_back({"surface", seconds_since(t0)});
+  }
+  if (o.build_volume) {
+    auto out = std::make_shared<volume::VolumeOutput>();
+    build_volume(pieces, result.model, o, *out, rep);
+    if (o.order == 2) {
+      const auto t0 = Clock::now();
+      volume::SecondOrderReport so;
+      out->quadratic = volume::make_second_order(out->mesh, *result.piece_info, &so, volume::boundary_edge_nodes(pieces));
+      rep.seconds.push_back({"second_order", seconds_since(t0)});
+      if (so.relaxed > 0)
+        core::log_info("mesh", std::to_string(so.relaxed) +
+                                   " boundary mid-edge nodes were moved towards their edge to keep elements valid");
+      rep.second_order = so;
+    }
+    assign_materials(result.tree, pieces, o, *out, rep);
+    result.volume = std::move(out);
+  }
+  return result;
+}
+
+}  // namespace arbormesh::pipeline

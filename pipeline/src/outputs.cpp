@@ -1,0 +1,118 @@
+// The report as JSON, and the outputs of mesh_tree written all or nothing.
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "arbormesh/core/error.h"
+#include "arbormesh/core/file_set.h"
+#include "arbormesh/pipeline/mesh_tree.h"
+#include "sidecar.h"
+
+namespace arbormesh::pipeline {
+
+std::string report_json(const MeshReport& r, int indent) {
+  nlohmann::json j;
+  j["unit"] = r.unit;
+  j["input"] = {{"nodes", r.input.nodes},       {"joints", r.input.joints}, {"branches", r.input.branches},
+                {"tips", r.input.tips},         {"height", r.input.height}, {"warnings", r.input_warnings}};
+  j["regularization"] = r.regularization;
+  j["regularized_nodes"] = r.regularized_nodes;
+  j["collisions"] = r.collisions;
+  j["pieces"] = {{"joints", r.pieces.joints},
+                 {"branches", r.pieces.branches},
+                 {"ports", r.pieces.ports},
+                 {"surface_triangles", r.pieces.surface_triangles},
+                 {"handles", r.pieces.handles},
+                 {"joints_with_handles", r.pieces.joints_with_handles},
+                 {"joints_with_raised_shrink", r.pieces.joints_with_raised_shrink}};
+  if (r.surface) {
+    j["surface"] = {{"vertices", r.surface->vertices}, {"triangles", r.surface->triangles}};
+    if (r.surface->closed) {
+      j["surface"]["enclosed_volume"] = r.surface->enclosed_volume;
+      j["surface"]["skeleton_union_volume"] = r.surface->skeleton_union_volume;
+      j["surface"]["volume_ratio"] = r.surface->volume_ratio;
+    }
+  }
+  if (r.volume) {
+    const auto& v = *r.volume;
+    const auto& q = v.quality;
+    j["volume"] = {{"nodes", v.nodes},
+                   {"tetrahedra", v.tetrahedra},
+                   {"boundary_faces", v.boundary_faces},
+                   {"volume", v.volume},
+                   {"pieces_meshed_after_a_failure", v.pieces_meshed_after_a_failure}};
+    nlohmann::json per_piece = nlohmann::json::object();
+    for (std::size_t i = 0; i < q.tets_per_tag.size() && i < v.piece_names.size(); ++i)
+      per_piece[v.piece_names[i]] = q.tets_per_tag[i];
+    j["quality"] = {{"min_dihedral_deg", q.min_dihedral_deg},
+                    {"max_dihedral_deg", q.max_dihedral_deg},
+                    {"min_dihedral_percentiles_deg", {{"p1", q.dihedral_p01}, {"p5", q.dihedral_p05}, {"p50", q.dihedral_p50}}},
+                    {"max_radius_edge", q.max_radius_edge},
+                    {"radius_edge_percentiles", {{"p50", q.radius_edge_p50}, {"p95", q.radius_edge_p95}, {"p99", q.radius_edge_p99}}},
+                    {"tets_below_5deg", q.below_5deg},
+                    {"tetrahedra_per_piece", per_piece}};
+    nlohmann::json mats = nlohmann::json::array();
+    for (std::size_t m = 0; m < r.materials.size(); ++m)
+      mats.push_back({{"id", m}, {"name", r.materials[m].name}, {"pieces", r.materials[m].pieces},
+                      {"E_L", r.materials[m].E_L}, {"density", r.materials[m].density}});
+    j["materials"] = mats;
+    j["order"] = r.order;
+  }
+  if (r.second_order) {
+    const auto& so = *r.second_order;
+    j["second_order"] = {{"nodes", (r.volume ? r.volume->nodes : 0) + so.edges},
+                         {"mid_edge_nodes", so.edges},
+                         {"boundary_on_tube", so.on_tube},
+                         {"boundary_on_surface", so.given},
+                         {"boundary_interpolated", so.interpolated},
+                         {"boundary_straight", so.straight_boundary},
+                         {"boundary_relaxed", so.relaxed},
+                         {"interior_curved", so.interior_curved},
+                         {"max_relaxed_offset_per_edge_length", so.max_relaxed_offset},
+                         {"min_jacobian_ratio", so.min_jacobian_ratio}};
+  }
+  nlohmann::json st = nlohmann::json::object();
+  for (const auto& s : r.seconds) st[s.stage] = s.seconds;
+  j["seconds"] = st;
+  return j.dump(indent);
+}
+
+std::string sidecar_path(const std::string& mesh_path) {
+  return std::filesystem::path(mesh_path).replace_extension(".parts.json").string();
+}
+
+void write_outputs(const std::vector<Output>& outputs, const volume::ExportOptions& options) {
+  // Check everything before writing anything.
+  for (const Output& out : outputs) {
+    if (!out.result) throw core::LogicError("write_outputs: an output without a result");
+    if (volume::is_volume_format(out.path)) {
+      if (!out.result->volume)
+        throw core::InputError(out.path, 0, "no volume mesh was made for this output (surface parts only?)");
+    } else if (volume::is_surface_format(out.path)) {
+      if (!out.result->surface) throw core::InputError(out.path, 0, "no surface was assembled for this output");
+    } else {
+      throw core::InputError(out.path, 0, "unknown output format (accepted: .msh, .vtu, .inp, .obj, .ply, .stl, .off)");
+    }
+  }
+  core::AtomicFileSet files;
+  std::vector<const MeshTreeResult*> with_sidecar;
+  for (const Output& out : outputs) {
+    const MeshTreeResult& r = *out.result;
+    volume::ExportOptions ex = options;
+    ex.unit = r.tree.unit;
+    if (volume::is_volume_format(out.path)) {
+      files.add(out.path, [&](const std::string& path) { volume::write_volume(path, *r.volume, *r.piece_info, ex); });
+      // One sidecar per result, beside its first volume output.
+      if (std::find(with_sidecar.begin(), with_sidecar.end(), &r) == with_sidecar.end()) {
+        with_sidecar.push_back(&r);
+        const nlohmann::json side = sidecar_json(r.tree, r.model, r.pieces);
+        files.add_stream(sidecar_path(out.path), [&](std::ostream& s) { s << side.dump(1) << '\n'; });
+      }
+    } else {
+      files.add(out.path, [&](const std::string& path) { volume::write_surface(path, *r.surface, *r.piece_info, ex); });
+    }
+  }
+  files.commit();
+}
+
+}  // namespace arbormesh::pipeline
