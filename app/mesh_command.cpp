@@ -78,6 +78,11 @@ CommandRunner add_mesh_command(CLI::App& app) {
                   "its shrink factor is raised in steps of 0.1 (crowded joints bulge at 0.25); 0 keeps --shrink")
       ->check(CLI::Range(0.0, 10.0))
       ->group(sizing);
+  cmd->add_option("--max-joint-balls", o->pipeline.joint.max_balls,
+                  "Most balls one merged joint may have; a joint with more fails at once naming it (its work and "
+                  "memory grow with them: a leafy MTG merges whole crowns into one joint)")
+      ->check(CLI::Range(1, 1000000))
+      ->group(sizing);
   cmd->add_option("--max-shrink", o->pipeline.joint.max_shrink,
                   "Largest shrink factor --max-skin-excess may raise a joint's to")
       ->check(CLI::Range(0.05, 0.95))

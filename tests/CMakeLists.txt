@@ -74,9 +74,10 @@ arbormesh_add_test_executable(arbormesh_branches_tests
   REALDATA "${arbormesh_realdata_tests}"
   LIBS arbormesh::branches arbormesh_lsystem)
 
+include(ArbormeshImportedLibraries)  # TetGen::TetGen (imported targets are per folder)
 arbormesh_add_test_executable(arbormesh_volume_tests
   SOURCES volume/volume_test.cpp
-  LIBS arbormesh::volume arbormesh::branches TBB::tbb)
+  LIBS arbormesh::volume arbormesh::branches TBB::tbb TetGen::TetGen)  # TetGen's own .off reader
 # White-box tests of the mesher runs (volume/src/mesher_process.h).
 target_include_directories(arbormesh_volume_tests PRIVATE ${PROJECT_SOURCE_DIR}/volume/src)
 

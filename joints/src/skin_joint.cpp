@@ -68,6 +68,7 @@ void check_options(const JointOptions& o) {
   if (!(o.max_edge_ratio >= 0.1 && o.max_edge_ratio <= 10.0)) bad("max_edge_ratio must be in [0.1, 10]");
   if (!(o.curvature_ratio >= 0.0 && o.curvature_ratio <= 10.0)) bad("curvature_ratio must be in [0, 10]");
   if (o.remesh_iterations < 1 || o.remesh_iterations > 50) bad("remesh_iterations must be in [1, 50]");
+  if (o.max_balls < 1 || o.max_balls > 1000000) bad("max_balls must be in [1, 10^6]");
   if (!(o.collar_length > 0.0 && o.collar_length <= 1.0)) bad("collar_length must be in (0, 1]");
   if (!(o.max_port_deviation >= 0.0 && o.max_port_deviation <= 2.0)) bad("max_port_deviation must be in [0, 2]");
 }
@@ -757,6 +758,16 @@ Attempt build_from_skin(const std::vector<detail::SkinBall>& balls, double balls
 
 }  // namespace
 
+void check_joint_work(const skeleton::TreeModel& model, int joint_id, const JointOptions& options) {
+  if (joint_id < 0 || at(joint_id) >= model.joints.size()) return;  // build_joint_surface says so
+  const skeleton::ModelJoint& joint = model.joints[at(joint_id)];
+  if (joint.balls.size() > static_cast<std::size_t>(options.max_balls))
+    throw core::MeshingError(joint_name(joint) + ": " + std::to_string(joint.balls.size()) + " balls (limit " +
+                             std::to_string(options.max_balls) + "): " + std::to_string(joint.ports.size()) +
+                             " branches meet in this merged joint. Prune twigs (--min-radius), leave out organs "
+                             "such as leaves and flowers (--symbols, --drop-symbols), or raise --max-joint-balls");
+}
+
 JointSurface build_joint_surface(const skeleton::TreeModel& model, int joint_id, const JointOptions& options,
                                  JointSurfaceInfo* info) {
   check_options(options);
@@ -768,6 +779,7 @@ JointSurface build_joint_surface(const skeleton::TreeModel& model, int joint_id,
                            std::to_string(model.joints.size()) + " joints)");
   const skeleton::ModelJoint& joint = model.joints[at(joint_id)];
   const std::string who = joint_name(joint);
+  check_joint_work(model, joint_id, options);
   if (joint.ports.empty()) throw core::MeshingError(who + ": a joint without ports has no surface to open");
   if (joint.balls.size() < joint.ports.size())
     throw core::MeshingError(who + ": fewer balls than ports (one active ball per port is required)");

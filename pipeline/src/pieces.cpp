@@ -92,6 +92,9 @@ std::vector<core::Piece> build_pieces(const skeleton::TreeModel& model, const Me
   branches::BranchOptions branch_options = options.branch;
   branch_options.edge_nodes = options.order == 2;
 
+  // Bounds on each joint's work, before any joint starts: a tree that would run away fails in
+  // seconds, naming the joint.
+  for (std::size_t i = 0; i < nj; ++i) joints::check_joint_work(model, static_cast<int>(i), joint_options);
   auto t0 = std::chrono::steady_clock::now();
   {
     core::Progress progress("joints", nj);

@@ -364,3 +364,23 @@ TEST(Cli, GmshReachesTheQualityOfTetGensPath) {
   EXPECT_EQ(rep["quality"]["tets_below_5deg"], 0) << rep["quality"].dump();
   EXPECT_TRUE(rep["volume"]["pieces_meshed_after_a_failure"].empty()) << rep["volume"].dump();
 }
+
+TEST(Cli, AJointBeyondItsWorkBoundFailsAtOnceNamingIt) {
+  // A merged joint of more balls than --max-joint-balls fails before any joint is built, with
+  // exit 2, naming the joint, its nodes and what to change; no output is left.
+  const auto dir = arbormesh::test::scratch_dir("Cli.JointWorkBound");
+  arbormesh::examples::LSystemOptions lo;
+  lo.joints = 8;
+  lo.seed = 3;
+  {
+    std::ofstream out(dir / "t.mtg");
+    arbormesh::skeleton::write_mtg(out, arbormesh::examples::generate_lsystem_tree(lo));
+  }
+  std::filesystem::remove(dir / "t.msh");
+  const auto r = run("mesh " + (dir / "t.mtg").string() + " -o " + (dir / "t.msh").string() + " --max-joint-balls 5");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("joint 0 (nodes"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("balls (limit 5)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--max-joint-balls"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "t.msh"));
+}

@@ -18,7 +18,11 @@
 #include "arbormesh/volume/assemble.h"
 #include "arbormesh/volume/quality.h"
 #include "arbormesh/volume/tetrahedralize.h"
+#include "arbormesh/volume/writers.h"
 #include "mesher_process.h"
+
+#include <filesystem>
+#include <tetgen.h>
 
 using namespace arbormesh;
 
@@ -394,4 +398,25 @@ TEST(MesherRuns, FailuresAreTypedNotWorded) {
   const auto broke = volume::detail::checked_tet_mesh(closed, moved, {{0, 1, 2, 3}}, "TestMesher");
   EXPECT_EQ(broke.kind, volume::detail::FailureKind::broke_contract);
   EXPECT_NE(broke.why.find("TestMesher moved input point 0"), std::string::npos) << broke.why;
+}
+
+TEST(SurfaceFiles, TetGensOwnReaderTakesTheOffWeWrite) {
+  // TetGen's reader took a '#' line after OFF for the counts and crashed (`throw int`): the
+  // surface written as .off must load there and tetrahedralize as it is.
+  const auto model = skeleton::build_tree_model(straight_trunk(3.0, 0.2));
+  const core::Piece trunk = trunk_piece(model);
+  const volume::AssembledSurface s = volume::assemble_surface({trunk}, model.ports);
+  const auto dir = std::filesystem::path(ARBORMESH_TEST_SCRATCH_DIR) / "tetgen_off";
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "trunk.off").string();
+  volume::write_surface(path, s, volume::piece_infos({trunk}), {});
+  tetgenio in, out;
+  std::vector<char> name(path.begin(), path.end());
+  name.push_back('\0');
+  ASSERT_TRUE(in.load_off(name.data()));
+  EXPECT_EQ(in.numberofpoints, static_cast<int>(s.mesh.positions.size()));
+  EXPECT_EQ(in.numberoffacets, static_cast<int>(s.mesh.triangles.size()));
+  char switches[] = "pQ";
+  ASSERT_NO_THROW(tetrahedralize(switches, &in, &out));
+  EXPECT_GT(out.numberoftetrahedra, 0);
 }

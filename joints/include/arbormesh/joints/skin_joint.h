@@ -53,6 +53,10 @@ struct JointOptions {
   /// x port radius, before the collar is applied; beyond it build_joint_surface throws (the ball
   /// placement left the port inside another ball's blend). [0, 2].
   double max_port_deviation = 0.5;
+  /// Most balls one (merged) joint may have. Work and memory grow with them (mappleT_F_0's
+  /// largest, 1044 balls: 11 s and a few hundred MiB); a joint beyond this fails at once,
+  /// naming its nodes and what to change, instead of running for minutes. [1, 10^6].
+  int max_balls = 3000;
   /// Keep the intermediate surfaces in JointSurfaceInfo (skin, cut) for --debug-dir.
   bool keep_stages = false;
   /// Compute JointSurfaceInfo::edge_nodes (points of the true surface on the edges, for
@@ -99,6 +103,10 @@ struct JointSurfaceInfo {
   core::SurfaceMesh skin;
   core::SurfaceMesh cut;
 };
+
+/// Checks the bounds on a joint's work (JointOptions::max_balls) before any of it is done.
+/// @throws core::MeshingError naming the joint, its skeleton nodes and the options that help
+void check_joint_work(const skeleton::TreeModel& model, int joint_id, const JointOptions& options);
 
 /// The open surface of one joint and what the volume stage needs to know about it.
 struct JointSurface {
