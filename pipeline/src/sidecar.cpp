@@ -16,7 +16,6 @@ nlohmann::json sidecar_json(const skeleton::Tree& tree, const skeleton::TreeMode
   j["tree"] = tree.name;
   j["unit"] = tree.unit;
   j["attribute_names"] = tree.attribute_names;
-a piece's 'fibre' below is one representative direction";
   nlohmann::json list = nlohmann::json::array();
   for (std::size_t i = 0; i < pieces.size(); ++i) {
     const core::Piece& p = pieces[i];
