@@ -218,8 +218,19 @@ PYBIND11_MODULE(_arbormesh, m) {
       "_read",
       [](const std::string& path, const std::string& input_format, const std::string& radius_feature,
          const std::string& diameter_feature, const std::string& length_unit, const std::string& radius_unit,
-         const std::string& to_unit, int tree) {
-        pipeline::InputOptions o{path, input_format, radius_feature, diameter_feature, length_unit, radius_unit, to_unit, tree};
+         const std::string& to_unit, int tree, const std::vector<std::string>& symbols,
+         const std::vector<std::string>& drop_symbols) {
+        pipeline::InputOptions o;
+        o.path = path;
+        o.input_format = input_format;
+        o.radius_feature = radius_feature;
+        o.diameter_feature = diameter_feature;
+        o.length_unit = length_unit;
+        o.radius_unit = radius_unit;
+        o.to_unit = to_unit;
+        o.tree = tree;
+        o.symbols = symbols;
+        o.drop_symbols = drop_symbols;
         std::vector<skeleton::Tree> trees;
         {
           py::gil_scoped_release release;
@@ -230,7 +241,8 @@ PYBIND11_MODULE(_arbormesh, m) {
         return out;
       },
       py::arg("path"), py::arg("input_format"), py::arg("radius_feature"), py::arg("diameter_feature"),
-      py::arg("length_unit"), py::arg("radius_unit"), py::arg("to_unit"), py::arg("tree"));
+      py::arg("length_unit"), py::arg("radius_unit"), py::arg("to_unit"), py::arg("tree"), py::arg("symbols"),
+      py::arg("drop_symbols"));
 
   py::class_<pipeline::MeshTreeResult, std::shared_ptr<pipeline::MeshTreeResult>>(m, "_Result")
       .def_property_readonly("has_volume", [](const pipeline::MeshTreeResult& r) { return static_cast<bool>(r.volume); })

@@ -26,14 +26,16 @@ PART_KINDS = {0: "trunk", 1: "branch", 2: "joint"}
 
 
 def read(path, input_format="", radius_feature="", diameter_feature="", length_unit="", radius_unit="",
-         to_unit="", tree=None):
+         to_unit="", tree=None, symbols=(), drop_symbols=()):
     """The trees of an input file (a list; one per plant or tree of the file).
 
-    input_format: mtg, swc, treetools, treeqsm, qsm-csv, treeqsm-mat ("" = by extension);
-    tree: one tree (0-based) of a file holding several.
+    input_format: mtg, swc, treetools, treeqsm, qsm-csv, treeqsm-mat, ply, obj ("" = by extension);
+    tree: one tree (0-based) of a file holding several; symbols / drop_symbols: MTG entity
+    classes to keep / to leave out (the CLI's --symbols and --drop-symbols).
     """
     return _arbormesh._read(str(path), input_format or "", radius_feature or "", diameter_feature or "",
-                            length_unit or "", radius_unit or "", to_unit or "", -1 if tree is None else int(tree))
+                            length_unit or "", radius_unit or "", to_unit or "", -1 if tree is None else int(tree),
+                            list(symbols), list(drop_symbols))
 
 
 def mesh(tree, **options):
