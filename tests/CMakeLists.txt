@@ -76,7 +76,7 @@ arbormesh_add_test_executable(arbormesh_branches_tests
 
 include(ArbormeshImportedLibraries)  # TetGen::TetGen (imported targets are per folder)
 arbormesh_add_test_executable(arbormesh_volume_tests
-  SOURCES volume/volume_test.cpp
+  SOURCES volume/volume_test.cpp volume/fibre_field_test.cpp
   LIBS arbormesh::volume arbormesh::branches TBB::tbb TetGen::TetGen)  # TetGen's own .off reader
 # White-box tests of the mesher runs (volume/src/mesher_process.h).
 target_include_directories(arbormesh_volume_tests PRIVATE ${PROJECT_SOURCE_DIR}/volume/src)
@@ -176,6 +176,14 @@ elseif(arbormesh_no_meshio EQUAL 0)
                      --max-slivers 0 --no-fallbacks)
     set_tests_properties(ReadBack.ArchiQsm PROPERTIES TIMEOUT 900 LABELS "python;realdata;slow")
   endif()
+  # The wood fibre of every element follows the skeleton (issue 27), against the input's own
+  # skeleton: the aRchi QSM, a 100-joint L-system tree and nine of the hundred synthetic trees
+  # (~3 min on two busy cores).
+  add_test(NAME Fibre.FollowsTheSkeleton
+           COMMAND ${ARBORMESH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/volume/fibre_field.py $<TARGET_FILE:arbormesh>
+                   $<TARGET_FILE:arbormesh-lsystem> ${CMAKE_CURRENT_BINARY_DIR}/scratch/fibre_field
+                   --real "${arbormesh_archi}" --lsystem-joints 100:3 --seeds 3,14,25,36,47,58,69,80,91 --max-joints 20)
+  set_tests_properties(Fibre.FollowsTheSkeleton PROPERTIES TIMEOUT 900 LABELS "python;realdata;slow")
   # The Python package (tests/python): read -> mesh -> write and to_meshio against the command
   # line, on the bundled trunk and on a small synthetic tree with joints (second order).
   if(TARGET _arbormesh)

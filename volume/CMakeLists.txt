@@ -5,6 +5,7 @@ find_package(TBB REQUIRED)
 
 add_library(arbormesh_volume
   src/assemble.cpp
+  src/fibre_field.cpp
   src/inp_writer.cpp
   src/materials.cpp
   src/mesher_process.cpp

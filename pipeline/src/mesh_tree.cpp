@@ -12,6 +12,7 @@
 #include "arbormesh/core/log.h"
 #include "arbormesh/core/thread_limit.h"
 #include "arbormesh/skeleton/union_volume.h"
+#include "arbormesh/volume/fibre_field.h"
 #include "arbormesh/volume/tetrahedralize.h"
 
 namespace arbormesh::pipeline {
@@ -134,6 +135,79 @@ void build_volume(const std::vector<core::Piece>& pieces, const skeleton::TreeMo
   rep.volume = std::move(v);
 }
 
+/// The fibre field (volume/fibre_field.h): each piece's axis segments from the skeleton, the
+/// fibre of every tetrahedron, and how far it follows the skeleton. A tube's axis is its swept
+/// centre line; a joint's, the skeleton segments at its nodes (merged and absorbed ones
+/// included) and their neighbours, the segments of its incident branches within reach of its
+/// balls (the joint's wood runs out along them to the ports) and those branches' centre lines
+/// near the ports. Every segment points away from the root (skeleton parent to child; paths run
+/// root side first).
+void add_fibre_field(MeshTreeResult& result, const MeshTreeOptions& o, volume::VolumeOutput& out, MeshReport& rep) {
+  const auto t0 = Clock::now();
+  const skeleton::Tree& tree = result.tree;
+  const skeleton::TreeModel& model = result.model;
+  auto segment = [&](int parent, int child) {
+    const skeleton::Node& a = tree.nodes.at(static_cast<std::size_t>(parent));
+    const skeleton::Node& b = tree.nodes.at(static_cast<std::size_t>(child));
+    return volume::axis_segment(a.position, b.position, a.radius, b.radius);
+  };
+  std::vector<volume::PieceInfo> info = *result.piece_info;
+  for (std::size_t i = 0; i < result.pieces.size(); ++i) {
+    const core::Piece& p = result.pieces[i];
+    std::vector<volume::AxisSegment>& axis = info[i].axis;
+    if (p.kind != core::PieceKind::joint) {
+      const auto& b = model.branches.at(static_cast<std::size_t>(p.id));
+      axis = volume::axis_chain(b.path, b.path_radius);
+      continue;
+    }
+    const skeleton::ModelJoint& j = model.joints.at(static_cast<std::size_t>(p.id));
+    std::set<std::pair<int, int>> taken;  // (parent, child): each skeleton segment once
+    auto add = [&](int parent, int child) {
+      if (parent >= 0 && taken.insert({parent, child}).second) axis.push_back(segment(parent, child));
+    };
+    auto near_balls = [&](int node) {
+      const Eigen::Vector3d& x = tree.nodes.at(static_cast<std::size_t>(node)).position;
+      for (const auto& ball : j.balls)
+        if ((x - ball.centre).norm() <= 2.0 * ball.radius) return true;
+      return false;
+    };
+    std::vector<int> own = j.nodes;
+    own.insert(own.end(), j.absorbed_nodes.begin(), j.absorbed_nodes.end());
+    for (int n : own) {
+      const skeleton::Node& node = tree.nodes.at(static_cast<std::size_t>(n));
+      add(node.parent, n);
+      for (int c : node.children) add(n, c);
+    }
+    for (int pid : j.ports) {
+      const core::Port& port = model.ports.at(static_cast<std::size_t>(pid));
+      const auto& b = model.branches.at(static_cast<std::size_t>(port.branch));
+      // The branch's skeleton segments whose ends lie near the joint's balls.
+      for (int n : b.nodes) {
+        const int parent = tree.nodes.at(static_cast<std::size_t>(n)).parent;
+        if (parent >= 0 && (near_balls(n) || near_balls(parent))) add(parent, n);
+      }
+      // Its centre line from the port over three port radii (or its first segment).
+      const std::vector<volume::AxisSegment> chain = volume::axis_chain(b.path, b.path_radius);
+      const bool starts_here = b.start_port == pid;
+      const double reach = 3.0 * port.radius;
+      double run = 0.0;
+      for (std::size_t k = 0; k < chain.size() && run < reach; ++k) {
+        const volume::AxisSegment& s = chain[starts_here ? k : chain.size() - 1 - k];
+        axis.push_back(s);
+        run += (s.b - s.a).norm();
+      }
+    }
+  }
+  result.piece_info = std::make_shared<const std::vector<volume::PieceInfo>>(std::move(info));
+  const core::ThreadLimit limit(o.threads);
+  out.fibre = volume::fibre_field(out.mesh, *result.piece_info);
+  std::vector<volume::AxisSegment> skeleton_segments;
+  for (std::size_t n = 0; n < tree.nodes.size(); ++n)
+    if (tree.nodes[n].parent >= 0) skeleton_segments.push_back(segment(tree.nodes[n].parent, static_cast<int>(n)));
+  rep.fibre = volume::fibre_agreement(out.mesh, out.fibre, *result.piece_info, skeleton_segments);
+  rep.seconds.push_back({"fibre", seconds_since(t0)});
+}
+
 void assign_materials(const skeleton::Tree& tree, const std::vector<core::Piece>& pieces, const MeshTreeOptions& o,
                       volume::VolumeOutput& out, MeshReport& rep) {
   if (o.materials) {
@@ -217,6 +291,7 @@ MeshTreeResult mesh_tree(const skeleton::Tree& input, const MeshTreeOptions& o) 
   if (o.build_volume) {
     auto out = std::make_shared<volume::VolumeOutput>();
     build_volume(pieces, result.model, o, *out, rep);
+    add_fibre_field(result, o, *out, rep);
     if (o.order == 2) {
       const auto t0 = Clock::now();
       volume::SecondOrderReport so;

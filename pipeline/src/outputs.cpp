@@ -71,6 +71,18 @@ std::string report_json(const MeshReport& r, int indent) {
                          {"max_relaxed_offset_per_edge_length", so.max_relaxed_offset},
                          {"min_jacobian_ratio", so.min_jacobian_ratio}};
   }
+  if (r.fibre) {
+    // The element fibres against the nearest segment of the (regularized) skeleton.
+    auto share = [](const volume::FibreAgreement::Share& s) {
+      return nlohmann::json{{"volume", s.volume}, {"volume_share_within_15deg", s.within_15deg},
+                            {"volume_share_within_30deg", s.within_30deg}};
+    };
+    nlohmann::json f = nlohmann::json::object();
+    for (auto kind : {core::PieceKind::trunk, core::PieceKind::branch, core::PieceKind::joint})
+      f[core::piece_kind_name(kind)] = share(r.fibre->kind[static_cast<std::size_t>(kind)]);
+    f["all"] = share(r.fibre->all);
+    j["fibre"] = f;
+  }
   nlohmann::json st = nlohmann::json::object();
   for (const auto& s : r.seconds) st[s.stage] = s.seconds;
   j["seconds"] = st;

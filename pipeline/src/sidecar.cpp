@@ -16,6 +16,10 @@ nlohmann::json sidecar_json(const skeleton::Tree& tree, const skeleton::TreeMode
   j["tree"] = tree.name;
   j["unit"] = tree.unit;
   j["attribute_names"] = tree.attribute_names;
+  j["element_fibre"] =
+      "every element carries its own fibre direction (element data 'fibre' of the .msh and .vtu, its row of "
+      "*DISTRIBUTION FIBRE_FRAMES in the .inp): the tube's swept centre-line tangent in branches, a blend of the "
+      "nearest branch axes in joints; a piece's 'fibre' below is one representative direction";
   nlohmann::json list = nlohmann::json::array();
   for (std::size_t i = 0; i < pieces.size(); ++i) {
     const core::Piece& p = pieces[i];

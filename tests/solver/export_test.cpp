@@ -283,15 +283,25 @@ TEST(Inp, FieldsAndLinesFitCalculiXAndSetsAreComplete) {
 }
 
 TEST(Inp, MaterialFrameFollowsTheCentreLine) {
+  // A centre line bending by 45 degrees at (0, 0, 1): each segment's direction in its own wood,
+  // turning across the bisector plane of the bend (fibre_field.h).
   volume::PieceInfo p;
   p.centre_line = {{0, 0, 0}, {0, 0, 1}, {1, 0, 2}};
   p.radius = 0.1;
+  const Eigen::Vector3d z = Eigen::Vector3d::UnitZ(), bend = Eigen::Vector3d(1, 0, 1).normalized();
   Eigen::Vector3d l, r;
   volume::material_frame(p, {0.05, 0, 0.5}, l, r);
-  EXPECT_NEAR((l - Eigen::Vector3d::UnitZ()).norm(), 0, 1e-12);
+  EXPECT_NEAR((l - z).norm(), 0, 1e-12);
   EXPECT_NEAR((r - Eigen::Vector3d::UnitX()).norm(), 0, 1e-12);
   volume::material_frame(p, {0.5, 0.05, 1.5}, l, r);
-  EXPECT_NEAR((l - Eigen::Vector3d(1, 0, 1).normalized()).norm(), 0, 1e-12);
+  EXPECT_NEAR((l - bend).norm(), 0, 1e-12);
   EXPECT_NEAR(r.dot(l), 0, 1e-12);
   EXPECT_NEAR(r.norm(), 1, 1e-12);
+  // On the outer side of the bend, in its bisector plane: half-way between the two.
+  const Eigen::Vector3d bisector = (z + bend).normalized();
+  const Eigen::Vector3d out = bisector.cross(Eigen::Vector3d::UnitY());  // in the plane, away from the turn
+  ASSERT_LT(out.x(), 0);
+  volume::material_frame(p, Eigen::Vector3d(0, 0, 1) + 0.05 * out, l, r);
+  EXPECT_NEAR((l - bisector).norm(), 0, 1e-9);
+  EXPECT_NEAR((r - out).norm(), 0, 1e-9);
 }

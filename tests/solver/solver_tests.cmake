@@ -54,6 +54,17 @@ arbormesh_solver_test(YTreeLoads tree_loads Y)
 arbormesh_solver_test(RealTreeLoads tree_loads ${ARBORMESH_SHARED_DATA_DIR}/mtg/mappleT_F_0.mtg
                       --length-unit m --min-radius 0.005 --segments-per-circumference 16)
 
+# The fibre field in CalculiX (issue 27): strongly orthotropic wood along each element's own
+# fibre; a quarter-circle cantilever against Castigliano (and one fibre per piece far off), and
+# a Y-tree's arms against beam theory.
+foreach(case IN ITEMS curved_cantilever y_tree)
+  add_test(NAME Solver.Fibre.${case}
+           COMMAND ${arbormesh_solver_python} ${CMAKE_CURRENT_SOURCE_DIR}/solver/fibre_check.py
+                   $<TARGET_FILE:arbormesh> ${ARBORMESH_CCX} ${arbormesh_solver_dir}/fibre_${case} ${case})
+  set_tests_properties(Solver.Fibre.${case} PROPERTIES FAIL_REGULAR_EXPRESSION "FAIL" SKIP_RETURN_CODE 77
+                       TIMEOUT 300 LABELS "solver;python")
+endforeach()
+
 # The export stage without a solver: second-order nodes, material rules, .inp text.
 arbormesh_add_test_executable(arbormesh_solver_tests
   SOURCES solver/export_test.cpp

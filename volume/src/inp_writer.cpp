@@ -6,6 +6,7 @@
 
 #include "arbormesh/core/error.h"
 #include "arbormesh/core/port.h"
+#include "arbormesh/volume/fibre_field.h"
 #include "arbormesh/volume/inp.h"
 #include "text_out.h"
 
@@ -57,27 +58,16 @@ void write_ranges(detail::TextOut& out, const std::vector<std::pair<std::size_t,
 
 }  // namespace
 
-void material_frame(const PieceInfo& piece, const Vec& centroid, Vec& l, Vec& r) {
-  const std::vector<Vec>& line = piece.centre_line;
-  Vec origin = centroid;
-  l = piece.fibre.norm() > 0 ? Vec(piece.fibre.normalized()) : Vec::UnitZ();
-  double best = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i + 1 < line.size(); ++i) {
-    const Vec d = line[i + 1] - line[i];
-    const double len2 = d.squaredNorm();
-    if (len2 <= 0.0) continue;
-    const double t = std::clamp((centroid - line[i]).dot(d) / len2, 0.0, 1.0);
-    const Vec p = line[i] + t * d;
-    const double dist = (centroid - p).squaredNorm();
-    if (dist < best) {
-      best = dist;
-      origin = p;
-      l = d / std::sqrt(len2);
-    }
-  }
-  Vec radial = centroid - origin;
+void material_frame(const std::vector<AxisSegment>& axis, const Vec& centroid, const Vec& fibre, Vec& l, Vec& r) {
+  l = fibre.norm() > 0 ? Vec(fibre.normalized()) : Vec::UnitZ();
+  Vec radial = centroid - nearest_axis_point(axis, centroid);
   radial -= radial.dot(l) * l;
-  r = radial.norm() > 1e-9 * (1.0 + piece.radius) ? Vec(radial.normalized()) : core::any_perpendicular(l);
+  r = radial.norm() > 1e-12 * (1.0 + centroid.norm()) ? Vec(radial.normalized()) : core::any_perpendicular(l);
+}
+
+void material_frame(const PieceInfo& piece, const Vec& centroid, Vec& l, Vec& r) {
+  const std::vector<AxisSegment> axis = piece_axis(piece);
+  material_frame(axis, centroid, fibre_at(axis, centroid, piece.fibre, piece.radius), l, r);
 }
 
 void write_inp(std::ostream& stream, const VolumeOutput& v, const std::vector<PieceInfo>& pieces,
@@ -89,6 +79,12 @@ void write_inp(std::ostream& stream, const VolumeOutput& v, const std::vector<Pi
   const std::size_t nv = m.positions.size();
   MaterialAssignment mats = v.materials;
   if (mats.piece_material.empty()) mats = default_materials(np);
+  AM_ASSERT(v.fibre.empty() || v.fibre.size() == m.tets.size(), "one fibre per tetrahedron");
+  std::vector<Vec> computed;
+  if (v.fibre.empty()) computed = fibre_field(m, pieces);
+  const std::vector<Vec>& fibre = v.fibre.empty() ? computed : v.fibre;
+  std::vector<std::vector<AxisSegment>> axes(np);
+  for (std::size_t i = 0; i < np; ++i) axes[i] = piece_axis(pieces[i]);
 
   // Elements grouped by piece, numbered from 1 in that order.
   std::vector<std::vector<std::size_t>> tets_of_piece(np);
@@ -213,7 +209,7 @@ void write_inp(std::ostream& stream, const VolumeOutput& v, const std::vector<Pi
       for (int n : m.tets[t]) c += m.positions[static_cast<std::size_t>(n)];
       c /= 4.0;
       Vec l, r;
-      material_frame(pieces[i], c, l, r);
+      material_frame(axes[i], c, fibre[t], l, r);
       text << element_id[t] << ", " << dir(l.x()) << ", " << dir(l.y()) << ", " << dir(l.z()) << ", " << dir(r.x())
            << ", " << dir(r.y()) << ", " << dir(r.z()) << "\n";
     });

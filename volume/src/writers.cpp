@@ -12,6 +12,7 @@
 
 #include "arbormesh/core/error.h"
 #include "arbormesh/core/file_set.h"
+#include "arbormesh/volume/fibre_field.h"
 #include "arbormesh/volume/inp.h"
 #include "text_out.h"
 
@@ -128,9 +129,9 @@ Layout layout(const core::TetMesh& m, std::size_t n_pieces) {
 
 std::string quoted(const std::string& s) { return "\"" + s + "\""; }
 
-/// For each boundary face, the piece (tet tag) of the tetrahedron it bounds: the tetrahedra
-/// around the face's first vertex are searched for the one holding all three.
-std::vector<int> boundary_pieces(const core::TetMesh& m) {
+/// For each boundary face, the tetrahedron it bounds: the tetrahedra around the face's first
+/// vertex are searched for the one holding all three.
+std::vector<std::size_t> boundary_tets(const core::TetMesh& m) {
   const std::size_t nv = m.positions.size();
   std::vector<char> on_boundary(nv, 0);
   for (const auto& f : m.boundary) on_boundary[static_cast<std::size_t>(f[0])] = 1;
@@ -144,7 +145,7 @@ std::vector<int> boundary_pieces(const core::TetMesh& m) {
   for (std::size_t t = 0; t < m.tets.size(); ++t)
     for (int v : m.tets[t])
       if (on_boundary[static_cast<std::size_t>(v)]) around[at[static_cast<std::size_t>(v)]++] = t;
-  std::vector<int> piece(m.boundary.size(), 0);
+  std::vector<std::size_t> tet(m.boundary.size(), 0);
   for (std::size_t f = 0; f < m.boundary.size(); ++f) {
     const auto& b = m.boundary[f];
     const std::size_t v = static_cast<std::size_t>(b[0]);
@@ -152,12 +153,12 @@ std::vector<int> boundary_pieces(const core::TetMesh& m) {
       const auto& e = m.tets[around[k]];
       auto has = [&](int x) { return e[0] == x || e[1] == x || e[2] == x || e[3] == x; };
       if (has(b[1]) && has(b[2])) {
-        piece[f] = m.tet_tags[around[k]];
+        tet[f] = around[k];
         break;
       }
     }
   }
-  return piece;
+  return tet;
 }
 
 /// The node ids (0-based) of one element in writer order.
@@ -273,7 +274,8 @@ struct ElementBlocks {
   }
 };
 
-void write_msh41(std::ostream& stream, const VolumeOutput& v, const std::vector<PieceInfo>& pieces, const ExportOptions& o) {
+void write_msh41(std::ostream& stream, const VolumeOutput& v, const std::vector<Eigen::Vector3d>& fibre,
+                 const std::vector<PieceInfo>& pieces, const ExportOptions& o) {
   const core::TetMesh& m = v.mesh;
   const Layout l = layout(m, pieces.size());
   const std::size_t np = pieces.size();
@@ -349,12 +351,17 @@ void write_msh41(std::ostream& stream, const VolumeOutput& v, const std::vector<
       fn(e, b, e - blocks.first[b]);
     }
   };
-  const std::vector<int> face_piece = boundary_pieces(m);
+  const std::vector<std::size_t> face_tet = boundary_tets(m);
+  // The tetrahedron of element j of block b: itself, or the one a boundary face bounds.
+  auto tet_of = [&](std::size_t b, std::size_t j) {
+    const int p = blocks.piece[b];
+    if (p == ElementBlocks::kBark) return face_tet[l.bark[j]];
+    if (p == ElementBlocks::kBase) return face_tet[l.base[j]];
+    return l.tets_of_piece[static_cast<std::size_t>(p)][j];
+  };
   auto piece_of = [&](std::size_t b, std::size_t j) {
     const int p = blocks.piece[b];
-    if (p == ElementBlocks::kBark) return static_cast<std::size_t>(face_piece[l.bark[j]]);
-    if (p == ElementBlocks::kBase) return static_cast<std::size_t>(face_piece[l.base[j]]);
-    return static_cast<std::size_t>(p);
+    return p < 0 ? static_cast<std::size_t>(m.tet_tags[tet_of(b, j)]) : static_cast<std::size_t>(p);
   };
   out << "$Elements\n";
   num.size(blocks.piece.size()).size(nel).size(1).size(nel).line();
@@ -377,8 +384,8 @@ void write_msh41(std::ostream& stream, const VolumeOutput& v, const std::vector<
   });
   num.end("Elements");
   // Per-element data on every element, in element-tag order (readers such as meshio expect a
-  // value for each element): a boundary face carries the data of the piece it bounds. The
-  // values are the piece's, formatted once per piece.
+  // value for each element): a boundary face carries the data of the tetrahedron it bounds.
+  // The values of the piece, formatted once per piece, and each element's own fibre.
   auto element_data = [&](const std::string& name, int comps, const auto& values) {
     out << "$ElementData\n1\n" << quoted(name) << "\n1\n0.0\n3\n0\n" << comps << '\n' << nel << '\n';
     std::vector<std::string> formatted(np);
@@ -394,18 +401,32 @@ void write_msh41(std::ostream& stream, const VolumeOutput& v, const std::vector<
     });
     num.end("ElementData");
   };
+  auto own_element_data = [&](const std::string& name, int comps, const auto& values) {
+    out << "$ElementData\n1\n" << quoted(name) << "\n1\n0.0\n3\n0\n" << comps << '\n' << nel << '\n';
+    write_lines(out, o.binary, nel, [&](MshNumbers& n, std::size_t begin, std::size_t end) {
+      each_element(begin, end, [&](std::size_t e, std::size_t b, std::size_t j) {
+        n.tag(static_cast<int>(e + 1));
+        values(n, tet_of(b, j));
+        n.line();
+      });
+    });
+    num.end("ElementData");
+  };
   auto real = [](MshNumbers& n, double x) { n.real(x); };
   element_data("part_id", 1, [&](MshNumbers& n, std::size_t i) { real(n, static_cast<double>(i)); });
   element_data("part_kind", 1, [&](MshNumbers& n, std::size_t i) { real(n, static_cast<int>(pieces[i].kind)); });
   element_data("branch_order", 1, [&](MshNumbers& n, std::size_t i) { real(n, pieces[i].branch_order); });
   element_data("radius", 1, [&](MshNumbers& n, std::size_t i) { real(n, pieces[i].radius); });
-  element_data("fibre", 3, [&](MshNumbers& n, std::size_t i) {
-    const auto& f = pieces[i].fibre;
+  own_element_data("fibre", 3, [&](MshNumbers& n, std::size_t t) {
+    const auto& f = fibre[t];
     n.real(f.x()).real(f.y()).real(f.z());
   });
   element_data("material_id", 1, [&](MshNumbers& n, std::size_t i) { real(n, material_of(v, i)); });
 }
 
+/// MSH 2.2 carries no element data: meshio 5's reader of 2.2 files fails on $ElementData
+/// (it splits the data by the length of its (type, cells) pairs); the fibre and the piece
+/// facts are in MSH 4.1, .vtu and .inp.
 void write_msh22(std::ostream& stream, const VolumeOutput& v, const std::vector<PieceInfo>& pieces, const ExportOptions& o) {
   const core::TetMesh& m = v.mesh;
   const Layout l = layout(m, pieces.size());
@@ -442,7 +463,8 @@ void write_msh22(std::ostream& stream, const VolumeOutput& v, const std::vector<
 
 /// VTK XML unstructured grid, raw binary appended data (UInt64 headers), tetrahedra only
 /// (VTK_TETRA 10 or VTK_QUADRATIC_TETRA 24, whose node order is QuadraticNodes' own).
-void write_vtu(std::ostream& stream, const VolumeOutput& v, const std::vector<PieceInfo>& pieces, const ExportOptions& o) {
+void write_vtu(std::ostream& stream, const VolumeOutput& v, const std::vector<Eigen::Vector3d>& fibre,
+               const std::vector<PieceInfo>& pieces, const ExportOptions& o) {
   const core::TetMesh& m = v.mesh;
   const Layout l = layout(m, pieces.size());
   const bool quad = !v.quadratic.empty();
@@ -502,7 +524,7 @@ void write_vtu(std::ostream& stream, const VolumeOutput& v, const std::vector<Pi
   for (std::size_t t : order) out.bytes(info(t).radius);
   block(nt * 24);
   for (std::size_t t : order)
-    for (int k = 0; k < 3; ++k) out.bytes(info(t).fibre[k]);
+    for (int k = 0; k < 3; ++k) out.bytes(fibre[t][k]);
   block(nt * 4);
   for (std::size_t t : order) out.bytes(static_cast<std::int32_t>(material_of(v, piece_of(t))));
   out << "\n  </AppendedData>\n</VTKFile>\n";
@@ -555,10 +577,14 @@ void write_volume(const std::string& path, const VolumeOutput& v, const std::vec
   if (!is_volume_format(path)) throw core::InputError(path, 0, "not a volume format (accepted: .msh, .vtu, .inp)");
   AM_ASSERT(v.materials.piece_material.empty() || v.materials.piece_material.size() == pieces.size(),
             "one material per piece");
+  AM_ASSERT(v.fibre.empty() || v.fibre.size() == v.mesh.tets.size(), "one fibre per tetrahedron");
+  std::vector<Eigen::Vector3d> computed;
+  if (v.fibre.empty() && (e == ".vtu" || (e == ".msh" && o.msh_version != 22))) computed = fibre_field(v.mesh, pieces);
+  const std::vector<Eigen::Vector3d>& fibre = v.fibre.empty() ? computed : v.fibre;
   write_atomically(path, [&](std::ostream& out) {
     if (e == ".msh" && o.msh_version == 22) write_msh22(out, v, pieces, o);
-    else if (e == ".msh") write_msh41(out, v, pieces, o);
-    else if (e == ".vtu") write_vtu(out, v, pieces, o);
+    else if (e == ".msh") write_msh41(out, v, fibre, pieces, o);
+    else if (e == ".vtu") write_vtu(out, v, fibre, pieces, o);
     else write_inp(out, v, pieces, o);
   });
 }

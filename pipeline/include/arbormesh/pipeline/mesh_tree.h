@@ -6,7 +6,7 @@
 ///
 ///   regularize -> tree model (ports, balls) -> collisions -> joint and branch surfaces
 ///   -> [whole surface] -> [tetrahedra, stitching, conformity check, quality]
-///   -> [second order] -> materials and fibre
+///   -> [fibre of every element] -> [second order] -> materials
 ///
 /// Every step is deterministic: the same tree and options give the same result on any number
 /// of threads.
@@ -25,6 +25,7 @@
 #include "arbormesh/skeleton/tree.h"
 #include "arbormesh/skeleton/tree_model.h"
 #include "arbormesh/volume/assemble.h"
+#include "arbormesh/volume/fibre_field.h"
 #include "arbormesh/volume/materials.h"
 #include "arbormesh/volume/piece_info.h"
 #include "arbormesh/volume/quality.h"
@@ -94,6 +95,9 @@ struct MeshReport {
   };
   std::optional<Volume> volume;
   std::optional<volume::SecondOrderReport> second_order;  ///< with order 2
+  /// With a volume: per part kind, the share of the volume whose element fibre is within 15
+  /// and 30 degrees of the nearest segment of the (regularized) skeleton.
+  std::optional<volume::FibreAgreement> fibre;
   struct MaterialUse {
     std::string name;
     std::size_t pieces = 0;

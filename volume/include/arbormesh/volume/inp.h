@@ -14,8 +14,10 @@
 /// - `*MATERIAL` per material with `*ELASTIC, TYPE=ENGINEERING CONSTANTS` in the local axes
 ///   1 = L (fibre), 2 = R (radial), 3 = T (tangential), and `*DENSITY`;
 /// - the material frame of every element: `*DISTRIBUTION, NAME=FIBRE_FRAMES` (one line per
-///   element: local axis 1 = the branch's centre-line direction nearest to the element, axis 2 =
-///   radial from the centre line through the element's centroid) and
+///   element, first or second order: local axis 1 = the element's own fibre, VolumeOutput::fibre
+///   (fibre_field.h: the sweep's tangent in a tube, the blend of the nearest branch axes in a
+///   joint); axis 2 = radial from the nearest point of the piece's axis through the element's
+///   centroid, made perpendicular to axis 1) and
 ///   `*ORIENTATION, NAME=FIBRE, SYSTEM=RECTANGULAR` referring to it;
 /// - `*SOLID SECTION, ELSET=MAT_<material>, MATERIAL=<material>, ORIENTATION=FIBRE` per material.
 /// Set and material names are reduced to letters, digits and `_` (CalculiX is case-insensitive:
@@ -33,9 +35,13 @@ namespace arbormesh::volume {
 void write_inp(std::ostream& out, const VolumeOutput& volume, const std::vector<PieceInfo>& pieces,
                const ExportOptions& options);
 
-/// The material frame (L, R) of an element with the given centroid in a piece: L along the
-/// nearest segment of the piece's centre line (or the piece's fibre when it has none), R the
-/// unit radial direction from the line towards the centroid (any perpendicular on the line).
+/// The material frame (L, R) of an element with the given centroid and fibre in a piece of
+/// the given axis (piece_axis): L the fibre, R the unit radial direction from the axis's
+/// nearest point towards the centroid, perpendicular to L (any perpendicular on the axis).
+void material_frame(const std::vector<AxisSegment>& axis, const Eigen::Vector3d& centroid, const Eigen::Vector3d& fibre,
+                    Eigen::Vector3d& l, Eigen::Vector3d& r);
+
+/// The same with the fibre of the field at the centroid (fibre_at over piece_axis(piece)).
 void material_frame(const PieceInfo& piece, const Eigen::Vector3d& centroid, Eigen::Vector3d& l, Eigen::Vector3d& r);
 
 }  // namespace arbormesh::volume

@@ -22,6 +22,9 @@ struct VolumeOutput {
   core::TetMesh mesh;            ///< the linear mesh (element vertices, boundary, tags)
   QuadraticNodes quadratic;      ///< mid-edge nodes for second-order elements; empty: first order
   MaterialAssignment materials;  ///< material of each piece
+  /// The wood's fibre direction of each tetrahedron (one unit vector per mesh.tets entry,
+  /// fibre_field.h); empty: the writers compute it from the pieces' axes (fibre_field()).
+  std::vector<Eigen::Vector3d> fibre;
 };
 
 struct ExportOptions {
@@ -43,8 +46,9 @@ void write_surface(const std::string& path, const AssembledSurface& surface, con
 /// Writes the stitched volume mesh, first or second order (msh types 4/11, vtu 10/24, C3D4/C3D10):
 /// physical volumes one per piece (one per material when the materials come from a rule file),
 /// physical surfaces bark and base, per-element part_id, part_kind, branch_order, radius, fibre
-/// direction and material_id. A .inp also gets the sets, surfaces, materials and orientations
-/// of write_inp().
+/// direction and material_id (MSH 2.2: none, see writers.cpp). The fibre is each element's own
+/// (VolumeOutput::fibre; a boundary face carries its tetrahedron's). A .inp also gets the sets,
+/// surfaces, materials and per-element orientations of write_inp().
 /// @throws core::InputError for an unknown extension or an unwritable file
 void write_volume(const std::string& path, const VolumeOutput& volume, const std::vector<PieceInfo>& pieces,
                   const ExportOptions& options);
