@@ -59,7 +59,8 @@ ElementData element_data(const pipeline::MeshTreeResult& r) {
     d.part_kind.push_back(static_cast<int>(info[i].kind));
     d.branch_order.push_back(info[i].branch_order);
     d.radius.push_back(info[i].radius);
-    const Eigen::Vector3d f = info[i].fibre;
+    // Each element's own fibre (the fibre field), else its piece's.
+    const Eigen::Vector3d f = r.volume->fibre.size() == m.tets.size() ? r.volume->fibre[t] : info[i].fibre;
     d.fibre.insert(d.fibre.end(), {f.x(), f.y(), f.z()});
     const int mi = mat.piece_material.empty() ? 0 : mat.piece_material[i];
     d.material_id.push_back(mi);
