@@ -37,13 +37,7 @@ nlohmann::json stats_json(const skeleton::Tree& t) {
 
 /// The MTG entity classes of the input (none for other formats), read with the same options.
 std::vector<skeleton::MtgClassSummary> entity_classes(const InputOptions& o) {
-  skeleton::ReadOptions ro;
-  if (!o.input_format.empty()) ro.format = skeleton::parse_input_format(o.input_format);
-  ro.radius_feature = o.radius_feature;
-  ro.diameter_feature = o.diameter_feature;
-  ro.symbols = o.symbols;
-  ro.drop_symbols = o.drop_symbols;
-  return skeleton::summarize_entity_classes(o.path, ro);
+  return skeleton::summarize_entity_classes(o.path, pipeline::read_options(o));
 }
 
 nlohmann::json classes_json(const std::vector<skeleton::MtgClassSummary>& classes) {

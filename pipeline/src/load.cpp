@@ -9,7 +9,7 @@
 
 namespace arbormesh::pipeline {
 
-std::vector<skeleton::Tree> load_trees(const InputOptions& o) {
+skeleton::ReadOptions read_options(const InputOptions& o) {
   skeleton::ReadOptions ro;
   if (!o.input_format.empty()) ro.format = skeleton::parse_input_format(o.input_format);
   ro.radius_feature = o.radius_feature;
@@ -18,7 +18,11 @@ std::vector<skeleton::Tree> load_trees(const InputOptions& o) {
   ro.radius_unit = o.radius_unit;
   ro.symbols = o.symbols;
   ro.drop_symbols = o.drop_symbols;
-  std::vector<skeleton::Tree> trees = skeleton::read_trees(o.path, ro);
+  return ro;
+}
+
+std::vector<skeleton::Tree> load_trees(const InputOptions& o) {
+  std::vector<skeleton::Tree> trees = skeleton::read_trees(o.path, read_options(o));
   if (o.tree >= 0) {
     if (static_cast<std::size_t>(o.tree) >= trees.size())
       throw core::InputError(o.path, 0,

@@ -53,6 +53,20 @@ const char* kYTree =
     "3 1 0 0.5 2 0.1 2\n"
     "4 1 0 -0.5 2 0.1 2\n";
 
+/// An L-system tree of `joints` joints (examples/lsystem_tree.h), written as MTG to `path`.
+void write_lsystem_mtg(const std::filesystem::path& path, int joints, unsigned seed) {
+  arbormesh::examples::LSystemOptions lo;
+  lo.joints = joints;
+  lo.seed = seed;
+  std::ofstream out(path);
+  arbormesh::skeleton::write_mtg(out, arbormesh::examples::generate_lsystem_tree(lo));
+}
+
+nlohmann::json read_json(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
 }  // namespace
 
 TEST(Cli, HelpShowsCommandsAndExamples) {
@@ -317,18 +331,11 @@ TEST(Cli, OneShrinkSetsTheBallsAndTheSkin) {
   // at 0.1 without the excess rule this 8-joint tree failed with "the skin's section at the
   // port plane is 0.503 port radii away from the port circle".
   const auto dir = arbormesh::test::scratch_dir("Cli.OneShrink");
-  arbormesh::examples::LSystemOptions lo;
-  lo.joints = 8;
-  lo.seed = 3;
-  {
-    std::ofstream out(dir / "t.mtg");
-    arbormesh::skeleton::write_mtg(out, arbormesh::examples::generate_lsystem_tree(lo));
-  }
+  write_lsystem_mtg(dir / "t.mtg", 8, 3);
   const auto r = run("mesh " + (dir / "t.mtg").string() + " -o " + (dir / "t.off").string() +
                      " --shrink 0.1 --max-skin-excess 0 -q --report " + (dir / "r.json").string());
   ASSERT_EQ(r.status, 0) << r.out;
-  std::ifstream in(dir / "r.json");
-  const auto rep = nlohmann::json::parse(in);
+  const auto rep = read_json(dir / "r.json");
   EXPECT_TRUE(rep["trees"][0]["pieces"]["joints_with_raised_shrink"].empty());
 }
 
@@ -349,18 +356,11 @@ TEST(Cli, GmshReachesTheQualityOfTetGensPath) {
   // A 5-joint synthetic tree (seed 4) through Gmsh kept a tetrahedron of 1.3 degrees where
   // TetGen's path has none: now the same sliver rounds (points inside the slivers, embedded).
   const auto dir = arbormesh::test::scratch_dir("Cli.GmshQuality");
-  arbormesh::examples::LSystemOptions lo;
-  lo.joints = 5;
-  lo.seed = 4;
-  {
-    std::ofstream out(dir / "t.mtg");
-    arbormesh::skeleton::write_mtg(out, arbormesh::examples::generate_lsystem_tree(lo));
-  }
+  write_lsystem_mtg(dir / "t.mtg", 5, 4);
   const auto r = run("mesh " + (dir / "t.mtg").string() + " -o " + (dir / "t.msh").string() +
                      " --mesher gmsh -q --report " + (dir / "r.json").string());
   ASSERT_EQ(r.status, 0) << r.out;
-  std::ifstream in(dir / "r.json");
-  const auto rep = nlohmann::json::parse(in)["trees"][0];
+  const auto rep = read_json(dir / "r.json")["trees"][0];
   EXPECT_EQ(rep["quality"]["tets_below_5deg"], 0) << rep["quality"].dump();
   EXPECT_TRUE(rep["volume"]["pieces_meshed_after_a_failure"].empty()) << rep["volume"].dump();
 }
@@ -369,13 +369,7 @@ TEST(Cli, AJointBeyondItsWorkBoundFailsAtOnceNamingIt) {
   // A merged joint of more balls than --max-joint-balls fails before any joint is built, with
   // exit 2, naming the joint, its nodes and what to change; no output is left.
   const auto dir = arbormesh::test::scratch_dir("Cli.JointWorkBound");
-  arbormesh::examples::LSystemOptions lo;
-  lo.joints = 8;
-  lo.seed = 3;
-  {
-    std::ofstream out(dir / "t.mtg");
-    arbormesh::skeleton::write_mtg(out, arbormesh::examples::generate_lsystem_tree(lo));
-  }
+  write_lsystem_mtg(dir / "t.mtg", 8, 3);
   std::filesystem::remove(dir / "t.msh");
   const auto r = run("mesh " + (dir / "t.mtg").string() + " -o " + (dir / "t.msh").string() + " --max-joint-balls 5");
   EXPECT_EQ(r.status, 2) << r.out;

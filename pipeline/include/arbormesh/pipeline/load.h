@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "arbormesh/skeleton/read_tree.h"
 #include "arbormesh/skeleton/tree.h"
 
 namespace arbormesh::pipeline {
@@ -22,6 +23,10 @@ struct InputOptions {
   std::string to_unit;  ///< convert all lengths to this unit after reading ("" = keep)
   int tree = -1;        ///< one tree (0-based) of a file holding several; -1 = every tree
 };
+
+/// The reader's options (skeleton::ReadOptions) the input options give.
+/// @throws core::InputError for an unknown input format
+skeleton::ReadOptions read_options(const InputOptions& options);
 
 /// Reads the trees the options select (all, or the one `tree` names), converted to `to_unit`.
 /// @throws core::InputError naming the file (and the line, where one applies)
