@@ -1,23 +1,15 @@
 #pragma once
 /// @file opening.h
-/// Private to joints/: the port openings of paper §4.2 in the form DESIGN.md fixes them.
-///
-/// With grow_balls the skin of an active ball is exactly its sphere inside the ball's mixed
-/// cell, and then the plane through the ball centre normal to the branch cuts the skin in the
-/// port circle with a tangent parallel to the branch. The mixed cell of ball i, however, is its
-/// power cell shrunk by s towards its centre, so the circle lies on the skin only when every
-/// other ball j keeps away from the ring blown up by 1/s:
+/// Private to joints/: the port openings of paper §4.2 in the form the port contract fixes
+/// them (docs/architecture.md, "Joints"). The port circle lies on the skin only when every
+/// other ball j keeps away from ball i's ring blown up by 1/s:
 ///   |w|^2 - 2 (r_i / s) |w_perp| >= (r_j^2 - r_i^2) / s,   w = c_j - c_i, w_perp its part normal to D_i
-/// (the closed form of "c_i + (r_i/s) e is in the power cell of i for every unit e normal to
-/// D_i"). Ball placements that only keep the half-cylinder of §4.1.1 clear often miss this by a
-/// few percent of r, sometimes by more. So the opening is built in three steps that are exact
-/// either way:
-///  1. measure the skin's cross-section at the port plane along rays from the port centre:
-///     its radius rho_0(phi) and slope sigma(phi) = d rho / d t behind the plane;
+/// and ball placement may miss that by a few percent of r. So the opening is exact either way:
+///  1. measure the skin's section at the port plane along rays from the port centre: radius
+///     rho_0(phi) and slope sigma(phi) = d rho / d t behind the plane;
 ///  2. the collar (class Collar): move the skin radially by  w(t) (r - rho_0(phi) - sigma(phi) t)
-///     over -L <= t <= 0 behind the plane (w: smoothstep from 0 at -L to 1 at 0), so that the
-///     section at t = 0 is the port circle and the surface is tangent to the branch there. When
-///     the circle already lies on the skin this moves nothing;
+///     over -L <= t <= 0 (w: smoothstep from 0 at -L to 1 at 0): the section at t = 0 is the
+///     port circle, tangent to the branch;
 ///  3. clip the cap beyond the plane (only the part connected to this port) and close the gap
 ///     to the port's ring points with a strip (zip_to_ring).
 

@@ -1,26 +1,12 @@
 // Reader of TreeQSM's native MATLAB output (.mat, MATLAB's v5 format as its default -v7 and
 // -v6 saves write it, compressed or not, through libmatio; v7.3 HDF5 files are refused, see
-// check_mat5_file).
-//
-// Two layouts, both as TreeQSM writes them:
-//  * TreeQSM 2.3 and later: a struct (named `qsm`, `QSM`, `OptQSM` or anything else: the first
-//    top-level struct with a `cylinder` struct field is used) whose `cylinder` holds one value
-//    per cylinder in n x 1 fields radius, length, parent, extension, ... and n x 3 fields start
-//    and axis. TreeQSM keeps several models in a struct array (QSM(1..k): the alternative models
-//    of one tree that treeqsm makes for several inputs; OptQSM(1..k): the best model of each of k
-//    trees). Each model is read as its own tree, named `OptQSM(2)`, with a warning saying so:
-//    nothing is dropped, and `--tree K` picks one.
-//  * TreeQSM 2.0: top-level arrays Rad, Len, Sta (n x 3), Axe (n x 3), CPar, CExt, BoC (branch
-//    of each cylinder, n x 1, or n x 3 with branch order and position in the branch), Added,
-//    UnmodRad, and BOrd, the order of each branch. A cylinder's branch order comes from BOrd
-//    through BoC when no per-cylinder order is stored.
-// Cylinders are numbered from 1 by row; parent and extension 0 mean none. Every other
-// per-cylinder field becomes a node attribute under its own name (an n x k field as name_1 ..
-// name_k). The cylinders go through the same conversion as the text QSM readers
-// (qsm_reader.cpp). Messages name the variable and the cylinder: `OptQSM.cylinder.radius(17)`.
-//
-// matio reports its own problems through a logger: it is routed into the InputError's message
-// instead of stderr.
+// check_mat5_file). Two layouts: TreeQSM 2.3+ (the first top-level struct with a `cylinder`
+// struct field; each model of a struct array is its own tree, named `OptQSM(2)`, with a
+// warning) and TreeQSM 2.0 (top-level Rad, Len, Sta, Axe, CPar, CExt, BoC, BOrd, ...).
+// Cylinders are numbered from 1 by row; other per-cylinder fields become node attributes
+// (an n x k field as name_1 .. name_k); the conversion is qsm_reader.cpp's (see
+// docs/architecture.md, "Readers"). Messages name the variable and the cylinder:
+// `OptQSM.cylinder.radius(17)`; matio's own messages are routed into the InputError.
 
 #include <matio.h>
 #include <zlib.h>

@@ -1,7 +1,6 @@
-// OpenAlea MTG text reader (FORM-A), as the format is written in the wild (see
-// ../shared/data/MTG_IN_THE_WILD.md).
+// OpenAlea MTG text reader (FORM-A), as the format is written in the wild.
 //
-// Two stages:
+// Two stages (docs/architecture.md, "Readers"):
 //  1. Syntax: the header sections and the code are parsed into a multiscale model — every
 //     entity with its class, scale, complex (decomposition parent) and same-scale parent
 //     (predecessor `<` or bearer `+`), plus the raw feature values of its line.

@@ -1,37 +1,12 @@
-// Readers of quantitative structure models (QSMs): trees as lists of cylinders.
-//
-// A QSM cylinder has a start point, an axis (or an end point), a length, a radius and a parent
-// cylinder. A skeleton is made of nodes instead, so the cylinders are converted:
-//
-//  * every cylinder contributes its END point as a node, with the cylinder's radius;
-//  * a root cylinder (no parent) also contributes its START point, with its radius, as the
-//    tree's root node;
-//  * a child that continues its parent (TreeQSM's `extension` column names it, or its start
-//    projects onto the parent's last stretch) hangs from the parent's end node;
-//  * a child that leaves its parent partway along (TreeQSM branches start on the parent's
-//    surface, often mid-cylinder) hangs from a BRANCH POINT: a node inserted on the parent's
-//    axis where the child's start projects onto it, with the parent's radius. The parent's
-//    chain of nodes becomes start -> branch point(s) -> end, so the parent keeps its straight
-//    axis and the child's first segment runs from the parent's axis, like a skeleton of the
-//    junction should, instead of from the parent's end (which can be a cylinder length away).
-//  * projections within half the parent's radius (or half its length, if shorter) of the
-//    parent's end snap to its end node; those as close to its start snap to the node the
-//    parent itself hangs from; branch points closer than that to each other are shared. Nodes
-//    that close would make segments shorter than the junction is thick, and add nothing the
-//    junction does not already show. Projections beyond the parent's ends are clamped to them.
-//  * the small gap between a continuing child's start and its parent's end (TreeQSM leaves
-//    millimetres, sometimes centimetres) is absorbed: the child's segment starts at the
-//    parent's end node.
-// So a QSM of n cylinders with k root cylinders and b distinct branch points gives n + k + b
-// nodes. Node attributes record the cylinder ("cylinder", its id) and the point
-// ("cylinder_point": start, branch_point or end), then the file's other columns.
-//
-// The graph of cylinders is walked iteratively (parents first), so deep models cannot exhaust
-// the stack and parent cycles are reported instead of looping.
-//
-// Units: TreeQSM, SimpleForest and rTwig all work in metres (TreeQSM's parameters and outputs
-// are in metres; the rTwig example, a 3.7 m sapling with a 4.8 cm stem radius, only makes sense
-// in metres), so both readers declare "m". --length-unit overrides it.
+// Readers of quantitative structure models (QSMs): trees as lists of cylinders, converted to
+// skeleton nodes: every cylinder's END point; a root cylinder's START point too; a child that
+// continues its parent hangs from the parent's end node, a child that leaves it partway along
+// from a BRANCH POINT inserted on the parent's axis. So n cylinders with k roots and b branch
+// points give n + k + b nodes, with the attributes "cylinder" and "cylinder_point" (start,
+// branch_point, end). The rules (continuations, snapping near the ends, shared branch points,
+// absorbed gaps) are in docs/architecture.md, "Readers". The cylinder graph is walked
+// iteratively (parents first): deep models cannot exhaust the stack, and cycles are reported.
+// Units: TreeQSM, SimpleForest and rTwig work in metres, so both readers declare "m".
 
 #include <algorithm>
 #include <cctype>

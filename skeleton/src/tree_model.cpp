@@ -1,45 +1,12 @@
 /// @file tree_model.cpp
 /// Tree -> TreeModel: cut the skeleton at its branching nodes, place the joints' balls (paper
 /// §4.1.1-4.1.2, in ball_placement.cpp), merge joints whose balls run into each other
-/// (§4.1.3), and turn every remaining joint<->branch contact into a Port (DESIGN.md).
+/// (§4.1.3), and turn every remaining joint<->branch contact into a Port.
 ///
-/// Decisions (each one documented where it is implemented):
-/// - Joints are the nodes with two or more children (three or more neighbours, §4.1). A root
-///   with two or more children is a joint too; the trunk is then a *virtual stub*: a straight
-///   ray from the root pointing away from its children (minus the area-weighted mean of their
-///   directions; -z when that vanishes), with the root's radius, carrying the joint's D1 port
-///   and the ground port below the root.
-/// - Branches are the node chains between joints, the root and the tips. A child branch's
-///   radius at its joint is that of its first node (the joint node's own radius belongs to the
-///   parent branch); radii are interpolated linearly in arc length in between.
-/// - Intersection test (§4.1.1, Fig. 4), two parts, both in ball_placement.h: (1) ball j must
-///   not meet the half-infinite solid cylinder of ball i (base disk of radius r_i through P_i
-///   perpendicular to D_i, extending along D_i): the half-sphere region and the tube leaving
-///   the port stay clear of every other ball; (2) with options.skin_shrink = s > 0, ball j must
-///   not pull the s-skin off ball i's port circle (the circle lies in ball i's mixed cell), so
-///   that cutting the skin at the port plane gives the port ring exactly (DESIGN.md). The
-///   paper's test alone leaves many ports inside the fillets an s = 0.25 skin grows between
-///   balls. Every other ball of the joint is tested, dormant ones included (they are part of
-///   the skin); ball i's own trail (the tube it continues) only obstructs it when it reaches
-///   more than 0.1 r_i into the half-cylinder (it does past a bend); (3) the branch must not
-///   turn by more than options.max_port_bend at the port (the chord from the ball's previous
-///   position against the port axis), so the port plane does not cut that trail obliquely;
-///   (4) a corner of the branch ahead of the port (turning by theta) must be at least
-///   1.25 r tan(theta / 2) away, or the tube's rings would cross on its inner side.
-///   All obstructed balls advance
-///   together (k_i += step r_i, along the polyline), so the result does not depend on order.
-/// - Termination: each advance moves a ball at least step x (smallest radius) towards the end
-///   of a finite branch, where it merges or is absorbed, or down the trunk's straight extension,
-///   which leaves every bounded ball behind; options.max_ball_advances caps the work anyway.
-/// - Merging: two joints merge when the tube between their ports would be shorter than
-///   options.min_tube_length x the larger port radius (which covers §4.1.3's k_i > |P_TJ-P_BN|
-///   and also ports that would cross from both ends). A tip branch whose port would leave less
-///   than that before the tip is absorbed into its joint (its balls stay dormant, no port).
-/// - The ground port sits at the root unless the trunk is too short for a tube below the first
-///   joint's D1 port; then it moves down the trunk's straight extension below the root.
-/// - Frames: a branch's start port takes u = core::any_perpendicular(axis); its end port takes
-///   the start u parallel-transported (rotation-minimising) along the branch path, so a tube
-///   sweeping the path with a rotation-minimising frame meets its end ring without twist.
+/// The decisions (joints and the virtual trunk stub, branches and their radii, the four tests
+/// that obstruct a ball, termination, merging and absorbed tips, the ground port, the ports'
+/// parallel-transported frames) are gathered in docs/architecture.md, "The tree model"; each
+/// is documented again where it is implemented.
 
 #include "arbormesh/core/math.h"
 #include "arbormesh/skeleton/tree_model.h"

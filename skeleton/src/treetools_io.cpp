@@ -1,23 +1,14 @@
 // raycloudtools / treetools "tree files": reading and writing.
 //
-// A tree file has `#` comment lines, then a header naming the fields, then one tree per line:
-//
 //   # Tree file ...
 //   x,y,z,radius,parent_id[,more per-segment attributes]
 //   x,y,z,r,-1, x,y,z,r,0, x,y,z,r,1, ...
 //
-// Each group is one segment: its tip position, its radius, and parent_id, the 0-based index of
-// the parent segment within the same line (-1 for the root). The segment is the cylinder from
-// the parent's tip to its own tip, so each segment maps to one skeleton node.
-//
-// Two header extensions exist in the wild, and both are read:
-//  * per-tree attributes before the segment fields: `height,crown_radius, x,y,z,radius,...`
-//    (the treetools README); each line then starts with that many per-tree values;
-//  * a second `x,y,z,radius` section (raycloudtools' writer): the first section describes the
-//    first (root) segment, the second every other segment.
-// Per-tree values become attributes of the root node only ("" elsewhere). A file whose header
-// has no parent_id holds one trunk per line and no branches: it is rejected, since nothing in it
-// can be meshed.
+// One tree per line; each group is a segment (its tip, its radius, its parent's 0-based index
+// in the line, -1 for the root) and becomes one skeleton node. Also read: per-tree attributes
+// before the segment fields (the treetools README; they go on the root node) and a second
+// `x,y,z,radius` section (raycloudtools' writer). A header without parent_id (trunks only) is
+// rejected. See docs/architecture.md, "Readers".
 
 #include <cmath>
 #include <cstdio>

@@ -1,17 +1,11 @@
 #pragma once
-// Private to volume/: every mesher run happens in a process of its own. TetGen 1.5 frees its
-// memory pools before it throws an error code and again in tetgenmesh's destructor (a double
-// free that ends the process), and it may abort on internal assertions; Gmsh keeps global
-// state. A child process confines all three.
-//
-// Forking the main process for each run is what that costs when nothing else is set up: on a
-// large tree the main process holds gigabytes, and every fork copies its page tables and makes
-// both sides take copy-on-write faults (a third of all CPU time on walnut). Mesher workers avoid
-// it: small processes forked once, before the tree is read (start_mesher_workers), that take a
-// closed piece over a socket. A worker hands TetGen runs to a runner, a child of its own that
-// runs one piece after another and is replaced after a failed or crashed run (forking even the
-// small worker for each run cost a third of the tetrahedralization's CPU time in the kernel);
-// a Gmsh run gets a child forked for it alone.
+// Private to volume/: every mesher run happens in a process of its own (TetGen 1.5 double-frees
+// after its errors and may abort on assertions; Gmsh keeps global state). Mesher workers are
+// forked once, before the tree is read (start_mesher_workers), and take closed pieces over a
+// socket; a worker hands TetGen runs to a runner child that meshes piece after piece and is
+// replaced after a failed or crashed run; a Gmsh run gets a child of its own. Why (forking a
+// large process per run costs a third of the CPU time in page tables): docs/architecture.md,
+// "Volume".
 
 #include <optional>
 #include <string>

@@ -1,37 +1,16 @@
 #pragma once
 /// @file fibre_field.h
 /// The wood's fibre direction in every tetrahedron, from the skeleton its piece was built from
-/// (PieceInfo::axis), and how well a field follows a skeleton.
+/// (PieceInfo::axis, every segment pointing away from the root), and how well a field follows
+/// a skeleton.
 ///
-/// The model. Wood grows in layers along the stem, so its grain runs along the axis of the
-/// stem it belongs to. Each piece carries the skeleton segments its wood grew along
-/// (PieceInfo::axis, every one pointing away from the root): a tube its own centre line (the
-/// path its rings were swept along, bends and tapers included); a joint the skeleton segments
-/// of its nodes and their neighbours (merged and absorbed branches included) and the incident
-/// branches' centre lines near its ports. At a point, every segment k is a candidate with its
-/// own direction and its distance
+/// At a point q every segment k of the axis is a candidate with its own direction and distance
 ///     e_k = |q - nearest point of k| + (how far q lies beyond the end of k, along k),
 /// and the fibre is the candidates' directions blended with weights
 ///     w_k = 1 - smoothstep(x) = 1 - x^2 (3 - 2 x),  x = (e_k - e_min) / (blend r) in [0, 1],
-/// r the local radius of the nearest candidate (the one of least e); 0 beyond the band. Deep
-/// inside one segment's wood only that segment counts: the fibre is the tangent of the
-/// nearest point of the skeleton. Where two segments are about equally near, both count, and
-/// the direction turns smoothly from one to the other over a band `blend` radii wide:
-/// - along a tube, at a bend: on the inner side the two segments are equally near on the
-///   bisector plane of the bend; on the outer side every point beyond both ends is equally
-///   near both (their common vertex), and the overshoot term puts the turn on the same
-///   bisector plane, the plane the sweep leans its ring to at that vertex. So the grain
-///   follows each segment up to the bisector planes and turns across them, like the sweep's
-///   tangent interpolated between segments, but without spreading a noisy skeleton's zig-zag
-///   (QSM cylinders turn by 20-40 degrees from one to the next) over whole segments;
-/// - at a fork: the grain of the parent stem divides into the daughter stems. The parent's
-///   wood below the fork follows the parent (the daughters' segments start at the fork, so
-///   below it they are farther and their overshoot counts), each daughter's wood follows that
-///   daughter, and across the crotch, where the wood of two daughters meets, the grain turns
-///   gradually from one axis to the other instead of jumping at a plane. Above the fork the
-///   parent's segment counts only by its overshoot, so a straight leader's grain runs on
-///   into the daughter that continues it.
-/// At the base the trunk's own axis gives the direction (the trunk is a tube).
+/// r the local radius of the nearest candidate; 0 beyond the band. Why this model (grain along
+/// the stem, turning across a bend's bisector plane, dividing at forks, narrow because QSM
+/// skeletons zig-zag): docs/architecture.md, "Volume"; measurements: volume/README.md.
 
 #include <Eigen/Core>
 #include <array>

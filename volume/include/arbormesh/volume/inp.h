@@ -3,25 +3,14 @@
 /// The Abaqus / CalculiX input deck of a tree mesh (model data only, no step): a file to
 /// `*INCLUDE` in an analysis deck. Checked with CalculiX 2.20 (tests/solver/).
 ///
-/// Contents:
-/// - `*NODE, NSET=NALL`; `*ELEMENT, TYPE=C3D4` (or `C3D10` for second order), one block per
-///   piece with `ELSET=<piece name>` (trunk_0, branch_<id>, joint_<id>); `ELSET=EALL`;
-///   `ELSET=MAT_<material>` per material;
-/// - `*NSET, NSET=BASE`: every node of the base cap (to clamp);
-/// - `*SURFACE, NAME=BARK, TYPE=ELEMENT`: the element faces of the outer surface but the base,
-///   in the element-face form `<element>, S<k>` with CalculiX's tetrahedron faces S1 = (1,2,3),
-///   S2 = (1,4,2), S3 = (2,4,3), S4 = (3,4,1);
-/// - `*MATERIAL` per material with `*ELASTIC, TYPE=ENGINEERING CONSTANTS` in the local axes
-///   1 = L (fibre), 2 = R (radial), 3 = T (tangential), and `*DENSITY`;
-/// - the material frame of every element: `*DISTRIBUTION, NAME=FIBRE_FRAMES` (one line per
-///   element, first or second order: local axis 1 = the element's own fibre, VolumeOutput::fibre
-///   (fibre_field.h: the sweep's tangent in a tube, the blend of the nearest branch axes in a
-///   joint); axis 2 = radial from the nearest point of the piece's axis through the element's
-///   centroid, made perpendicular to axis 1) and
-///   `*ORIENTATION, NAME=FIBRE, SYSTEM=RECTANGULAR` referring to it;
-/// - `*SOLID SECTION, ELSET=MAT_<material>, MATERIAL=<material>, ORIENTATION=FIBRE` per material.
-/// Set and material names are reduced to letters, digits and `_` (CalculiX is case-insensitive:
-/// names that then clash get a numeric suffix).
+/// Contents (docs/user-guide.md, "Solver decks"): `*NODE, NSET=NALL`; `*ELEMENT` C3D4 or C3D10
+/// per piece with `ELSET=<piece name>`; `ELSET=EALL`, `ELSET=MAT_<material>`; `NSET=BASE`;
+/// `SURFACE=BARK` as element faces (CalculiX's S1 = (1,2,3), S2 = (1,4,2), S3 = (2,4,3),
+/// S4 = (3,4,1)); `*MATERIAL` in the local axes 1 = L, 2 = R, 3 = T; each element's frame in
+/// `*DISTRIBUTION, NAME=FIBRE_FRAMES` (axis 1 its fibre, axis 2 radial from the piece's axis)
+/// with `*ORIENTATION, NAME=FIBRE`; `*SOLID SECTION` per material. Set and material names are
+/// reduced to letters, digits and `_` (CalculiX is case-insensitive: names that then clash get
+/// a numeric suffix).
 
 #include <ostream>
 #include <vector>

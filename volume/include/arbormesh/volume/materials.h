@@ -4,28 +4,10 @@
 /// the branch, R radial, T tangential around it) and the rule file that gives each piece its
 /// material (`arbormesh mesh --materials rules.json`).
 ///
-/// Rule file (JSON; every key is checked, an unknown one is an error):
-/// ```json
-/// {
-///   "materials": [
-///     {"name": "oak", "E_L": 9.3e9, "E_R": 1.43e9, "E_T": 0.76e9, "nu_LR": 0.35, "nu_LT": 0.448,
-///      "nu_RT": 0.56, "G_LR": 0.83e9, "G_LT": 0.75e9, "G_RT": 0.2e9, "density": 1000},
-///     {"name": "test", "E": 10e9, "nu": 0.3, "density": 800}
-///   ],
-///   "rules": [
-///     {"material": "oak", "kind": "trunk"},
-///     {"material": "test", "kind": ["branch", "joint"], "order": [2, 99], "radius": [0, 0.05]},
-///     {"material": "oak", "attribute": "Species", "equals": "oak"},
-///     {"material": "oak", "attribute": "age", "range": [0, 10]}
-///   ],
-///   "default": "green_wood"
-/// }
-/// ```
-/// A piece takes the material of the first rule whose every condition holds (kind one of the
-/// listed; branch order and radius within [min, max], radius in the mesh's length unit; the
-/// input attribute equal to the text, or its number within [min, max]); without a match, the
-/// "default" material; without a default, reading fails. "green_wood" names default_green_wood()
-/// and need not be defined. An isotropic material may be given as E, nu (G = E / 2(1 + nu)).
+/// The rule file (JSON: "materials", orthotropic or isotropic E/nu; "rules", the first whose
+/// every condition on kind, branch order, radius or an input attribute holds; "default", where
+/// "green_wood" names default_green_wood()) is described with an example in
+/// docs/user-guide.md, "Materials". Every key is checked, an unknown one is an error.
 /// Constants are written as given: use one consistent unit system with the mesh's lengths
 /// (SI: m, Pa, kg/m^3).
 

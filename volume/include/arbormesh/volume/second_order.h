@@ -4,26 +4,13 @@
 /// neighbouring elements, and neighbouring pieces, share their mid-edge nodes and the mesh stays
 /// conforming.
 ///
-/// Where boundary mid-edge nodes go:
-/// - an edge whose two end points lie on a tube piece's tube (their distance to the piece's
-///   centre line equals the tube radius interpolated along it, to 1e-6 relative) gets its node
-///   on that tube: on the circle about the centre line through the edge's midpoint, at the mean
-///   radius of its end points (exact for the straight and gently bent parts of every branch);
-/// - an edge for which the surface builder gives a point of the true surface (`given`: the
-///   joints give the exact skin's point nearest the edge's midpoint, a rounded tip the point
-///   of its spheroid) gets that point;
-/// - every other boundary edge of the bark (tube parts at bends, edges of the bands between
-///   a joint's ring and its remeshed part) gets the
-///   midpoint of the cubic Hermite curve whose end tangents are the edge projected on the
-///   tangent planes of its end points (normals: angle-weighted, from the bark faces around each
-///   point). On a sphere or cylinder of radius R this misses the surface by O(R (h/R)^4);
-/// - edges of the flat base cap, creases of the bark not on a tube (faces more than 30 degrees
-///   apart, such as the rim of a flat tip) and interior edges stay straight.
-/// Where an element would fold (its Jacobian ratio below 0.05 at a node or Gauss point), the
-/// nodes of its interior edges are moved first, by ascent on the worst Jacobian of the
-/// elements around each, so that the inside follows the curved boundary; a boundary node
-/// whose element is still folded is then moved back towards the straight midpoint (with the
-/// interior nodes moved for it) until every element is valid.
+/// Boundary mid-edge nodes go on the piece's tube when both end points lie on it (to 1e-6
+/// relative), else on the true-surface point the piece gives (`given`: a joint's exact skin, a
+/// tip's spheroid), else at the midpoint of a cubic Hermite curve from the end points' tangent
+/// planes; the flat base cap, creases not on a tube (faces more than 30 degrees apart) and
+/// interior edges stay straight. An element that would fold (Jacobian ratio below 0.05) has its
+/// interior nodes moved first, then its boundary node moved back towards the straight midpoint.
+/// See docs/architecture.md, "Volume".
 
 #include <Eigen/Core>
 #include <array>
