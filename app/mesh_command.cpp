@@ -83,6 +83,11 @@ CommandRunner add_mesh_command(CLI::App& app) {
                   "memory grow with them: a leafy MTG merges whole crowns into one joint)")
       ->check(CLI::Range(1, 1000000))
       ->group(sizing);
+  cmd->add_option("--max-joint-memory", o->pipeline.joint.max_memory_mib,
+                  "Most memory one joint's skin may take, MiB (estimated before it is built, counted while it "
+                  "is); a joint past it fails at once naming it")
+      ->check(CLI::Range(1.0, 1e7))
+      ->group(sizing);
   cmd->add_option("--max-shrink", o->pipeline.joint.max_shrink,
                   "Largest shrink factor --max-skin-excess may raise a joint's to")
       ->check(CLI::Range(0.05, 0.95))

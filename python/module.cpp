@@ -86,6 +86,7 @@ pipeline::MeshTreeOptions mesh_options(const py::kwargs& kw) {
     else if (k == "max_skin_excess") o.joint.max_skin_excess = py::cast<double>(v);
     else if (k == "max_shrink") o.joint.max_shrink = py::cast<double>(v);
     else if (k == "max_joint_balls") o.joint.max_balls = py::cast<int>(v);
+    else if (k == "max_joint_memory") o.joint.max_memory_mib = py::cast<double>(v);
     else if (k == "regularize") o.regularize = py::cast<bool>(v);
     else if (k == "min_radius") o.regularization.min_radius = py::cast<double>(v);
     else if (k == "merge_fraction") o.regularization.merge_fraction = py::cast<double>(v);
@@ -126,7 +127,7 @@ pipeline::MeshTreeOptions mesh_options(const py::kwargs& kw) {
 }
 
 const char* const kMeshOptions[] = {
-    "segments_per_circumference", "min_segments", "shrink", "max_skin_excess", "max_shrink", "max_joint_balls", "regularize",
+    "segments_per_circumference", "min_segments", "shrink", "max_skin_excess", "max_shrink", "max_joint_balls", "max_joint_memory", "regularize",
     "min_radius", "merge_fraction", "max_bend", "max_joint_angle", "taper", "da_vinci_tolerance", "on_collision",
     "mesher", "max_radius_edge", "min_dihedral", "size_factor", "threads", "order", "tip_cap_height", "materials",
     "debug_dir", "volume", "surface", "parts"};

@@ -1,10 +1,14 @@
 #include "skin_complex.h"
 
+#include "arbormesh/core/log.h"
+#include "arbormesh/joints/skin_joint.h"
+
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Regular_triangulation_3.h>
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
 
 #include <Eigen/Dense>
+#include <string>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -214,13 +218,12 @@ Eigen::Vector3d segment_root(const Eigen::Vector3d& u, const Eigen::Vector3d& v,
   return u + t * d;
 }
 
-}  // namespace
 
-bool build_skin_complex(const std::vector<GrownBall>& balls, double shrink, SkinComplexMesh& out) {
-  const double s = shrink;
-  // --- regular triangulation of the balls and a bounding octahedron of negative weight, so
-  // that every simplex of the balls has a bounded dual and the skin lies inside the complex
-  std::vector<std::pair<WeightedPoint, int>> points;
+/// The regular triangulation of the balls and a bounding octahedron of negative weight, so that
+/// every simplex of the balls has a bounded dual and the skin lies inside the complex. `points`
+/// gets the weighted points, infos = their index.
+void triangulate_balls(const std::vector<GrownBall>& balls, double s, std::vector<std::pair<WeightedPoint, int>>& points,
+                       Regular& regular) {
   points.reserve(balls.size() + 6);
   Eigen::Vector3d low = balls.front().centre, high = low;
   double max_weight = 0.0;
@@ -241,8 +244,38 @@ bool build_skin_complex(const std::vector<GrownBall>& balls, double shrink, Skin
       c[axis] += sign * dr;
       points.emplace_back(WeightedPoint(BarePoint(c.x(), c.y(), c.z()), -1.0), static_cast<int>(points.size()));
     }
-  Regular regular(points.begin(), points.end());
+  regular.insert(points.begin(), points.end());
+}
+
+std::string mib(double bytes) { return std::to_string(static_cast<long long>(std::ceil(bytes / (1024.0 * 1024.0)))); }
+
+[[noreturn]] void throw_past_memory(double bytes, double max_bytes, std::size_t regular_cells, const char* when) {
+  throw JointWorkLimitError("its skin's mixed complex " + std::string(when) + " " + mib(bytes) + " MiB (" +
+                            std::to_string(regular_cells) + " cells of the balls' regular triangulation; limit " +
+                            mib(max_bytes) + " MiB)");
+}
+
+}  // namespace
+
+std::size_t count_regular_cells(const std::vector<GrownBall>& balls) {
+  if (balls.empty()) return 0;
+  std::vector<std::pair<WeightedPoint, int>> points;
+  Regular regular;
+  triangulate_balls(balls, 0.5, points, regular);
+  return regular.number_of_finite_cells();
+}
+
+bool build_skin_complex(const std::vector<GrownBall>& balls, double shrink, SkinComplexMesh& out, double max_bytes) {
+  const double s = shrink;
+  std::vector<std::pair<WeightedPoint, int>> points;
+  Regular regular;
+  triangulate_balls(balls, s, points, regular);
   if (regular.dimension() != 3) return false;
+  out.regular_cells = regular.number_of_finite_cells();
+  if (max_bytes > 0.0 && estimated_complex_bytes(out.regular_cells) > max_bytes)
+    throw_past_memory(estimated_complex_bytes(out.regular_cells), max_bytes, out.regular_cells, "would take about");
+  const std::size_t max_cells =
+      max_bytes > 0.0 ? static_cast<std::size_t>(max_bytes / kComplexBytesPerCell) : std::numeric_limits<std::size_t>::max();
 
   // Dense vertex ids in input order (hidden balls have none).
   std::vector<int> vertex_id(points.size(), -1);
@@ -452,12 +485,18 @@ bool build_skin_complex(const std::vector<GrownBall>& balls, double shrink, Skin
           }
           tets.push_back(t);
           tet_quadric.push_back(sigma.quadric);
+          if (tets.size() > max_cells)
+            throw_past_memory(static_cast<double>(tets.size()) * kComplexBytesPerCell, max_bytes, out.regular_cells,
+                              "reached");
         }
       }
     } while (std::next_permutation(perm.begin(), perm.end()));
   }
   const std::size_t num_tmc = tmc_position.size();
   if (tets.empty()) return false;
+  core::log_debug("joints", "skin complex: " + std::to_string(balls.size()) + " balls, " +
+                                std::to_string(out.regular_cells) + " regular cells, " + std::to_string(tets.size()) +
+                                " complex cells");
 
   // --- neighbours across faces: the faces bucketed by their smallest vertex (a counting
   // sort), each bucket sorted on its own; a face in two cells joins them, one in three breaks

@@ -27,7 +27,24 @@ struct SkinComplexMesh {
   core::SurfaceMesh mesh;  ///< closed, consistently oriented (either way), not yet canonical
   std::vector<int> face_cell;  ///< per face, the complex cell it was cut from
   MixedComplex complex;
+  std::size_t regular_cells = 0;  ///< finite cells of the regular triangulation of the balls
 };
+
+/// Memory of the triangulated mixed complex while it is built, per cell: its corners' ids,
+/// positions, neighbours and quadric index, and the face table that joins them.
+inline constexpr double kComplexBytesPerCell = 200.0;
+/// Triangulated mixed complex cells per cell of the regular triangulation (measured on the 182
+/// complexes of mappleT_F_0's joints: 71 to 90, median 77; the estimate before building uses the
+/// upper end).
+inline constexpr double kComplexCellsPerRegularCell = 90.0;
+/// CGAL's Skin_surface_3 complex against this one's, per cell (exact constructions, handles,
+/// std::map keys).
+inline constexpr double kCgalMemoryFactor = 8.0;
+
+/// The bytes the complex of `regular_cells` regular cells is expected to take.
+inline double estimated_complex_bytes(std::size_t regular_cells) {
+  return static_cast<double>(regular_cells) * kComplexCellsPerRegularCell * kComplexBytesPerCell;
+}
 
 /// Builds the mixed complex of `balls` at shrink factor `shrink` in (0, 1) and cuts the skin
 /// out of it. The mixed cell of each simplex X of the regular triangulation,
@@ -39,9 +56,18 @@ struct SkinComplexMesh {
 /// crosses a cell edge where the skin function changes sign at its ends, at the root of the
 /// cell's quadric there.
 ///
+/// `max_bytes` bounds the memory (0: no bound): the complex is estimated from the regular
+/// triangulation before it is built (estimated_complex_bytes), and its cells are counted while
+/// it is.
+///
 /// @return false when rounding broke the result (a cell not positively oriented, a face in
 ///         more than two cells, an open or non-finite mesh: nearly degenerate layouts); the
 ///         caller perturbs the balls more, or falls back to CGAL's skin
-bool build_skin_complex(const std::vector<GrownBall>& balls, double shrink, SkinComplexMesh& out);
+/// @throws JointWorkLimitError (skin_joint.h) past `max_bytes`, saying how far
+bool build_skin_complex(const std::vector<GrownBall>& balls, double shrink, SkinComplexMesh& out,
+                        double max_bytes = 0.0);
+
+/// The finite cells of the regular triangulation of `balls` (for the estimate above).
+std::size_t count_regular_cells(const std::vector<GrownBall>& balls);
 
 }  // namespace arbormesh::joints::detail

@@ -69,6 +69,7 @@ void check_options(const JointOptions& o) {
   if (!(o.curvature_ratio >= 0.0 && o.curvature_ratio <= 10.0)) bad("curvature_ratio must be in [0, 10]");
   if (o.remesh_iterations < 1 || o.remesh_iterations > 50) bad("remesh_iterations must be in [1, 50]");
   if (o.max_balls < 1 || o.max_balls > 1000000) bad("max_balls must be in [1, 10^6]");
+  if (!(o.max_memory_mib >= 1.0 && o.max_memory_mib <= 1e7)) bad("max_memory_mib must be in [1, 10^7]");
   if (!(o.collar_length > 0.0 && o.collar_length <= 1.0)) bad("collar_length must be in (0, 1]");
   if (!(o.max_port_deviation >= 0.0 && o.max_port_deviation <= 2.0)) bad("max_port_deviation must be in [0, 2]");
 }
@@ -606,9 +607,14 @@ Attempt build_from_skin(const std::vector<detail::SkinBall>& balls, double balls
   for (;;) {
     try {
       skin = detail::SkinMeshes();  // a bulging skin goes before the next is built
-      skin = detail::mesh_skin_surface(balls, inf.shrink, subdivisions);
+      skin = detail::mesh_skin_surface(balls, inf.shrink, subdivisions, detail::SkinMesher::kOwn,
+                                       options.max_memory_mib * 1024.0 * 1024.0);
     } catch (const core::ExternalToolError& e) {
       throw core::ExternalToolError(who + ": " + e.what());
+    } catch (const JointWorkLimitError& e) {
+      throw JointWorkLimitError(who + ", " + std::to_string(balls.size()) + " balls: " + e.what() +
+                                ". Prune twigs (--min-radius), leave out organs such as leaves and flowers "
+                                "(--symbols, --drop-symbols), or raise --max-joint-memory");
     }
     inf.skin_attempts += skin.attempts;
     inf.cgal_skins += skin.by_cgal ? 1 : 0;
@@ -762,7 +768,7 @@ void check_joint_work(const skeleton::TreeModel& model, int joint_id, const Join
   if (joint_id < 0 || at(joint_id) >= model.joints.size()) return;  // build_joint_surface says so
   const skeleton::ModelJoint& joint = model.joints[at(joint_id)];
   if (joint.balls.size() > static_cast<std::size_t>(options.max_balls))
-    throw core::MeshingError(joint_name(joint) + ": " + std::to_string(joint.balls.size()) + " balls (limit " +
+    throw JointWorkLimitError(joint_name(joint) + ": " + std::to_string(joint.balls.size()) + " balls (limit " +
                              std::to_string(options.max_balls) + "): " + std::to_string(joint.ports.size()) +
                              " branches meet in this merged joint. Prune twigs (--min-radius), leave out organs "
                              "such as leaves and flowers (--symbols, --drop-symbols), or raise --max-joint-balls");
@@ -837,6 +843,8 @@ JointSurface build_joint_surface(const skeleton::TreeModel& model, int joint_id,
     try {
       Attempt a = build_from_skin(balls, balls_volume, ports, frame, model, options, subdivisions, who, inf);
       if (a.better_than(best)) best = std::move(a);
+    } catch (const JointWorkLimitError&) {
+      throw;  // a finer skin costs more still
     } catch (const core::MeshingError& e) {
       if (failure.empty()) failure = e.what();
     }

@@ -103,6 +103,7 @@ struct SkinArenaAllocator {
 #include <utility>
 
 #include "arbormesh/core/error.h"
+#include "arbormesh/joints/skin_joint.h"
 #include "morton.h"
 #include "skin_complex.h"
 
@@ -396,7 +397,8 @@ void flip_all(core::SurfaceMesh& m) {
 
 }  // namespace
 
-SkinMeshes mesh_skin_surface(const std::vector<SkinBall>& balls, double shrink, int subdivisions, SkinMesher mesher) {
+SkinMeshes mesh_skin_surface(const std::vector<SkinBall>& balls, double shrink, int subdivisions, SkinMesher mesher,
+                             double max_bytes) {
   AM_ASSERT(!balls.empty(), "a skin surface needs at least one ball");
   AM_ASSERT(shrink > 0.0 && shrink < 1.0, "skin shrink factor must be in (0, 1)");
   double r_min = balls.front().radius;
@@ -409,6 +411,7 @@ SkinMeshes mesh_skin_surface(const std::vector<SkinBall>& balls, double shrink, 
   // The double-precision complex first, through all three perturbations (it costs a fraction
   // of CGAL's, and rounding breaks it only in nearly degenerate layouts); then CGAL's.
   const bool own_first = subdivisions == 0 && mesher == SkinMesher::kOwn;
+  std::size_t regular_cells = 0;  // of the last complex built (for CGAL's memory estimate)
   for (int pass = own_first ? 0 : 1; pass < 2; ++pass)
   for (int round = 1; round <= 3; ++round) {
     ++attempt;
@@ -431,7 +434,9 @@ SkinMeshes mesh_skin_surface(const std::vector<SkinBall>& balls, double shrink, 
         grown[i].weight = points[i].weight() / shrink;
       }
       SkinComplexMesh built;
-      if (!build_skin_complex(grown, shrink, built)) continue;
+      const bool valid = build_skin_complex(grown, shrink, built, max_bytes);
+      regular_cells = built.regular_cells;
+      if (!valid) continue;
       SkinMeshes out;
       out.fine = std::move(built.mesh);
       out.fine_cell = std::move(built.face_cell);
@@ -441,6 +446,23 @@ SkinMeshes mesh_skin_surface(const std::vector<SkinBall>& balls, double shrink, 
       out.coarse = out.fine;
       out.attempts = attempt;
       return out;
+    }
+    if (max_bytes > 0.0 && round == 1) {
+      if (regular_cells == 0) {
+        std::vector<GrownBall> grown(points.size());
+        for (std::size_t i = 0; i < points.size(); ++i)
+          grown[i] = {Eigen::Vector3d(points[i].point().x(), points[i].point().y(), points[i].point().z()),
+                      points[i].weight() / shrink};
+        regular_cells = count_regular_cells(grown);
+      }
+      const double bytes = kCgalMemoryFactor * estimated_complex_bytes(regular_cells) * std::pow(4.0, subdivisions);
+      if (bytes > max_bytes)
+        throw JointWorkLimitError(
+            std::string(own_first ? "rounding broke its skin's double-precision complex, and " : "") +
+            "CGAL's skin" + (subdivisions > 0 ? " with " + std::to_string(subdivisions) + " subdivisions" : "") +
+            " would take about " + std::to_string(static_cast<long long>(bytes / (1024.0 * 1024.0))) + " MiB (" +
+            std::to_string(regular_cells) + " cells of the balls' regular triangulation; limit " +
+            std::to_string(static_cast<long long>(max_bytes / (1024.0 * 1024.0))) + " MiB)");
     }
     try {
       Skin skin(points.begin(), points.end(), shrink, /*grow_balls=*/true);

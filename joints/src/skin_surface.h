@@ -55,8 +55,9 @@ enum class SkinMesher {
 /// @param[in] shrink        skin shrink factor s in (0, 1)
 /// @param[in] subdivisions  CGAL subdivision steps for `fine` (>= 0; each one x4 triangles)
 /// @param[in] mesher        see SkinMesher
-/// @throws core::ExternalToolError when every attempt fails
+/// @param[in] max_bytes     bound on the complex's memory (0: none), see JointOptions::max_memory_mib
+/// @throws core::ExternalToolError when every attempt fails; JointWorkLimitError past max_bytes
 SkinMeshes mesh_skin_surface(const std::vector<SkinBall>& balls, double shrink, int subdivisions,
-                             SkinMesher mesher = SkinMesher::kOwn);
+                             SkinMesher mesher = SkinMesher::kOwn, double max_bytes = 0.0);
 
 }  // namespace arbormesh::joints::detail

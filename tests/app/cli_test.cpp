@@ -378,3 +378,23 @@ TEST(Cli, AJointBeyondItsWorkBoundFailsAtOnceNamingIt) {
   EXPECT_NE(r.out.find("--max-joint-balls"), std::string::npos) << r.out;
   EXPECT_FALSE(std::filesystem::exists(dir / "t.msh"));
 }
+
+TEST(Cli, AJointPastItsMemoryBoundFailsBeforeItsComplexIsBuilt) {
+  // The skin's mixed complex is estimated from the balls' regular triangulation before it is
+  // built: past --max-joint-memory the joint fails naming itself, the figures and what to change,
+  // and no finer skin or CGAL fallback is tried after it.
+  const auto dir = arbormesh::test::scratch_dir("Cli.JointMemoryBound");
+  write_lsystem_mtg(dir / "t.mtg", 8, 3);
+  std::filesystem::remove(dir / "t.msh");
+  const auto r = run("mesh " + (dir / "t.mtg").string() + " -o " + (dir / "t.msh").string() + " --max-joint-memory 1");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("meshing failed: joint "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(" (nodes "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("its skin's mixed complex would take about "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("cells of the balls' regular triangulation; limit 1 MiB"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--max-joint-memory"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "t.msh"));
+  // The same tree within the default bound meshes.
+  const auto ok = run("mesh " + (dir / "t.mtg").string() + " -o " + (dir / "t.msh").string() + " -q");
+  EXPECT_EQ(ok.status, 0) << ok.out;
+}

@@ -8,6 +8,7 @@
 #include <array>
 #include <vector>
 
+#include "arbormesh/core/error.h"
 #include "arbormesh/core/surface_mesh.h"
 #include "arbormesh/skeleton/tree_model.h"
 
@@ -57,6 +58,14 @@ struct JointOptions {
   /// largest, 1044 balls: 11 s and a few hundred MiB); a joint beyond this fails at once,
   /// naming its nodes and what to change, instead of running for minutes. [1, 10^6].
   int max_balls = 3000;
+  /// Most memory one joint's skin may take, MiB: its triangulated mixed complex is estimated
+  /// from the regular triangulation of its balls before it is built and counted while it is
+  /// (about 0.2 KiB per complex cell, 70 to 90 cells per cell of the regular triangulation,
+  /// which has about six per ball: mappleT_F_0's largest joint, 1044 balls, some 100 MiB);
+  /// CGAL's skin, a fallback with exact constructions, is estimated at kCgalMemoryFactor times
+  /// that and skipped past the bound. A joint past it fails in seconds, naming its nodes and
+  /// what to change. [1, 10^7].
+  double max_memory_mib = 4096;
   /// Keep the intermediate surfaces in JointSurfaceInfo (skin, cut) for --debug-dir.
   bool keep_stages = false;
   /// Compute JointSurfaceInfo::edge_nodes (points of the true surface on the edges, for
@@ -104,8 +113,14 @@ struct JointSurfaceInfo {
   core::SurfaceMesh cut;
 };
 
+/// A joint past a bound on its work (JointOptions::max_balls, max_memory_mib): the message
+/// names the joint, its skeleton nodes and the options that help. Never retried.
+struct JointWorkLimitError : core::MeshingError {
+  using core::MeshingError::MeshingError;
+};
+
 /// Checks the bounds on a joint's work (JointOptions::max_balls) before any of it is done.
-/// @throws core::MeshingError naming the joint, its skeleton nodes and the options that help
+/// @throws JointWorkLimitError naming the joint, its skeleton nodes and the options that help
 void check_joint_work(const skeleton::TreeModel& model, int joint_id, const JointOptions& options);
 
 /// The open surface of one joint and what the volume stage needs to know about it.
