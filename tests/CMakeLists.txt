@@ -200,3 +200,17 @@ elseif(arbormesh_no_meshio EQUAL 0)
 else()
   message(WARNING "python3 with meshio, gmsh and numpy not found: the read-back tests are not registered")
 endif()
+
+# Every surface format through the readers users have (tests/volume/surface_formats.py): meshio,
+# CGAL's (arbormesh_surface_check), Gmsh's (.ply, .stl) and TetGen's own (.off, .ply, .stl).
+add_executable(arbormesh_tetgen_read common/tetgen_read_tool.cpp)
+target_link_libraries(arbormesh_tetgen_read PRIVATE TetGen::TetGen)
+arbormesh_target_settings(arbormesh_tetgen_read)
+if(NOT ARBORMESH_SANITIZE AND arbormesh_no_meshio EQUAL 0)
+  add_test(NAME ReadBack.SurfaceFormats
+           COMMAND ${ARBORMESH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/volume/surface_formats.py $<TARGET_FILE:arbormesh>
+                   $<TARGET_FILE:arbormesh_surface_check> $<TARGET_FILE:arbormesh_tetgen_read>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/data/lsystem_5_joints_seed_4.mtg
+                   ${CMAKE_CURRENT_BINARY_DIR}/scratch/surface_formats)
+  set_tests_properties(ReadBack.SurfaceFormats PROPERTIES TIMEOUT 300 LABELS python)
+endif()
