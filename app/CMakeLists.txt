@@ -1,5 +1,7 @@
 add_executable(arbormesh
   main.cpp
+  batch_command.cpp
+  batch_jobs.cpp
   check_command.cpp
   convert_command.cpp
   input_options.cpp

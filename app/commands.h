@@ -15,5 +15,7 @@ CommandRunner add_check_command(CLI::App& app);
 CommandRunner add_convert_command(CLI::App& app);
 /// `arbormesh mesh INPUT -o OUT...`: surfaces and volume meshes.
 CommandRunner add_mesh_command(CLI::App& app);
+/// `arbormesh batch INPUTS... -o OUTDIR [mesh options]`: one process per tree, a summary, resumable.
+CommandRunner add_batch_command(CLI::App& app);
 
 }  // namespace arbormesh::app

@@ -26,9 +26,10 @@ int main(int argc, char** argv) {
       "  arbormesh check walnut.mtg\n"
       "  arbormesh convert walnut.mtg -o walnut.swc\n"
       "  arbormesh mesh walnut.mtg -o walnut.msh -o walnut.vtu --report walnut.json\n"
+      "  arbormesh batch plot/ -o meshes --format msh,inp\n"
       "Run 'arbormesh COMMAND --help' for the options of a command.");
   std::vector<app::CommandRunner> commands = {app::add_check_command(app), app::add_convert_command(app),
-                                              app::add_mesh_command(app)};
+                                              app::add_mesh_command(app), app::add_batch_command(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -10,7 +10,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libcgal-dev libgmp-dev libmpfr-dev libtet1.5-dev libopenmesh-dev libgmsh-dev
   libeigen3-dev libboost-graph-dev libtbb-dev libcli11-dev nlohmann-json3-dev libgtest-dev libmatio-dev zlib1g-dev
-  python3 python3-dev python3-numpy python3-pybind11 python3-meshio python3-gmsh calculix-ccx time
+  python3 python3-dev python3-numpy python3-pybind11 python3-meshio python3-gmsh calculix-ccx time snakemake
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -214,3 +214,17 @@ if(NOT ARBORMESH_SANITIZE AND arbormesh_no_meshio EQUAL 0)
                    ${CMAKE_CURRENT_BINARY_DIR}/scratch/surface_formats)
   set_tests_properties(ReadBack.SurfaceFormats PROPERTIES TIMEOUT 300 LABELS python)
 endif()
+
+# `arbormesh batch` and the Snakemake workflow (tests/batch/batch_test.py): three small L-system
+# trees (a treetools forest of two, one MTG made to fail by its manifest line) and a file that
+# cannot be read; resume, damaged outputs and interrupted runs; bad usage; the workflow's summary
+# and its meshes against batch's, byte for byte (skipped without snakemake).
+if(NOT ARBORMESH_SANITIZE)
+  foreach(mode IN ITEMS run resume usage workflow)
+    add_test(NAME Batch.${mode}
+             COMMAND ${ARBORMESH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/batch/batch_test.py ${mode} $<TARGET_FILE:arbormesh>
+                     $<TARGET_FILE:arbormesh-lsystem> ${CMAKE_CURRENT_BINARY_DIR}/scratch/batch_${mode}
+                     --snakefile ${PROJECT_SOURCE_DIR}/workflows/Snakefile)
+    set_tests_properties(Batch.${mode} PROPERTIES TIMEOUT 300 LABELS python SKIP_RETURN_CODE 77)
+  endforeach()
+endif()
