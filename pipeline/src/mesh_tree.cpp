@@ -253,6 +253,7 @@ MeshTreeResult mesh_tree(const skeleton::Tree& input, const MeshTreeOptions& o) 
   MeshReport& rep = result.report;
   rep.input = skeleton::compute_stats(input);
   rep.input_warnings = input.warnings;
+  for (const auto& w : input.warnings) core::log_warning("input", w);  // what the reader left out or changed
   rep.order = o.order;
 
   PreparedTree prepared = prepare_tree(input, o, &rep.seconds);

@@ -17,6 +17,7 @@
 
 #include "arbormesh/skeleton/formats.h"
 #include "arbormesh/skeleton/read_tree.h"
+#include "checks.h"
 #include "lsystem_tree.h"
 #include "test_helpers.h"
 
@@ -397,4 +398,48 @@ TEST(Cli, AJointPastItsMemoryBoundFailsBeforeItsComplexIsBuilt) {
   // The same tree within the default bound meshes.
   const auto ok = run("mesh " + (dir / "t.mtg").string() + " -o " + (dir / "t.msh").string() + " -q");
   EXPECT_EQ(ok.status, 0) << ok.out;
+}
+
+TEST(Cli, MtgOrganClassesAreListedByCheckAndLeftOutOfTheMesh) {
+  // tests/data/rose_organs.mtg: stems E with Diameter, leaflets L and flowers F at the same scale
+  // without. check lists every class with its counts and says which are left out; mesh leaves
+  // them out with the same warning on stderr and in the report; --symbols keeps them.
+  const std::string rose = std::string(ARBORMESH_SOURCE_DIR) + "/tests/data/rose_organs.mtg";
+  const auto listed = run("check " + rose);
+  ASSERT_EQ(listed.status, 0) << listed.out;
+  EXPECT_CONTAINS(listed.out, "entity classes (symbol, scale: entities, with coordinates, with diameters):");
+  EXPECT_CONTAINS(listed.out, "  E      scale 3: 9 entities, 9 with coordinates, 9 with diameters\n");
+  EXPECT_CONTAINS(listed.out, "  L      scale 3: 4 entities, 4 with coordinates, 0 with diameters (left out)\n");
+  EXPECT_CONTAINS(listed.out, "  F      scale 3: 2 entities, 2 with coordinates, 0 with diameters (left out)\n");
+  EXPECT_CONTAINS(listed.out, "  nodes         9\n");
+  EXPECT_CONTAINS(listed.out, "give --symbols E,L,F");
+
+  const auto dir = arbormesh::test::scratch_dir("Cli.MtgOrgans");
+  const auto json = run("check " + rose + " --json > " + (dir / "c.json").string());
+  ASSERT_EQ(json.status, 0) << json.out;
+  std::map<std::string, std::pair<int, bool>> classes;
+  const auto check_json = read_json(dir / "c.json");
+  for (const auto& c : check_json["classes"])
+    classes[c["symbol"].get<std::string>()] = {c["entities"].get<int>(), c["left_out"].get<bool>()};
+  EXPECT_EQ(classes["E"], std::make_pair(9, false));
+  EXPECT_EQ(classes["L"], std::make_pair(4, true));
+  EXPECT_EQ(classes["F"], std::make_pair(2, true));
+
+  const auto meshed = run("mesh " + rose + " -o " + (dir / "rose.msh").string() + " --report " +
+                          (dir / "r.json").string());
+  ASSERT_EQ(meshed.status, 0) << meshed.out;
+  EXPECT_CONTAINS(meshed.out, "warning: [input] ");
+  EXPECT_CONTAINS(meshed.out, "L (4), F (2) at scale 3 carry no diameter while E do: left out");
+  const auto tree = read_json(dir / "r.json")["trees"][0];
+  EXPECT_EQ(tree["input"]["nodes"], 9);
+  EXPECT_EQ(tree["input"]["warnings"].size(), 1u);
+  EXPECT_GT(tree["volume"]["tetrahedra"].get<int>(), 0);
+
+  const auto kept = run("check " + rose + " --symbols E,L,F");
+  ASSERT_EQ(kept.status, 0) << kept.out;
+  EXPECT_CONTAINS(kept.out, "  nodes         15\n");
+  const auto dropped = run("check " + rose + " --drop-symbols L,F");
+  ASSERT_EQ(dropped.status, 0) << dropped.out;
+  EXPECT_CONTAINS(dropped.out, "  nodes         9\n");
+  EXPECT_EQ(dropped.out.find("carry no diameter"), std::string::npos) << dropped.out;
 }
