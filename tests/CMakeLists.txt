@@ -228,3 +228,11 @@ if(NOT ARBORMESH_SANITIZE)
     set_tests_properties(Batch.${mode} PROPERTIES TIMEOUT 300 LABELS python SKIP_RETURN_CODE 77)
   endforeach()
 endif()
+
+# The pipeline as a library (tests/pipeline/pipeline_test.cpp): mesh_tree's result against its
+# report and the report's JSON, the named steps, thread counts, write_outputs all or nothing.
+# Each test meshes the 5-joint tree (some twice): `slow`, not in the edit-compile-test loop.
+arbormesh_add_test_executable(arbormesh_pipeline_tests
+  SLOW "Pipeline.*"
+  SOURCES pipeline/pipeline_test.cpp
+  LIBS arbormesh::pipeline nlohmann_json::nlohmann_json)
