@@ -260,6 +260,8 @@ class Display {
   }
   void status(std::size_t done, std::size_t failed, std::size_t running, double left_s) {
     if (!o_.terminal) return;
+    if (drawn_ && seconds_since(last_) < 0.5) return;
+    last_ = Clock::now();
     std::ostringstream s;
     s << "batch: " << done << "/" << total_ << " done, " << failed << " failed, " << running << " running, "
       << format_duration(seconds_since(start_)) << " elapsed";
@@ -275,7 +277,7 @@ class Display {
  private:
   const RunOptions& o_;
   std::size_t total_;
-  Clock::time_point start_;
+  Clock::time_point start_, last_;
   bool drawn_ = false;
 };
 
@@ -389,6 +391,7 @@ std::vector<Result> run_jobs(const std::vector<Job>& jobs, const RunOptions& o, 
   g_interrupt = 0;
 
   std::vector<Running> running;
+  const auto run_start = Clock::now();
   std::size_t next = 0;
   double memory_in_use = 0;
   // Observed peak / estimate, at least 1: later estimates learn from the trees done.
@@ -411,6 +414,7 @@ std::vector<Result> run_jobs(const std::vector<Job>& jobs, const RunOptions& o, 
       fs::remove_all(fs::path(o.outdir) / jobs[j].name, ec);  // stale: other input, options or damaged
       fs::create_directories(staging);
       running.push_back({j, spawn(jobs[j], o, staging), Clock::now()});
+      results[j].started_s = seconds_since(run_start);
       memory_in_use += need;
       ++next;
     }
@@ -564,6 +568,8 @@ void write_summary(const std::vector<Job>& jobs, const std::vector<Result>& resu
     t["joints"] = j.joints;
     t["error"] = r.error;
     t["exit_code"] = r.exit_code;
+    t["started_s"] = r.started_s < 0 ? json(nullptr) : json(r.started_s);
+    t["memory_estimate_mib"] = j.memory_mib;
     t["outputs"] = r.outputs;
     for (const char* k : {"mesh_nodes", "tetrahedra", "surface_triangles", "min_dihedral_deg", "max_radius_edge"})
       if (t[k].is_number() && t[k].get<double>() < 0) t[k] = nullptr;

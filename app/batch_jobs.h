@@ -26,6 +26,7 @@ struct Result {
   std::string error;   ///< the child's error message (piece and skeleton nodes for meshing failures)
   int exit_code = 0;   ///< the child's exit status, or 128 + signal
   double seconds = 0;
+  double started_s = -1;              ///< when it started, seconds after the run began (-1: not run now)
   double peak_memory_mib = 0;         ///< the child's own peak resident memory
   double peak_memory_mesher_mib = 0;  ///< its mesher workers' (TetGen/Gmsh processes) peak
   long long tetrahedra = -1, surface_triangles = -1, mesh_nodes = -1;

@@ -139,6 +139,20 @@ def mode_run(a):
           "no partial folders left")
     lines = [l for l in r.stderr.splitlines() if l.startswith(("forest_", "lonely_", "broken"))]
     check(len(lines) == 4, f"not a terminal: one line per tree ({len(lines)})")
+    # Scheduling: the largest estimate starts first, two at a time with --jobs 2...
+    started = sorted((t for t in sj["trees"] if t["started_s"] is not None), key=lambda t: t["started_s"])
+    est = [t["memory_estimate_mib"] for t in started]
+    check(len(started) == 3 and est == sorted(est, reverse=True), f"the largest estimate starts first {est}")
+    check(started[1]["started_s"] < started[0]["started_s"] + started[0]["seconds"], "--jobs 2: two trees at once")
+    # ... and one at a time when the memory budget holds less than two.
+    out2 = os.path.join(a.scratch, "out_budget")
+    r = batch(a.arbormesh, [os.path.join(os.path.dirname(manifest), "forest.txt")], out2, "--memory-limit", "150M")
+    with open(os.path.join(out2, "summary.json")) as f:
+        trees = sorted(json.load(f)["trees"], key=lambda t: t["started_s"])
+    check(r.returncode == 0 and len(trees) == 2, f"forest.txt alone: exit 0 ({r.returncode})")
+    check(trees[1]["started_s"] >= trees[0]["started_s"] + trees[0]["seconds"] - 0.05,
+          f"--memory-limit 150M (estimates {trees[0]['memory_estimate_mib']:.0f} MiB): one tree at a time "
+          f"({trees[0]['started_s']:.2f}+{trees[0]['seconds']:.2f} s, then {trees[1]['started_s']:.2f} s)")
     # --plan: largest first, the same names
     p = run([a.arbormesh, "batch", manifest, "-o", out, "--plan", *FAST])
     plan = json.loads(p.stdout)["jobs"]
