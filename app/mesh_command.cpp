@@ -10,6 +10,7 @@
 #include "arbormesh/core/file_set.h"
 #include "arbormesh/core/thread_limit.h"
 #include "arbormesh/pipeline/mesh_tree.h"
+#include "arbormesh/pipeline/report_html.h"
 #include "arbormesh/skeleton/formats.h"
 #include "arbormesh/volume/materials.h"
 #include "arbormesh/volume/tetrahedralize.h"
@@ -26,6 +27,7 @@ struct MeshOptions {
   InputOptions input;
   std::vector<std::string> outputs;
   std::string report;
+  std::string preview;  ///< --preview: a PNG of the front and side views
   std::string parts = "all";
   std::string mesher = "tetgen";
   int msh_version = 41;
@@ -46,6 +48,32 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+bool has_extension(const std::string& path, const std::string& ext) {
+  return path.size() >= ext.size() && std::equal(ext.rbegin(), ext.rend(), path.rbegin(), [](char a, char b) {
+           return a == std::tolower(static_cast<unsigned char>(b));
+         });
+}
+
+/// The HTML report (pipeline/report_html.h), with the run's figures taken from the JSON report.
+void write_html_report(const std::string& path, const std::vector<skeleton::Tree>& trees,
+                       const std::vector<pipeline::MeshTreeResult>& results, const nlohmann::json& report,
+                       const std::vector<pipeline::Output>& outputs, const pipeline::MeshTreeOptions& options) {
+  std::vector<pipeline::ReportTree> items;
+  for (std::size_t k = 0; k < results.size(); ++k) items.push_back({&results[k], &trees[k]});
+  pipeline::ReportRun run;
+  run.input = report.at("input").get<std::string>();
+  for (const auto& out : outputs) run.outputs.push_back(out.path);
+  run.seconds_read = report.at("seconds_read").get<double>();
+  run.seconds_export = report.at("seconds_export").get<double>();
+  run.seconds_total = report.at("seconds_total").get<double>();
+  run.peak_memory_mib = report.at("peak_memory_mib").get<double>();
+  run.peak_memory_mesher_mib = report.at("peak_memory_mesher_mib").get<double>();
+  run.options = pipeline::describe_options(options);
+  run.json = report.dump();
+  const std::string html = pipeline::report_html(items, run);
+  core::write_file_atomically(path, [&](std::ostream& out) { out << html; });
+}
+
 }  // namespace
 
 CommandRunner add_mesh_command(CLI::App& app) {
@@ -57,7 +85,14 @@ CommandRunner add_mesh_command(CLI::App& app) {
                   ".ply, .stl, .off. "
                   "Several trees give one file per tree named with _<K>")
       ->required();
-  cmd->add_option("--report", o->report, "Write a JSON report: input statistics, per-stage seconds, counts, peak memory");
+  cmd->add_option("--report", o->report,
+                  "Write a JSON report: input statistics, per-stage seconds, counts, peak memory. A name ending "
+                  "in .html gives one self-contained page instead: shaded views by part kind, branch order and "
+                  "element quality, the worst joint close up, quality histograms, stage times and memory, "
+                  "regularization and warnings drawn on the skeleton, the options");
+  cmd->add_option("--preview", o->preview,
+                  "Write a PNG of the tree's shaded front and side views, coloured by part kind (trunk, "
+                  "branch, joint), for thumbnails; several trees give one file per tree named with _<K>");
   cmd->add_option("--parts", o->parts, "Pieces to build: all, joints or branches (the last two: surfaces only)")
       ->check(CLI::IsMember({"all", "joints", "branches"}));
   const char* sizing = "Sizing";
@@ -144,6 +179,7 @@ CommandRunner add_mesh_command(CLI::App& app) {
       "Lengths are in the input's units (see --length-unit / --to-unit); every output says its unit.\n"
       "Examples:\n"
       "  arbormesh mesh walnut.mtg -o walnut.msh -o walnut.vtu --report walnut.json\n"
+      "  arbormesh mesh tree.mtg -o tree.msh --report tree.html --preview tree.png  # pictures\n"
       "  arbormesh mesh tree.mtg -o tree.ply                  # surface only, no tetrahedra\n"
       "  arbormesh mesh tree.mtg -o tree.inp --order 2 --materials wood.json  # CalculiX deck, C3D10\n"
       "  arbormesh mesh tree.mtg -o joints.ply --parts joints # the joint pieces, open at their ports");
@@ -157,6 +193,8 @@ CommandRunner add_mesh_command(CLI::App& app) {
       po.build_surface |= volume::is_surface_format(out);
       po.build_volume |= volume::is_volume_format(out);
     }
+    if (!o->preview.empty() && !has_extension(o->preview, ".png"))
+      throw core::InputError("--preview " + o->preview + ": the preview is a PNG picture (name it .png)");
     if (o->binary && o->msh_version == 22)
       throw core::InputError("--binary is for MSH 4.1; MSH 2.2 is written as ASCII (omit --binary or --msh-version 2.2)");
     po.parts = o->parts == "joints" ? pipeline::Parts::joints : o->parts == "branches" ? pipeline::Parts::branches
@@ -188,6 +226,9 @@ CommandRunner add_mesh_command(CLI::App& app) {
     std::vector<pipeline::Output> outputs;
     for (std::size_t k = 0; k < results.size(); ++k)
       for (const auto& out : o->outputs) outputs.push_back({&results[k], skeleton::per_tree_path(out, k, results.size())});
+    if (!o->preview.empty())
+      for (std::size_t k = 0; k < results.size(); ++k)
+        outputs.push_back({&results[k], skeleton::per_tree_path(o->preview, k, results.size())});
     volume::ExportOptions ex;
     ex.msh_version = o->msh_version;
     ex.binary = o->binary;
@@ -203,8 +244,12 @@ CommandRunner add_mesh_command(CLI::App& app) {
     // TetGen and Gmsh run in processes of their own (one per worker at a time): their peak.
     report["peak_memory_mesher_mib"] = volume::mesher_peak_memory_mib();
     report["mesher_workers"] = volume::mesher_workers();
-    if (!o->report.empty())
-      core::write_file_atomically(o->report, [&](std::ostream& out) { out << report.dump(2) << "\n"; });
+    if (!o->report.empty()) {
+      if (has_extension(o->report, ".html") || has_extension(o->report, ".htm"))
+        write_html_report(o->report, trees, results, report, outputs, po);
+      else
+        core::write_file_atomically(o->report, [&](std::ostream& out) { out << report.dump(2) << "\n"; });
+    }
     return 0;
   };
 }

@@ -4,12 +4,15 @@ add_library(arbormesh_pipeline
   src/mesh_tree.cpp
   src/outputs.cpp
   src/pieces.cpp
+  src/render.cpp
+  src/report_html.cpp
   src/sidecar.cpp)
 add_library(arbormesh::pipeline ALIAS arbormesh_pipeline)
 target_include_directories(arbormesh_pipeline PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                                      $<INSTALL_INTERFACE:include> PRIVATE src)
 find_package(TBB REQUIRED)
+find_package(ZLIB REQUIRED)  # PNG pictures (src/render.cpp)
 target_link_libraries(arbormesh_pipeline
   PUBLIC arbormesh::skeleton arbormesh::joints arbormesh::branches arbormesh::volume
-  PRIVATE TBB::tbb nlohmann_json::nlohmann_json)
+  PRIVATE TBB::tbb nlohmann_json::nlohmann_json ZLIB::ZLIB)
 arbormesh_target_settings(arbormesh_pipeline)

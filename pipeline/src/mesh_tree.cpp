@@ -2,6 +2,8 @@
 
 #include "arbormesh/pipeline/mesh_tree.h"
 
+#include <sys/resource.h>
+
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -21,6 +23,13 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+/// The process's peak resident memory so far, MiB (StageTime::peak_memory_mib).
+double peak_memory_mib() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0;  // KiB on Linux
+}
 
 /// Centre lines of the pieces (for second-order boundary nodes and material frames): the swept
 /// path of a branch, a line along the fibre through the joint's first skeleton node.
@@ -112,10 +121,10 @@ void build_volume(const std::vector<core::Piece>& pieces, const skeleton::TreeMo
   if (vo.diagnostics_dir.empty()) vo.diagnostics_dir = o.debug_dir;
   MeshReport::Volume v;
   out.mesh = volume::mesh_volume(pieces, model.ports, vo, &v.pieces_meshed_after_a_failure);
-  rep.seconds.push_back({"tetrahedralize", seconds_since(t0)});
+  rep.seconds.push_back({"tetrahedralize", seconds_since(t0), peak_memory_mib()});
   t0 = Clock::now();
   const volume::ConformityReport c = volume::check_conformity(out.mesh);
-  rep.seconds.push_back({"check", seconds_since(t0)});
+  rep.seconds.push_back({"check", seconds_since(t0), peak_memory_mib()});
   if (!c.ok())
     throw core::MeshingError("the stitched mesh is not conforming: " + std::to_string(c.nonconforming_faces) +
                              " bad faces, " + std::to_string(c.inverted) + " inverted elements, " +
@@ -127,7 +136,7 @@ void build_volume(const std::vector<core::Piece>& pieces, const skeleton::TreeMo
   t0 = Clock::now();
   v.quality = volume::measure_quality(out.mesh);
   for (const auto& p : pieces) v.piece_names.push_back(p.name);
-  rep.seconds.push_back({"quality", seconds_since(t0)});
+  rep.seconds.push_back({"quality", seconds_since(t0), peak_memory_mib()});
   if (v.quality.below_5deg > 0)
     core::log_warning("mesh", std::to_string(v.quality.below_5deg) +
                                   " tetrahedra have a dihedral angle below 5 degrees (min " +
@@ -205,7 +214,7 @@ void add_fibre_field(MeshTreeResult& result, const MeshTreeOptions& o, volume::V
   for (std::size_t n = 0; n < tree.nodes.size(); ++n)
     if (tree.nodes[n].parent >= 0) skeleton_segments.push_back(segment(tree.nodes[n].parent, static_cast<int>(n)));
   rep.fibre = volume::fibre_agreement(out.mesh, out.fibre, *result.piece_info, skeleton_segments);
-  rep.seconds.push_back({"fibre", seconds_since(t0)});
+  rep.seconds.push_back({"fibre", seconds_since(t0), peak_memory_mib()});
 }
 
 void assign_materials(const skeleton::Tree& tree, const std::vector<core::Piece>& pieces, const MeshTreeOptions& o,
@@ -236,12 +245,12 @@ PreparedTree prepare_tree(const skeleton::Tree& input, const MeshTreeOptions& o,
   auto t0 = Clock::now();
   p.tree = o.regularize ? skeleton::regularize_tree(input, o.regularization, &p.regularization) : input;
   for (const auto& line : p.regularization.lines) core::log_info("regularize", line);
-  if (times) times->push_back({"regularize", seconds_since(t0)});
+  if (times) times->push_back({"regularize", seconds_since(t0), peak_memory_mib()});
   t0 = Clock::now();
   p.model = skeleton::build_tree_model(p.tree, o.model);
   skeleton::resolve_collisions(p.tree, p.model, o.model, o.on_collision, &p.collisions);
   for (const auto& line : p.collisions.lines) core::log_info("collisions", line);
-  if (times) times->push_back({"model", seconds_since(t0)});
+  if (times) times->push_back({"model", seconds_since(t0), peak_memory_mib()});
   return p;
 }
 
@@ -265,6 +274,8 @@ MeshTreeResult mesh_tree(const skeleton::Tree& input, const MeshTreeOptions& o) 
   rep.collisions = prepared.collisions.lines;
 
   result.pieces = build_pieces(result.model, o, &rep.seconds);
+  for (StageTime& t : rep.seconds)
+    if (t.peak_memory_mib == 0.0) t.peak_memory_mib = peak_memory_mib();  // joints, branches
   const std::vector<core::Piece>& pieces = result.pieces;
   report_pieces(pieces, result.model, rep);
   std::vector<volume::PieceInfo> info = volume::piece_infos(pieces);
@@ -287,7 +298,7 @@ MeshTreeResult mesh_tree(const skeleton::Tree& input, const MeshTreeOptions& o) 
     }
     rep.surface = sr;
     result.surface = std::move(s);
-    rep.seconds.push_back({"surface", seconds_since(t0)});
+    rep.seconds.push_back({"surface", seconds_since(t0), peak_memory_mib()});
   }
   if (o.build_volume) {
     auto out = std::make_shared<volume::VolumeOutput>();
@@ -297,7 +308,7 @@ MeshTreeResult mesh_tree(const skeleton::Tree& input, const MeshTreeOptions& o) 
       const auto t0 = Clock::now();
       volume::SecondOrderReport so;
       out->quadratic = volume::make_second_order(out->mesh, *result.piece_info, &so, volume::boundary_edge_nodes(pieces));
-      rep.seconds.push_back({"second_order", seconds_since(t0)});
+      rep.seconds.push_back({"second_order", seconds_since(t0), peak_memory_mib()});
       if (so.relaxed > 0)
         core::log_info("mesh", std::to_string(so.relaxed) +
                                    " boundary mid-edge nodes were moved towards their edge to keep elements valid");

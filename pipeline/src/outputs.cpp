@@ -1,11 +1,13 @@
 // The report as JSON, and the outputs of mesh_tree written all or nothing.
 
+#include <cctype>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "arbormesh/core/error.h"
 #include "arbormesh/core/file_set.h"
 #include "arbormesh/pipeline/mesh_tree.h"
+#include "arbormesh/pipeline/render.h"
 #include "sidecar.h"
 
 namespace arbormesh::pipeline {
@@ -86,7 +88,16 @@ std::string report_json(const MeshReport& r, int indent) {
   nlohmann::json st = nlohmann::json::object();
   for (const auto& s : r.seconds) st[s.stage] = s.seconds;
   j["seconds"] = st;
+  nlohmann::json mem = nlohmann::json::object();
+  for (const auto& s : r.seconds) mem[s.stage] = s.peak_memory_mib;
+  j["stage_peak_memory_mib"] = mem;
   return j.dump(indent);
+}
+
+bool is_preview_format(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".png";
 }
 
 std::string sidecar_path(const std::string& mesh_path) {
@@ -102,8 +113,12 @@ void write_outputs(const std::vector<Output>& outputs, const volume::ExportOptio
         throw core::InputError(out.path, 0, "no volume mesh was made for this output (surface parts only?)");
     } else if (volume::is_surface_format(out.path)) {
       if (!out.result->surface) throw core::InputError(out.path, 0, "no surface was assembled for this output");
+    } else if (is_preview_format(out.path)) {
+      if (!out.result->volume && !out.result->surface)
+        throw core::InputError(out.path, 0, "no surface or volume mesh was made to draw");
     } else {
-      throw core::InputError(out.path, 0, "unknown output format (accepted: .msh, .vtu, .inp, .obj, .ply, .stl, .off)");
+      throw core::InputError(out.path, 0,
+                             "unknown output format (accepted: .msh, .vtu, .inp, .obj, .ply, .stl, .off, .png)");
     }
   }
   core::AtomicFileSet files;
@@ -120,6 +135,11 @@ void write_outputs(const std::vector<Output>& outputs, const volume::ExportOptio
         const nlohmann::json side = sidecar_json(r.tree, r.model, r.pieces);
         files.add_stream(sidecar_path(out.path), [&](std::ostream& s) { s << side.dump(1) << '\n'; });
       }
+    } else if (is_preview_format(out.path)) {
+      const std::vector<std::uint8_t> png = encode_png(render_preview(r));
+      files.add_stream(out.path, [&](std::ostream& s) {
+        s.write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size()));
+      });
     } else {
       files.add(out.path, [&](const std::string& path) { volume::write_surface(path, *r.surface, *r.piece_info, ex); });
     }

@@ -64,6 +64,10 @@ struct MeshTreeOptions {
 struct StageTime {
   std::string stage;
   double seconds = 0.0;
+  /// The process's peak resident memory at the end of the stage, MiB (the high-water mark
+  /// since the process started, so never below the previous stage's: a stage that raised it
+  /// is one that needed more; TetGen and Gmsh run in processes of their own and are not in it).
+  double peak_memory_mib = 0.0;
 };
 
 /// What the pipeline did, as typed figures (serialized by report_json).
@@ -150,8 +154,9 @@ std::string report_json(const MeshReport& report, int indent = -1);
 
 /// Writes the outputs of one or more results, all or nothing: every file is written to a
 /// temporary first and renamed only when all have been written (core::AtomicFileSet).
-/// Output format by extension (.msh .vtu .inp: volume; .obj .ply .stl .off: surface); beside
-/// the first volume output of each result, its parts sidecar (`NAME.parts.json`).
+/// Output format by extension (.msh .vtu .inp: volume; .obj .ply .stl .off: surface; .png: the
+/// shaded front and side views, render_preview in render.h); beside the first volume output of
+/// each result, its parts sidecar (`NAME.parts.json`).
 struct Output {
   const MeshTreeResult* result = nullptr;
   std::string path;
@@ -159,6 +164,9 @@ struct Output {
 /// @throws core::InputError for an output the result cannot give (a volume file without a
 ///         volume mesh, an unknown extension); core::OutputError for a file that cannot be written
 void write_outputs(const std::vector<Output>& outputs, const volume::ExportOptions& options);
+
+/// True for .png (write_outputs draws the result: render_preview).
+bool is_preview_format(const std::string& path);
 
 /// `mesh.msh` -> `mesh.parts.json` (same folder, extension replaced).
 std::string sidecar_path(const std::string& mesh_path);
