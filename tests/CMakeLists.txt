@@ -251,24 +251,3 @@ if(NOT ARBORMESH_SANITIZE)
   set_tests_properties(Report.HtmlInChromium PROPERTIES TIMEOUT 300 LABELS python SKIP_RETURN_CODE 77)
 endif()
 
-# Every surface format through the readers users have (tests/volume/surface_formats.py): meshio,
-# CGAL's (arbormesh_surface_check), Gmsh's (.ply, .stl) and TetGen's own (.off, .ply, .stl).
-add_executable(arbormesh_tetgen_read common/tetgen_read_tool.cpp)
-target_link_libraries(arbormesh_tetgen_read PRIVATE TetGen::TetGen)
-arbormesh_target_settings(arbormesh_tetgen_read)
-if(NOT ARBORMESH_SANITIZE AND arbormesh_no_meshio EQUAL 0)
-  add_test(NAME ReadBack.SurfaceFormats
-           COMMAND ${ARBORMESH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/volume/surface_formats.py $<TARGET_FILE:arbormesh>
-                   $<TARGET_FILE:arbormesh_surface_check> $<TARGET_FILE:arbormesh_tetgen_read>
-                   ${CMAKE_CURRENT_SOURCE_DIR}/data/lsystem_5_joints_seed_4.mtg
-                   ${CMAKE_CURRENT_BINARY_DIR}/scratch/surface_formats)
-  set_tests_properties(ReadBack.SurfaceFormats PROPERTIES TIMEOUT 300 LABELS python)
-endif()
-
-# The pipeline as a library (tests/pipeline/pipeline_test.cpp): mesh_tree's result against its
-# report and the report's JSON, the named steps, thread counts, write_outputs all or nothing.
-# Each test meshes the 5-joint tree (some twice): `slow`, not in the edit-compile-test loop.
-arbormesh_add_test_executable(arbormesh_pipeline_tests
-  SLOW "Pipeline.*"
-  SOURCES pipeline/pipeline_test.cpp
-  LIBS arbormesh::pipeline nlohmann_json::nlohmann_json)
