@@ -255,34 +255,35 @@ std::string mib(double bytes) { return std::to_string(static_cast<long long>(std
                             mib(max_bytes) + " MiB)");
 }
 
-}  // namespace
+/// The simplices of the regular triangulation with what their mixed cells need.
+struct RegularComplex {
+  std::vector<Eigen::Vector3d> centre;  ///< per dense vertex id
+  std::vector<double> weight;
+  /// Vertices first (simplex id = vertex id), then edges, facets and cells in cell order.
+  std::vector<Simplex> simplices;
+  std::vector<CellSimplices> cells;
+};
 
-std::size_t count_regular_cells(const std::vector<GrownBall>& balls) {
-  if (balls.empty()) return 0;
-  std::vector<std::pair<WeightedPoint, int>> points;
-  Regular regular;
-  triangulate_balls(balls, 0.5, points, regular);
-  return regular.number_of_finite_cells();
-}
+/// The triangulated mixed complex while it is built: its corners and its cells.
+struct Staircase {
+  std::vector<Eigen::Vector3d> position;  ///< corners
+  std::vector<double> value;              ///< the skin function at each corner (its cell's quadric)
+  std::vector<std::array<int, 4>> tets;   ///< positively oriented
+  std::vector<int> tet_quadric;
+};
 
-bool build_skin_complex(const std::vector<GrownBall>& balls, double shrink, SkinComplexMesh& out, double max_bytes) {
-  const double s = shrink;
-  std::vector<std::pair<WeightedPoint, int>> points;
-  Regular regular;
-  triangulate_balls(balls, s, points, regular);
-  if (regular.dimension() != 3) return false;
-  out.regular_cells = regular.number_of_finite_cells();
-  if (max_bytes > 0.0 && estimated_complex_bytes(out.regular_cells) > max_bytes)
-    throw_past_memory(estimated_complex_bytes(out.regular_cells), max_bytes, out.regular_cells, "would take about");
-  const std::size_t max_cells =
-      max_bytes > 0.0 ? static_cast<std::size_t>(max_bytes / kComplexBytesPerCell) : std::numeric_limits<std::size_t>::max();
-
+/// The simplices of `regular` with dense vertex ids, their orthocentres and incident cells, and
+/// which lie on the hull. @return false when the triangulation is out of range or inconsistent
+bool collect_simplices(const Regular& regular, const std::vector<std::pair<WeightedPoint, int>>& points,
+                       RegularComplex& rc) {
+  std::vector<Eigen::Vector3d>& centre = rc.centre;
+  std::vector<double>& weight = rc.weight;
+  std::vector<Simplex>& simplices = rc.simplices;
+  std::vector<CellSimplices>& cells = rc.cells;
   // Dense vertex ids in input order (hidden balls have none).
   std::vector<int> vertex_id(points.size(), -1);
   for (auto v = regular.finite_vertices_begin(); v != regular.finite_vertices_end(); ++v)
     vertex_id[static_cast<std::size_t>(v->info())] = 0;
-  std::vector<Eigen::Vector3d> centre;
-  std::vector<double> weight;
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (vertex_id[i] < 0) continue;
     vertex_id[i] = static_cast<int>(centre.size());
@@ -295,7 +296,7 @@ bool build_skin_complex(const std::vector<GrownBall>& balls, double shrink, Skin
 
   // --- the simplices: vertices first (simplex id = vertex id), then edges, facets and cells in
   // the order the cells come, each with its orthocentre and incident cells
-  std::vector<Simplex> simplices(static_cast<std::size_t>(num_vertices));
+  simplices.assign(static_cast<std::size_t>(num_vertices), Simplex());
   for (int i = 0; i < num_vertices; ++i) simplices[static_cast<std::size_t>(i)].vertices[0] = i;
   KeyIndex edge_index(4 * regular.number_of_finite_cells()), facet_index(4 * regular.number_of_finite_cells());
   auto id_of = [&](Regular::Vertex_handle v) { return vertex_id[static_cast<std::size_t>(v->info())]; };
@@ -317,7 +318,6 @@ bool build_skin_complex(const std::vector<GrownBall>& balls, double shrink, Skin
     if (added) add_simplex(2, {a, b, c, 0});
     return index;
   };
-  std::vector<CellSimplices> cells;
   cells.reserve(regular.number_of_finite_cells());
   for (auto c = regular.finite_cells_begin(); c != regular.finite_cells_end(); ++c) {
     CellSimplices cs;
@@ -359,7 +359,15 @@ bool build_skin_complex(const std::vector<GrownBall>& balls, double shrink, Skin
     if (f < 0) return false;
     simplices[static_cast<std::size_t>(f)].hull = true;
   }
+  return true;
+}
 
+/// The anchors of every simplex: its Delaunay and its Voronoi one.
+void find_anchors(RegularComplex& rc) {
+  std::vector<Simplex>& simplices = rc.simplices;
+  const std::vector<CellSimplices>& cells = rc.cells;
+  const std::vector<Eigen::Vector3d>& centre = rc.centre;
+  const std::vector<double>& weight = rc.weight;
   // --- anchors (as CGAL's Compute_anchor_3 finds them with exact arithmetic): the
   // point of a Delaunay simplex nearest its orthocentre is the orthocentre of the face holding
   // it; the point of a bounded Voronoi face nearest its orthocentre is the orthocentre of the
@@ -419,18 +427,27 @@ bool build_skin_complex(const std::vector<GrownBall>& balls, double shrink, Skin
     }
     x.anchor_vor = best;
   }
+}
 
+/// The staircase cells of every mixed cell, with one quadric per mixed cell appended to
+/// `quadrics`. @return false when rounding broke a cell's orientation, or no cell is left
+/// @throws JointWorkLimitError past max_cells cells
+bool build_staircase(RegularComplex& rc, double s, std::size_t max_cells, double max_bytes, std::size_t regular_cells,
+                     std::vector<Quadric>& quadrics, Staircase& st) {
+  std::vector<Simplex>& simplices = rc.simplices;
+  const std::vector<CellSimplices>& cells = rc.cells;
+  const std::vector<Eigen::Vector3d>& centre = rc.centre;
+  const std::vector<double>& weight = rc.weight;
+  std::vector<Eigen::Vector3d>& tmc_position = st.position;
+  std::vector<double>& tmc_value = st.value;
+  std::vector<std::array<int, 4>>& tets = st.tets;
+  std::vector<int>& tet_quadric = st.tet_quadric;
   // --- the triangulated mixed complex: per flag of simplices (vertex, edge, facet, cell) and
   // per simplex X of it, the staircase triangulation of (1 - s) (Delaunay chain up to X) +
   // s (Voronoi chain from X), at the anchors; cells whose vertices collapse are left out
-  std::vector<Eigen::Vector3d> tmc_position;
-  std::vector<double> tmc_value;
   KeyIndex tmc_index(cells.size() * 8);
-  std::vector<std::array<int, 4>> tets;
-  std::vector<int> tet_quadric;
   tets.reserve(cells.size() * 100);
   tet_quadric.reserve(cells.size() * 100);
-  std::vector<Quadric>& quadrics = out.complex.quadrics;
   quadrics.clear();
   auto tmc_vertex = [&](int del, int vor) {
     const int a = simplices[static_cast<std::size_t>(del)].anchor_del;
@@ -486,22 +503,26 @@ bool build_skin_complex(const std::vector<GrownBall>& balls, double shrink, Skin
           tets.push_back(t);
           tet_quadric.push_back(sigma.quadric);
           if (tets.size() > max_cells)
-            throw_past_memory(static_cast<double>(tets.size()) * kComplexBytesPerCell, max_bytes, out.regular_cells,
+            throw_past_memory(static_cast<double>(tets.size()) * kComplexBytesPerCell, max_bytes, regular_cells,
                               "reached");
         }
       }
     } while (std::next_permutation(perm.begin(), perm.end()));
   }
-  const std::size_t num_tmc = tmc_position.size();
-  if (tets.empty()) return false;
-  core::log_debug("joints", "skin complex: " + std::to_string(balls.size()) + " balls, " +
-                                std::to_string(out.regular_cells) + " regular cells, " + std::to_string(tets.size()) +
-                                " complex cells");
+  return !tets.empty();
+}
 
+/// The complex of the staircase cells: their corners, neighbours and quadrics (tet_quadric is
+/// moved into it). @return false when a face lies in more than two cells
+bool fill_complex(Staircase& st, MixedComplex& complex) {
+  const std::vector<Eigen::Vector3d>& tmc_position = st.position;
+  const std::vector<std::array<int, 4>>& tets = st.tets;
+  std::vector<int>& tet_quadric = st.tet_quadric;
   // --- neighbours across faces: the faces bucketed by their smallest vertex (a counting
   // sort), each bucket sorted on its own; a face in two cells joins them, one in three breaks
   // the complex
   const std::size_t nt = tets.size();
+  const std::size_t num_tmc = tmc_position.size();
   std::vector<std::size_t> start(num_tmc + 1, 0);
   auto face_of = [&](std::size_t t, int k) {
     std::array<int, 3> f{tets[t][static_cast<std::size_t>((k + 1) & 3)], tets[t][static_cast<std::size_t>((k + 2) & 3)],
@@ -523,7 +544,6 @@ bool build_skin_complex(const std::vector<GrownBall>& balls, double shrink, Skin
                                                         static_cast<std::uint32_t>(4 * t + static_cast<std::size_t>(k))};
       }
   }
-  MixedComplex& complex = out.complex;
   complex.neighbours.assign(nt, {-1, -1, -1, -1});
   for (std::size_t v = 0; v < num_tmc; ++v) {
     const auto first = faces.begin() + static_cast<std::ptrdiff_t>(start[v]);
@@ -548,7 +568,18 @@ bool build_skin_complex(const std::vector<GrownBall>& balls, double shrink, Skin
     for (int k = 0; k < 4; ++k)
       complex.cells[t][static_cast<std::size_t>(k)] = tmc_position[static_cast<std::size_t>(tets[t][static_cast<std::size_t>(k)])];
   complex.quadric = std::move(tet_quadric);
+  return true;
+}
 
+/// The skin's triangles, cut out of the staircase cells by the sign of the skin function at
+/// their corners. @return false when nothing or something non-finite came out
+bool march_tetrahedra(const Staircase& st, SkinComplexMesh& out) {
+  const std::vector<Eigen::Vector3d>& tmc_position = st.position;
+  const std::vector<double>& tmc_value = st.value;
+  const std::vector<std::array<int, 4>>& tets = st.tets;
+  const std::vector<Quadric>& quadrics = out.complex.quadrics;
+  const MixedComplex& complex = out.complex;
+  const std::size_t nt = tets.size();
   // --- marching tetrahedra: the surface crosses each cell edge whose ends differ in sign
   core::SurfaceMesh& mesh = out.mesh;
   mesh = core::SurfaceMesh();
@@ -600,7 +631,11 @@ bool build_skin_complex(const std::vector<GrownBall>& balls, double shrink, Skin
   if (mesh.triangles.empty()) return false;
   for (const Eigen::Vector3d& x : mesh.positions)
     if (!x.allFinite()) return false;
+  return true;
+}
 
+/// Whether every edge of `mesh` lies in exactly two faces, once each way.
+bool closed_and_oriented(const core::SurfaceMesh& mesh) {
   // --- closed and consistently oriented: every edge in exactly two faces, once each way (the
   // directed edges bucketed by their first vertex; a bucket holds a vertex's few out-edges)
   const std::size_t nv = mesh.positions.size();
@@ -624,6 +659,41 @@ bool build_skin_complex(const std::vector<GrownBall>& balls, double shrink, Skin
       if (count_out(static_cast<int>(a), b) != 1 || count_out(b, static_cast<int>(a)) != 1) return false;
     }
   return true;
+}
+
+}  // namespace
+
+std::size_t count_regular_cells(const std::vector<GrownBall>& balls) {
+  if (balls.empty()) return 0;
+  std::vector<std::pair<WeightedPoint, int>> points;
+  Regular regular;
+  triangulate_balls(balls, 0.5, points, regular);
+  return regular.number_of_finite_cells();
+}
+
+bool build_skin_complex(const std::vector<GrownBall>& balls, double shrink, SkinComplexMesh& out, double max_bytes) {
+  const double s = shrink;
+  std::vector<std::pair<WeightedPoint, int>> points;
+  Regular regular;
+  triangulate_balls(balls, s, points, regular);
+  if (regular.dimension() != 3) return false;
+  out.regular_cells = regular.number_of_finite_cells();
+  if (max_bytes > 0.0 && estimated_complex_bytes(out.regular_cells) > max_bytes)
+    throw_past_memory(estimated_complex_bytes(out.regular_cells), max_bytes, out.regular_cells, "would take about");
+  const std::size_t max_cells =
+      max_bytes > 0.0 ? static_cast<std::size_t>(max_bytes / kComplexBytesPerCell) : std::numeric_limits<std::size_t>::max();
+
+  RegularComplex rc;
+  if (!collect_simplices(regular, points, rc)) return false;
+  find_anchors(rc);
+  Staircase st;
+  if (!build_staircase(rc, s, max_cells, max_bytes, out.regular_cells, out.complex.quadrics, st)) return false;
+  core::log_debug("joints", "skin complex: " + std::to_string(balls.size()) + " balls, " +
+                                std::to_string(out.regular_cells) + " regular cells, " + std::to_string(st.tets.size()) +
+                                " complex cells");
+  if (!fill_complex(st, out.complex)) return false;
+  if (!march_tetrahedra(st, out)) return false;
+  return closed_and_oriented(out.mesh);
 }
 
 }  // namespace arbormesh::joints::detail
