@@ -478,6 +478,10 @@ CommandRunner add_batch_command(CLI::App& app) {
       try {
         const InputOptions io = input_options_of(inputs[i].path, inputs[i].args);
         base.input_hash = batch::hash_file(inputs[i].path);
+        // An MTG's dressing file beside it (its units) is part of the input.
+        const fs::path drf = fs::path(inputs[i].path).replace_extension(".drf");
+        std::error_code ec;
+        if (fs::is_regular_file(drf, ec)) base.input_hash += "+" + batch::hash_file(drf.string());
         const auto trees = load_trees(io);
         for (std::size_t k = 0; k < trees.size(); ++k) {
           batch::Job job = base;
