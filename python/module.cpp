@@ -11,9 +11,11 @@
 #include <vector>
 
 #include "arbormesh/core/error.h"
+#include "arbormesh/core/file_set.h"
 #include "arbormesh/core/log.h"
 #include "arbormesh/pipeline/load.h"
 #include "arbormesh/pipeline/mesh_tree.h"
+#include "arbormesh/pipeline/report_html.h"
 #include "arbormesh/skeleton/read_tree.h"
 #include "arbormesh/volume/materials.h"
 #include "arbormesh/volume/tetrahedralize.h"
@@ -378,6 +380,24 @@ PYBIND11_MODULE(_arbormesh, m) {
         return result;
       },
       py::arg("tree"));
+  // The HTML report of `arbormesh mesh --report r.html` (pipeline/report_html.h) for these
+  // results; inputs: the trees they were meshed from, to draw what regularization changed.
+  m.def(
+      "_write_report",
+      [](const std::vector<std::shared_ptr<pipeline::MeshTreeResult>>& results,
+         const std::vector<std::shared_ptr<skeleton::Tree>>& inputs, const std::string& path) {
+        if (!inputs.empty() && inputs.size() != results.size())
+          throw py::value_error("one input tree per result, or none");
+        std::vector<pipeline::ReportTree> trees;
+        for (std::size_t k = 0; k < results.size(); ++k)
+          trees.push_back({results[k].get(), inputs.empty() ? nullptr : inputs[k].get()});
+        pipeline::ReportRun run;
+        run.input = inputs.empty() ? std::string() : inputs[0]->source_file;
+        py::gil_scoped_release release;
+        const std::string html = pipeline::report_html(trees, run);
+        core::write_file_atomically(path, [&](std::ostream& out) { out << html; });
+      },
+      py::arg("results"), py::arg("inputs"), py::arg("path"));
   std::vector<std::string> names(std::begin(kMeshOptions), std::end(kMeshOptions));
   m.attr("MESH_OPTIONS") = names;
 }

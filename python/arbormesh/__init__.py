@@ -18,7 +18,7 @@ import numpy as np
 from ._arbormesh import Error, InputError, MeshingError, OutputError, Tree, MESH_OPTIONS
 from . import _arbormesh
 
-__all__ = ["read", "mesh", "MeshResult", "Tree", "Error", "InputError", "MeshingError", "OutputError",
+__all__ = ["read", "mesh", "write_report", "MeshResult", "Tree", "Error", "InputError", "MeshingError", "OutputError",
            "MESH_OPTIONS", "PART_KINDS"]
 
 #: part_kind values: what each code of the per-element `part_kind` means.
@@ -50,15 +50,24 @@ def mesh(tree, **options):
         if len(trees) != 1:
             raise InputError("%s holds %d trees: read() it and mesh one of them" % (tree, len(trees)))
         tree = trees[0]
-    return MeshResult(_arbormesh._mesh(tree, **options))
+    return MeshResult(_arbormesh._mesh(tree, **options), tree)
+
+
+def write_report(path, *results):
+    """Writes the HTML report of `arbormesh mesh --report r.html` covering these MeshResults
+    (shaded views, quality histograms, stage times, what regularization changed on the skeleton
+    as read, warnings): one self-contained file."""
+    inputs = [r._tree for r in results]
+    _arbormesh._write_report([r._r for r in results], inputs if all(inputs) else [], str(path))
 
 
 class MeshResult:
     """What mesh() made: the volume mesh (points, tetrahedra, boundary triangles), per-element
     data, the closed surface, the report; write() and to_meshio()."""
 
-    def __init__(self, native):
+    def __init__(self, native, tree=None):
         self._r = native
+        self._tree = tree  # the tree as read: the report draws what regularization changed
         self._data = None
 
     # --- volume mesh
@@ -130,8 +139,9 @@ class MeshResult:
         return json.loads(self._r.report_json)
 
     def write(self, *paths, msh_version="4.1", binary=False):
-        """Writes every path (format by extension: .msh .vtu .inp .obj .ply .stl .off), all or
-        nothing, with the parts sidecar beside the first volume file, as the command line does."""
+        """Writes every path (format by extension: .msh .vtu .inp .obj .ply .stl .off; .png: the
+        shaded front and side views, as --preview), all or nothing, with the parts sidecar beside
+        the first volume file, as the command line does."""
         version = {"4.1": 41, "41": 41, "2.2": 22, "22": 22}.get(str(msh_version))
         if version is None:
             raise InputError("msh_version must be 4.1 or 2.2, not %r" % (msh_version,))
