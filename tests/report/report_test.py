@@ -16,6 +16,7 @@
 - Each view's PNG in the HTML is not blank; the preview is 480 pixels high, front and side,
   with bark and joint pixels and nothing in other hues.
 - `--preview x.jpg` is refused, naming the option, and writes nothing.
+- Two trees in one file: one report with a section each, one preview each.
 Exit 77 (skipped) without Chromium.
 """
 import base64
@@ -224,6 +225,21 @@ def main():
     check(image.shape[0] == 480 and 200 < image.shape[1] < 1500, 'preview 480 pixels high, two views wide')
     check(h['drawn'] > 0.1 * image.shape[0] * image.shape[1], 'preview not blank')
     check(h['joint'] > 5000 and h['bark'] > 2000 and h['green'] == 0, 'preview coloured by part kind only')
+
+    # Several trees: one report covering each, one preview per tree.
+    open(w('two.swc'), 'w').write('# unit: m\n1 1 0 0 0 0.15 -1\n2 1 0 0 2.5 0.15 1\n3 1 0 0 5 0.15 2\n'
+                                  '4 1 3 0 0 0.1 -1\n5 1 3 0 2 0.1 4\n6 1 3 0 4 0.1 5\n')
+    r = run([arbormesh, 'mesh', w('two.swc'), '-o', w('two.msh'), '--report', w('two.html'),
+             '--preview', w('two.png'), '-q'])
+    if check(r.returncode == 0, 'two trees: mesh (%s)' % r.stderr.strip()):
+        two = Scan()
+        two.feed(open(w('two.html'), encoding='utf-8').read())
+        doc = json.loads(two.json_text)
+        tets = [v for k, v in two.figures if k.endswith('/volume/tetrahedra')]
+        check(len(doc['trees']) == 2 and tets == [str(t['volume']['tetrahedra']) for t in doc['trees']],
+              'two trees: one section each, their figures from their own JSON (%s)' % tets)
+        check(len(two.views) == 24, 'two trees: %d views' % len(two.views))
+        check(all(png.read_png(w('two_%d.png' % k)).shape[0] == 480 for k in (0, 1)), 'two trees: two previews')
 
     print('%d failure(s)' % len(failures))
     return 1 if failures else 0
