@@ -334,41 +334,41 @@ bool separate_coincident(core::SurfaceMesh& mesh, const std::vector<Eigen::Vecto
   return removed;
 }
 
-/// From the skin's initial mesh (closed, on the surface) to the joint surface in model
-/// coordinates: (optionally remesh it closed first), cut each port's cap a bit behind its row
-/// and zip the cut to the row, remesh with the rows fixed, snap the remeshed vertices onto the
-/// exact skin, then add the bands from the rows to the exact rings.
-/// @throws core::MeshingError when an opening cannot be cut or the remesher diverges
-Candidate open_and_remesh(core::SurfaceMesh initial, bool remesh_closed_first,
-                                  const std::vector<PortFrame>& ports,
-                                  const std::vector<Band>& bands,
-                                  const detail::SkinProjector& surface, const JointOptions& options,
-                                  std::size_t max_faces, const Frame& frame, const skeleton::TreeModel& model,
-                                  JointSurfaceInfo& inf) {
-  auto t0 = Clock::now();
+/// The remesher's statistics added to the joint's.
+void add_stats(const detail::RemeshStats& stats, JointSurfaceInfo& inf) {
+  inf.splits += stats.splits;
+  inf.collapses += stats.collapses;
+  inf.flips += stats.flips;
+}
+
+/// Step 1: the initial mesh's vertices onto the reference mesh (`hints`: each vertex's
+/// reference face, the hint of its next projection), and with `remesh_closed_first` the
+/// closed skin remeshed with half the iterations.
+void project_and_remesh_closed(core::SurfaceMesh& initial, std::vector<int>& hints, bool remesh_closed_first,
+                               const detail::SkinProjector& surface, const JointOptions& options,
+                               std::size_t max_faces, JointSurfaceInfo& inf) {
   detail::RemeshStats stats;
-  // Each vertex's reference face rides along as the hint of its next projection.
-  std::vector<int> hints = surface.vertex_hints(initial);
+  hints = surface.vertex_hints(initial);
   for (std::size_t v = 0; v < initial.positions.size(); ++v) {
     if (surface.is_own_projection(initial.positions[v], hints[v])) continue;  // the skin's own mesh: most
     const detail::SkinProjector::Hit hit = surface.project(initial.positions[v], hints[v]);
     initial.positions[v] = hit.point;
     hints[v] = hit.face;
   }
-  if (remesh_closed_first) {
-    std::vector<int> unused;
-    // Half the iterations here and half after the opening (below): as many as route 0's.
-    initial = detail::remesh_graded(initial, std::vector<char>(initial.positions.size(), 0), surface,
-                                    std::max(2, (options.remesh_iterations + 1) / 2), max_faces, &unused, &stats,
-                                    &hints);
-    hints.assign(initial.positions.size(), -1);
-    inf.splits += stats.splits;
-    inf.collapses += stats.collapses;
-    inf.flips += stats.flips;
-  }
-  inf.seconds_remesh += seconds_since(t0);
+  if (!remesh_closed_first) return;
+  std::vector<int> unused;
+  // Half the iterations here and half after the opening (below): as many as route 0's.
+  initial = detail::remesh_graded(initial, std::vector<char>(initial.positions.size(), 0), surface,
+                                  std::max(2, (options.remesh_iterations + 1) / 2), max_faces, &unused, &stats, &hints);
+  hints.assign(initial.positions.size(), -1);
+  add_stats(stats, inf);
+}
 
-  t0 = Clock::now();
+/// Step 2: each port's cap cut a bit behind its row and the cut zipped to the row. Returns,
+/// per vertex of the compacted mesh, (port index << 20 | row index) for row points, else -1;
+/// `hints` follows the compaction (none for cut and row vertices).
+std::vector<int> cut_openings(core::SurfaceMesh& initial, std::vector<int>& hints, const std::vector<PortFrame>& ports,
+                              const std::vector<Band>& bands) {
   std::vector<int> ring_origin;  // initial vertex -> (port index << 20 | row index), or -1
   ring_origin.assign(initial.positions.size(), -1);
   for (std::size_t i = 0; i < ports.size(); ++i) {
@@ -399,31 +399,30 @@ Candidate open_and_remesh(core::SurfaceMesh initial, bool remesh_closed_first,
     compact[at(map[v])] = v < ring_origin.size() ? ring_origin[v] : -1;
     compact_hints[at(map[v])] = v < hints.size() ? hints[v] : -1;  // cut and ring vertices: none
   }
-  ring_origin = std::move(compact);
   hints = std::move(compact_hints);
-  inf.seconds_opening += seconds_since(t0);
-  if (options.keep_stages) {
-    inf.cut = initial;
-    for (Eigen::Vector3d& x : inf.cut.positions) x = frame.to_model(x);
-  }
+  return compact;
+}
 
-  // Remeshing with the rows fixed (after a closed remesh, mostly the strips next to them).
-  t0 = Clock::now();
-  std::vector<char> fixed(initial.positions.size(), 0);
-  for (std::size_t v = 0; v < fixed.size(); ++v) fixed[v] = ring_origin[v] >= 0 ? 1 : 0;
-  std::vector<int> origin;
-  const int iterations = remesh_closed_first ? std::max(2, options.remesh_iterations / 2) : options.remesh_iterations;
-  core::SurfaceMesh out =
-      detail::remesh_graded(initial, fixed, surface, iterations, max_faces, &origin, &stats, &hints);
-  inf.splits += stats.splits;
-  inf.collapses += stats.collapses;
-  inf.flips += stats.flips;
-  inf.seconds_remesh += seconds_since(t0);
+/// The true surface's point nearest the midpoint of an edge whose ends are on it, where the
+/// edge resolves the surface (the node within kMaxNodeOffset of the edge's length from the
+/// midpoint); in model coordinates, NaN where there is none.
+Eigen::Vector3d edge_node(const detail::SkinProjector& surface, const Frame& frame, const Eigen::Vector3d& a,
+                          const Eigen::Vector3d& b) {
+  const Eigen::Vector3d mid = 0.5 * (a + b);
+  bool exact = false;
+  const Eigen::Vector3d x = surface.project_exact(mid, -1, &exact).point;
+  return exact && (x - mid).norm() <= kMaxNodeOffset * (a - b).norm() ? frame.to_model(x) : core::no_edge_nodes()[0];
+}
 
-  // The remesher projects onto the reference mesh, whose chords lie up to a few percent of a
-  // ball radius inside the skin: the finished vertices go onto the exact skin (collared near
-  // the ports). The band rows stay as they are: they meet the rings.
-  Candidate c;
+/// Step 4: the remesher projects onto the reference mesh, whose chords lie up to a few percent
+/// of a ball radius inside the skin: the finished vertices go onto the exact skin (collared
+/// near the ports); the band rows stay as they are (they meet the rings). Fills c.unsnapped,
+/// c.snapped, the vertex counts and, with options.edge_nodes, c.edge_nodes (an end off the
+/// skin, e.g. a row point kept within kBandTilt of the ring, gives none). `is_row` per vertex.
+/// @return whether tents of coincident vertices were removed (separate_coincident)
+bool snap_to_exact_skin(core::SurfaceMesh& out, const std::vector<int>& origin, const std::vector<int>& ring_origin,
+                        const std::vector<Band>& bands, const detail::SkinProjector& surface, const Frame& frame,
+                        const JointOptions& options, Candidate& c, std::vector<char>& is_row) {
   c.unsnapped = out.positions;
   std::vector<char> on_skin(out.positions.size(), 0);
   for (std::size_t v = 0; v < out.positions.size(); ++v) {
@@ -438,33 +437,31 @@ Candidate open_and_remesh(core::SurfaceMesh initial, bool remesh_closed_first,
     ++(exact ? c.exact_vertices : c.inexact_vertices);
   }
   // Vertices on one point (see separate_coincident).
-  std::vector<char> is_row(out.positions.size(), 0);
+  is_row.assign(out.positions.size(), 0);
   for (std::size_t v = 0; v < out.positions.size(); ++v) is_row[v] = origin[v] >= 0 && ring_origin[at(origin[v])] >= 0;
   revert_sharp_turns(out, c.unsnapped, on_skin, c);
   const bool tents_removed = separate_coincident(out, c.unsnapped, on_skin, is_row, c);
   c.snapped.assign(out.positions.size(), 2);
   for (std::size_t v = 0; v < out.positions.size(); ++v)
     if (!is_row[v]) c.snapped[v] = on_skin[v];
-  // Second-order nodes: the true surface's point nearest the midpoint of each edge whose ends
-  // are on it, where the edge resolves the surface (the node within kMaxNodeOffset of the
-  // edge's length from the midpoint); in model coordinates, NaN where there is none (an end
-  // off the skin: a row point kept within kBandTilt of the ring).
-  auto edge_node = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) -> Eigen::Vector3d {
-    const Eigen::Vector3d mid = 0.5 * (a + b);
-    bool exact = false;
-    const Eigen::Vector3d x = surface.project_exact(mid, -1, &exact).point;
-    return exact && (x - mid).norm() <= kMaxNodeOffset * (a - b).norm() ? frame.to_model(x) : core::no_edge_nodes()[0];
-  };
   if (options.edge_nodes) {
     c.edge_nodes.assign(out.triangles.size(), core::no_edge_nodes());
     for (std::size_t f = 0; f < out.triangles.size(); ++f)
       for (std::size_t k = 0; k < 3; ++k) {
         const int a = out.triangles[f][k], b = out.triangles[f][(k + 1) % 3];
-        if (on_skin[at(a)] && on_skin[at(b)]) c.edge_nodes[f][k] = edge_node(out.positions[at(a)], out.positions[at(b)]);
+        if (on_skin[at(a)] && on_skin[at(b)])
+          c.edge_nodes[f][k] = edge_node(surface, frame, out.positions[at(a)], out.positions[at(b)]);
       }
   }
+  return tents_removed;
+}
 
-  // Back to model coordinates; then the bands from the rows to the exact rings.
+/// Step 5: back to model coordinates; then the bands from the rows to the exact rings (the
+/// model's ring points, appended), with their edge nodes.
+void attach_rings(core::SurfaceMesh& out, const std::vector<int>& origin, const std::vector<int>& ring_origin,
+                  const std::vector<PortFrame>& ports, const std::vector<Band>& bands,
+                  const detail::SkinProjector& surface, const Frame& frame, const skeleton::TreeModel& model,
+                  const JointOptions& options, Candidate& c) {
   std::vector<std::vector<int>> row_vertex(ports.size());
   for (std::size_t i = 0; i < ports.size(); ++i) row_vertex[i].assign(ports[i].ring.size(), -1);
   std::size_t row_vertices = 0;
@@ -508,30 +505,73 @@ Candidate open_and_remesh(core::SurfaceMesh initial, bool remesh_closed_first,
       const std::size_t k1 = (k + 1) % n;
       const Eigen::Vector3d &q0 = ports[i].ring[k], &q1 = ports[i].ring[k1], &p0 = band.row[k], &p1 = band.row[k1];
       const bool s0 = band.ring_on_skin[k], s1 = band.ring_on_skin[k1], t0 = band.row_on_skin[k], t1 = band.row_on_skin[k1];
-      std::array<Eigen::Vector3d, 3> first = core::no_edge_nodes(), second = core::no_edge_nodes();
-      if (s0 && t0) first[1] = edge_node(q0, p0);   // (r0, w0)
-      if (t0 && s1) first[2] = edge_node(p0, q1);   // (w0, r1), the diagonal
-      if (t0 && t1) second[0] = edge_node(p0, p1);  // (w0, w1)
-      if (t1 && s1) second[1] = edge_node(p1, q1);  // (w1, r1)
-      second[2] = first[2];
-      c.edge_nodes.push_back(first);
+      std::array<Eigen::Vector3d, 3> first_face = core::no_edge_nodes(), second = core::no_edge_nodes();
+      if (s0 && t0) first_face[1] = edge_node(surface, frame, q0, p0);   // (r0, w0)
+      if (t0 && s1) first_face[2] = edge_node(surface, frame, p0, q1);   // (w0, r1), the diagonal
+      if (t0 && t1) second[0] = edge_node(surface, frame, p0, p1);  // (w0, w1)
+      if (t1 && s1) second[1] = edge_node(surface, frame, p1, q1);  // (w1, r1)
+      second[2] = first_face[2];
+      c.edge_nodes.push_back(first_face);
       c.edge_nodes.push_back(second);
     }
   }
   if (options.edge_nodes) c.edge_nodes.resize(out.triangles.size(), core::no_edge_nodes());
   c.snapped.resize(out.positions.size(), 2);
-  if (tents_removed) {
-    std::vector<int> map;
-    detail::remove_unused_vertices(out, &map);
-    std::vector<Eigen::Vector3d> unsnapped(out.positions.size());
-    std::vector<char> snapped(out.positions.size());
-    for (std::size_t v = 0; v < map.size(); ++v)
-      if (map[v] >= 0) unsnapped[at(map[v])] = c.unsnapped[v], snapped[at(map[v])] = c.snapped[v];
-    c.unsnapped = std::move(unsnapped);
-    c.snapped = std::move(snapped);
-    for (std::vector<int>& ring : c.port_rings)
-      for (int& v : ring) v = map[at(v)];
+}
+
+/// Step 6: the vertices left unused by removed tents dropped, the candidate's arrays and rings
+/// renumbered with them.
+void drop_unused_vertices(core::SurfaceMesh& out, Candidate& c) {
+  std::vector<int> map;
+  detail::remove_unused_vertices(out, &map);
+  std::vector<Eigen::Vector3d> unsnapped(out.positions.size());
+  std::vector<char> snapped(out.positions.size());
+  for (std::size_t v = 0; v < map.size(); ++v)
+    if (map[v] >= 0) unsnapped[at(map[v])] = c.unsnapped[v], snapped[at(map[v])] = c.snapped[v];
+  c.unsnapped = std::move(unsnapped);
+  c.snapped = std::move(snapped);
+  for (std::vector<int>& ring : c.port_rings)
+    for (int& v : ring) v = map[at(v)];
+}
+
+/// From the skin's initial mesh (closed, on the surface) to the joint surface in model
+/// coordinates: (optionally remesh it closed first), cut each port's cap a bit behind its row
+/// and zip the cut to the row, remesh with the rows fixed, snap the remeshed vertices onto the
+/// exact skin, then add the bands from the rows to the exact rings.
+/// @throws core::MeshingError when an opening cannot be cut or the remesher diverges
+Candidate open_and_remesh(core::SurfaceMesh initial, bool remesh_closed_first, const std::vector<PortFrame>& ports,
+                          const std::vector<Band>& bands, const detail::SkinProjector& surface,
+                          const JointOptions& options, std::size_t max_faces, const Frame& frame,
+                          const skeleton::TreeModel& model, JointSurfaceInfo& inf) {
+  auto t0 = Clock::now();
+  std::vector<int> hints;
+  project_and_remesh_closed(initial, hints, remesh_closed_first, surface, options, max_faces, inf);
+  inf.seconds_remesh += seconds_since(t0);
+
+  t0 = Clock::now();
+  const std::vector<int> ring_origin = cut_openings(initial, hints, ports, bands);
+  inf.seconds_opening += seconds_since(t0);
+  if (options.keep_stages) {
+    inf.cut = initial;
+    for (Eigen::Vector3d& x : inf.cut.positions) x = frame.to_model(x);
   }
+
+  // Step 3: remeshing with the rows fixed (after a closed remesh, mostly the strips next to them).
+  t0 = Clock::now();
+  std::vector<char> fixed(initial.positions.size(), 0);
+  for (std::size_t v = 0; v < fixed.size(); ++v) fixed[v] = ring_origin[v] >= 0 ? 1 : 0;
+  std::vector<int> origin;
+  detail::RemeshStats stats;
+  const int iterations = remesh_closed_first ? std::max(2, options.remesh_iterations / 2) : options.remesh_iterations;
+  core::SurfaceMesh out = detail::remesh_graded(initial, fixed, surface, iterations, max_faces, &origin, &stats, &hints);
+  add_stats(stats, inf);
+  inf.seconds_remesh += seconds_since(t0);
+
+  Candidate c;
+  std::vector<char> is_row;
+  const bool tents_removed = snap_to_exact_skin(out, origin, ring_origin, bands, surface, frame, options, c, is_row);
+  attach_rings(out, origin, ring_origin, ports, bands, surface, frame, model, options, c);
+  if (tents_removed) drop_unused_vertices(out, c);
   c.mesh = std::move(out);
   return c;
 }
