@@ -15,6 +15,9 @@ CommandRunner add_check_command(CLI::App& app);
 CommandRunner add_convert_command(CLI::App& app);
 /// `arbormesh mesh INPUT -o OUT...`: surfaces and volume meshes.
 CommandRunner add_mesh_command(CLI::App& app);
+/// `arbormesh params [--json|--toml] [--config FILE]`: every option of the other commands with
+/// its default and unit. Add it after them: it reads their options off `app`.
+CommandRunner add_params_command(CLI::App& app);
 /// `arbormesh batch INPUTS... -o OUTDIR [mesh options]`: one process per tree, a summary, resumable.
 CommandRunner add_batch_command(CLI::App& app);
 

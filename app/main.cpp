@@ -9,13 +9,14 @@
 #include "arbormesh/core/log.h"
 #include "arbormesh/core/progress.h"
 #include "commands.h"
+#include "config.h"
 
 int main(int argc, char** argv) {
   using namespace arbormesh;
   CLI::App app{"arbormesh: turn a tree (MTG, SWC, QSM cylinders, treetools) into a tagged finite-element mesh"};
   app.require_subcommand(1);
   app.option_defaults()->always_capture_default();
-  app.set_version_flag("--version", "arbormesh 0.1.0");
+  app.set_version_flag("--version", std::string("arbormesh ") + app::version());
   bool quiet = false;
   int verbose = 0;
   app.fallthrough();  // -q and -v work before or after the subcommand
@@ -27,9 +28,11 @@ int main(int argc, char** argv) {
       "  arbormesh convert walnut.mtg -o walnut.swc\n"
       "  arbormesh mesh walnut.mtg -o walnut.msh -o walnut.vtu --report walnut.json\n"
       "  arbormesh batch plot/ -o meshes --format msh,inp\n"
+      "  arbormesh params                 # every option, its default and unit\n"
       "Run 'arbormesh COMMAND --help' for the options of a command.");
   std::vector<app::CommandRunner> commands = {app::add_check_command(app), app::add_convert_command(app),
                                               app::add_mesh_command(app), app::add_batch_command(app)};
+  commands.push_back(app::add_params_command(app));  // after the others: it lists their options
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -42,6 +45,7 @@ int main(int argc, char** argv) {
                             : verbose == 1 ? core::LogLevel::info
                                            : core::LogLevel::warning);
   core::set_progress_enabled(!quiet);
+  core::set_progress_lines(!quiet);  // a non-terminal gets one line per stage
   try {
     for (auto& run : commands) {
       const int status = run();

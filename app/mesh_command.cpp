@@ -8,6 +8,8 @@
 
 #include "arbormesh/core/error.h"
 #include "arbormesh/core/file_set.h"
+#include "arbormesh/core/log.h"
+#include "arbormesh/core/progress.h"
 #include "arbormesh/core/thread_limit.h"
 #include "arbormesh/pipeline/mesh_tree.h"
 #include "arbormesh/pipeline/report_html.h"
@@ -16,8 +18,10 @@
 #include "arbormesh/volume/tetrahedralize.h"
 #include "arbormesh/volume/writers.h"
 #include "commands.h"
+#include "config.h"
 #include "input_options.h"
 #include "regularize_options.h"
+#include "run_summary.h"
 
 namespace arbormesh::app {
 namespace {
@@ -36,6 +40,7 @@ struct MeshOptions {
   RegularizeCli regularize;
   std::string on_collision = "prune";
   std::string materials;  ///< material rule file; empty: the default green wood everywhere
+  std::string config;     ///< --config: a TOML or JSON file of these options
 };
 
 double peak_memory_mib() {
@@ -86,10 +91,15 @@ CommandRunner add_mesh_command(CLI::App& app) {
                   "Several trees give one file per tree named with _<K>")
       ->required();
   cmd->add_option("--report", o->report,
-                  "Write a JSON report: input statistics, per-stage seconds, counts, peak memory. A name ending "
-                  "in .html gives one self-contained page instead: shaded views by part kind, branch order and "
-                  "element quality, the worst joint close up, quality histograms, stage times and memory, "
-                  "regularization and warnings drawn on the skeleton, the options");
+                  "Write a JSON report: input statistics, per-stage seconds, counts, peak memory, the arbormesh "
+                  "version and the effective configuration. A name ending in .html gives one self-contained "
+                  "page instead: shaded views by part kind, branch order and element quality, the worst joint "
+                  "close up, quality histograms, stage times and memory, regularization and warnings drawn on "
+                  "the skeleton, the options");
+  cmd->add_option("--config", o->config,
+                  "Read options from this file: TOML or JSON, keys = option names without dashes, at the top level "
+                  "or in the [table] of their group (arbormesh params lists them); or an earlier run's report or "
+                  ".parts.json, to make its mesh again. Options on the command line win over the file");
   cmd->add_option("--preview", o->preview,
                   "Write a PNG of the tree's shaded front and side views, coloured by part kind (trunk, "
                   "branch, joint), for thumbnails; several trees give one file per tree named with _<K>");
@@ -182,9 +192,16 @@ CommandRunner add_mesh_command(CLI::App& app) {
       "  arbormesh mesh tree.mtg -o tree.msh --report tree.html --preview tree.png  # pictures\n"
       "  arbormesh mesh tree.mtg -o tree.ply                  # surface only, no tetrahedra\n"
       "  arbormesh mesh tree.mtg -o tree.inp --order 2 --materials wood.json  # CalculiX deck, C3D10\n"
-      "  arbormesh mesh tree.mtg -o joints.ply --parts joints # the joint pieces, open at their ports");
+      "  arbormesh mesh tree.mtg -o joints.ply --parts joints # the joint pieces, open at their ports\n"
+      "  arbormesh mesh tree.mtg -o tree.msh --config tree.toml --shrink 0.3  # options from a file, one overridden\n"
+      "  arbormesh mesh tree.mtg -o again.msh --config tree.parts.json        # the same mesh as tree.msh");
   return [cmd, o]() {
     if (!cmd->parsed()) return -1;
+    // An error leaves the terminal's status line empty for its message.
+    struct ClearStatusLine {
+      ~ClearStatusLine() { core::progress_clear(); }
+    } clear_status_line;
+    if (!o->config.empty()) apply_config_file(*cmd, o->config);
     pipeline::MeshTreeOptions& po = o->pipeline;
     po.build_surface = po.build_volume = false;
     for (const auto& out : o->outputs) {
@@ -210,17 +227,23 @@ CommandRunner add_mesh_command(CLI::App& app) {
     // Mesher workers are forked now, while this process is small (see start_mesher_workers).
     if (po.build_volume) volume::start_mesher_workers(po.threads);
     const auto t0 = std::chrono::steady_clock::now();
+    core::progress_stage("read " + o->input.path);
     const auto trees = load_trees(o->input);
     const double read_s = seconds_since(t0);
+    // What makes this mesh again (--config reads it back from the report or the sidecar).
+    const nlohmann::json configuration = effective_configuration(*cmd);
     nlohmann::json report;
+    report["arbormesh_version"] = version();
+    report["configuration"] = configuration;
     report["input"] = o->input.path;
     report["seconds_read"] = read_s;
     report["trees"] = nlohmann::json::array();
     // Every tree is meshed before any file is written: a failure leaves no output behind.
     std::vector<pipeline::MeshTreeResult> results;
     results.reserve(trees.size());
-    for (const auto& tree : trees) {
-      results.push_back(pipeline::mesh_tree(tree, po));
+    for (std::size_t k = 0; k < trees.size(); ++k) {
+      if (trees.size() > 1) core::progress_stage("tree " + std::to_string(k) + " of " + std::to_string(trees.size()));
+      results.push_back(pipeline::mesh_tree(trees[k], po));
       report["trees"].push_back(nlohmann::json::parse(pipeline::report_json(results.back().report)));
     }
     std::vector<pipeline::Output> outputs;
@@ -233,10 +256,22 @@ CommandRunner add_mesh_command(CLI::App& app) {
     ex.msh_version = o->msh_version;
     ex.binary = o->binary;
     const auto tw = std::chrono::steady_clock::now();
+    core::progress_stage("export");
     {
       // The .msh writer formats on all threads; --threads bounds it as it bounds the stages.
       const core::ThreadLimit limit(po.threads);
-      pipeline::write_outputs(outputs, ex);
+      pipeline::write_outputs(outputs, ex, {version(), configuration.dump()});
+    }
+    // Every file written, in order, for the summary.
+    std::vector<std::string> written;
+    std::vector<const pipeline::MeshTreeResult*> with_sidecar;
+    for (const auto& out : outputs) {
+      written.push_back(out.path);
+      if (volume::is_volume_format(out.path) &&
+          std::find(with_sidecar.begin(), with_sidecar.end(), out.result) == with_sidecar.end()) {
+        with_sidecar.push_back(out.result);
+        written.push_back(pipeline::sidecar_path(out.path));
+      }
     }
     report["seconds_export"] = seconds_since(tw);
     report["seconds_total"] = seconds_since(t0);
@@ -249,7 +284,12 @@ CommandRunner add_mesh_command(CLI::App& app) {
         write_html_report(o->report, trees, results, report, outputs, po);
       else
         core::write_file_atomically(o->report, [&](std::ostream& out) { out << report.dump(2) << "\n"; });
+      written.push_back(o->report);
     }
+    core::progress_clear();
+    if (core::log_level() <= core::LogLevel::warning)  // not with -q
+      std::cerr << run_summary(results, report["seconds_total"].get<double>(), report["peak_memory_mib"].get<double>(),
+                               written);
     return 0;
   };
 }

@@ -251,3 +251,8 @@ if(NOT ARBORMESH_SANITIZE)
   set_tests_properties(Report.HtmlInChromium PROPERTIES TIMEOUT 300 LABELS python SKIP_RETURN_CODE 77)
 endif()
 
+# arbormesh params, --config FILE, progress lines and the end-of-run summary (tests/app/config_test.cpp).
+arbormesh_add_test_executable(arbormesh_config_tests
+  SOURCES app/config_test.cpp
+  LIBS arbormesh::core nlohmann_json::nlohmann_json)
+add_dependencies(arbormesh_config_tests arbormesh)

@@ -1,5 +1,7 @@
 #include "arbormesh/core/log.h"
 
+#include "arbormesh/core/progress.h"
+
 #include <iostream>
 #include <mutex>
 
@@ -18,6 +20,7 @@ struct LoggerState {
   std::mutex mutex;
   LogLevel level = LogLevel::warning;
   LogSink sink = [](LogLevel l, const std::string& tag, const std::string& m) {
+    progress_clear();  // a message starts its own line, not the end of a progress bar's
     std::cerr << "arbormesh: " << level_name(l) << ": [" << tag << "] " << m << '\n';
   };
 };

@@ -12,6 +12,7 @@
 
 #include "arbormesh/core/error.h"
 #include "arbormesh/core/log.h"
+#include "arbormesh/core/progress.h"
 #include "arbormesh/core/thread_limit.h"
 #include "arbormesh/skeleton/union_volume.h"
 #include "arbormesh/volume/fibre_field.h"
@@ -123,6 +124,7 @@ void build_volume(const std::vector<core::Piece>& pieces, const skeleton::TreeMo
   out.mesh = volume::mesh_volume(pieces, model.ports, vo, &v.pieces_meshed_after_a_failure);
   rep.seconds.push_back({"tetrahedralize", seconds_since(t0), peak_memory_mib()});
   t0 = Clock::now();
+  core::progress_stage("check");
   const volume::ConformityReport c = volume::check_conformity(out.mesh);
   rep.seconds.push_back({"check", seconds_since(t0), peak_memory_mib()});
   if (!c.ok())
@@ -134,6 +136,7 @@ void build_volume(const std::vector<core::Piece>& pieces, const skeleton::TreeMo
   v.boundary_faces = out.mesh.boundary.size();
   v.volume = c.volume;
   t0 = Clock::now();
+  core::progress_stage("quality");
   v.quality = volume::measure_quality(out.mesh);
   for (const auto& p : pieces) v.piece_names.push_back(p.name);
   rep.seconds.push_back({"quality", seconds_since(t0), peak_memory_mib()});
@@ -153,6 +156,7 @@ void build_volume(const std::vector<core::Piece>& pieces, const skeleton::TreeMo
 /// root side first).
 void add_fibre_field(MeshTreeResult& result, const MeshTreeOptions& o, volume::VolumeOutput& out, MeshReport& rep) {
   const auto t0 = Clock::now();
+  core::progress_stage("fibre");
   const skeleton::Tree& tree = result.tree;
   const skeleton::TreeModel& model = result.model;
   auto segment = [&](int parent, int child) {
@@ -243,10 +247,12 @@ void assign_materials(const skeleton::Tree& tree, const std::vector<core::Piece>
 PreparedTree prepare_tree(const skeleton::Tree& input, const MeshTreeOptions& o, std::vector<StageTime>* times) {
   PreparedTree p;
   auto t0 = Clock::now();
+  core::progress_stage("regularize");
   p.tree = o.regularize ? skeleton::regularize_tree(input, o.regularization, &p.regularization) : input;
   for (const auto& line : p.regularization.lines) core::log_info("regularize", line);
   if (times) times->push_back({"regularize", seconds_since(t0), peak_memory_mib()});
   t0 = Clock::now();
+  core::progress_stage("model");
   p.model = skeleton::build_tree_model(p.tree, o.model);
   skeleton::resolve_collisions(p.tree, p.model, o.model, o.on_collision, &p.collisions);
   for (const auto& line : p.collisions.lines) core::log_info("collisions", line);
@@ -284,6 +290,7 @@ MeshTreeResult mesh_tree(const skeleton::Tree& input, const MeshTreeOptions& o) 
 
   if (o.build_surface) {
     const auto t0 = Clock::now();
+    core::progress_stage("surface");
     auto s = std::make_shared<volume::AssembledSurface>(o.parts == Parts::all ? volume::assemble_surface(pieces, result.model.ports)
                                                                               : open_parts(pieces));
     MeshReport::Surface sr;
@@ -306,6 +313,7 @@ MeshTreeResult mesh_tree(const skeleton::Tree& input, const MeshTreeOptions& o) 
     add_fibre_field(result, o, *out, rep);
     if (o.order == 2) {
       const auto t0 = Clock::now();
+      core::progress_stage("second order");
       volume::SecondOrderReport so;
       out->quadratic = volume::make_second_order(out->mesh, *result.piece_info, &so, volume::boundary_edge_nodes(pieces));
       rep.seconds.push_back({"second_order", seconds_since(t0), peak_memory_mib()});

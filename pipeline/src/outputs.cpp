@@ -104,7 +104,8 @@ std::string sidecar_path(const std::string& mesh_path) {
   return std::filesystem::path(mesh_path).replace_extension(".parts.json").string();
 }
 
-void write_outputs(const std::vector<Output>& outputs, const volume::ExportOptions& options) {
+void write_outputs(const std::vector<Output>& outputs, const volume::ExportOptions& options,
+                   const Provenance& provenance) {
   // Check everything before writing anything.
   for (const Output& out : outputs) {
     if (!out.result) throw core::LogicError("write_outputs: an output without a result");
@@ -132,7 +133,7 @@ void write_outputs(const std::vector<Output>& outputs, const volume::ExportOptio
       // One sidecar per result, beside its first volume output.
       if (std::find(with_sidecar.begin(), with_sidecar.end(), &r) == with_sidecar.end()) {
         with_sidecar.push_back(&r);
-        const nlohmann::json side = sidecar_json(r.tree, r.model, r.pieces);
+        const nlohmann::json side = sidecar_json(r.tree, r.model, r.pieces, provenance);
         files.add_stream(sidecar_path(out.path), [&](std::ostream& s) { s << side.dump(1) << '\n'; });
       }
     } else if (is_preview_format(out.path)) {

@@ -126,14 +126,18 @@ std::vector<core::Piece> build_pieces(const skeleton::TreeModel& model, const Me
   }
   if (times) times->push_back({"joints", seconds_since(t0)});
   t0 = std::chrono::steady_clock::now();
-  tbb::parallel_for(std::size_t(0), nb, [&](std::size_t i) {
-    try {
-      const int id = static_cast<int>(i);
-      pieces[nj + i] = branch_piece(model, id, branches::build_branch_surface(model, id, branch_options));
-    } catch (...) {
-      errors[nj + i] = std::current_exception();
-    }
-  });
+  {
+    core::Progress progress("tubes", nb);
+    tbb::parallel_for(std::size_t(0), nb, [&](std::size_t i) {
+      try {
+        const int id = static_cast<int>(i);
+        pieces[nj + i] = branch_piece(model, id, branches::build_branch_surface(model, id, branch_options));
+      } catch (...) {
+        errors[nj + i] = std::current_exception();
+      }
+      progress.advance();
+    });
+  }
   if (times) times->push_back({"branches", seconds_since(t0)});
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);

@@ -9,9 +9,12 @@
 namespace arbormesh::pipeline {
 
 nlohmann::json sidecar_json(const skeleton::Tree& tree, const skeleton::TreeModel& model,
-                            const std::vector<core::Piece>& pieces) {
+                            const std::vector<core::Piece>& pieces, const Provenance& provenance) {
   nlohmann::json j;
   j["format"] = "arbormesh parts 1";
+  // What made this mesh: `arbormesh mesh INPUT --config THIS.parts.json` makes it again.
+  if (!provenance.version.empty()) j["arbormesh_version"] = provenance.version;
+  if (!provenance.configuration_json.empty()) j["configuration"] = nlohmann::json::parse(provenance.configuration_json);
   j["input"] = tree.source_file;
   j["tree"] = tree.name;
   j["unit"] = tree.unit;

@@ -8,12 +8,14 @@
 #include <vector>
 
 #include "arbormesh/core/piece.h"
+#include "arbormesh/pipeline/mesh_tree.h"
 #include "arbormesh/skeleton/tree.h"
 #include "arbormesh/skeleton/tree_model.h"
 
 namespace arbormesh::pipeline {
 
+/// With a provenance: its "arbormesh_version" and "configuration" (what --config reads back).
 nlohmann::json sidecar_json(const skeleton::Tree& tree, const skeleton::TreeModel& model,
-                            const std::vector<core::Piece>& pieces);
+                            const std::vector<core::Piece>& pieces, const Provenance& provenance = {});
 
 }  // namespace arbormesh::pipeline

@@ -11,6 +11,7 @@
 #include "arbormesh/core/error.h"
 #include "arbormesh/core/largest_first.h"
 #include "arbormesh/core/port_disk.h"
+#include "arbormesh/core/progress.h"
 #include "arbormesh/core/thread_limit.h"
 
 namespace arbormesh::volume {
@@ -171,6 +172,7 @@ core::TetMesh mesh_volume(const std::vector<core::Piece>& pieces, const std::vec
   std::vector<std::vector<std::vector<int>>> disk_local(pieces.size());  // per piece, per port: local ids of disk interior points
   std::vector<core::TetMesh> local(pieces.size());
   std::vector<std::string> errors(pieces.size()), fallback(pieces.size());
+  core::Progress progress("tetrahedralize", pieces.size());
   auto mesh_piece = [&](std::size_t pi) {
     const core::Piece& piece = pieces[pi];
     core::SurfaceMesh s = piece.surface;
@@ -205,6 +207,7 @@ core::TetMesh mesh_volume(const std::vector<core::Piece>& pieces, const std::vec
         if (core::write_off(path, s)) errors[pi] += " (closed piece written to " + path + ")";
       }
     }
+    progress.advance();
   };
   {
     const core::ThreadLimit limit(options.threads);
@@ -212,6 +215,7 @@ core::TetMesh mesh_volume(const std::vector<core::Piece>& pieces, const std::vec
     for (std::size_t pi = 0; pi < pieces.size(); ++pi) cost[pi] = static_cast<double>(pieces[pi].surface.triangles.size());
     core::run_largest_first(cost, mesh_piece);
   }
+  progress.finish();
   for (std::size_t pi = 0; pi < pieces.size(); ++pi)
     if (!errors[pi].empty()) throw core::MeshingError(errors[pi]);
   if (fallbacks)

@@ -161,9 +161,15 @@ struct Output {
   const MeshTreeResult* result = nullptr;
   std::string path;
 };
+/// What made the outputs, recorded in every parts sidecar so that the mesh can be made again.
+struct Provenance {
+  std::string version;             ///< the arbormesh version ("" = not recorded)
+  std::string configuration_json;  ///< the effective options, one JSON object ("" = not recorded)
+};
 /// @throws core::InputError for an output the result cannot give (a volume file without a
 ///         volume mesh, an unknown extension); core::OutputError for a file that cannot be written
-void write_outputs(const std::vector<Output>& outputs, const volume::ExportOptions& options);
+void write_outputs(const std::vector<Output>& outputs, const volume::ExportOptions& options,
+                   const Provenance& provenance = {});
 
 /// True for .png (write_outputs draws the result: render_preview).
 bool is_preview_format(const std::string& path);
