@@ -7,11 +7,15 @@
 #include <array>
 #include <cmath>
 #include <map>
+#include <string>
+#include <vector>
 
 #include <tbb/global_control.h>
 
 #include "arbormesh/branches/branch_surface.h"
 #include "arbormesh/core/error.h"
+#include "arbormesh/core/log.h"
+#include "checks.h"
 #include "sketch_tree.h"
 #include "trunk_piece.h"
 #include "arbormesh/skeleton/tree_model.h"
@@ -114,6 +118,27 @@ TEST(Tetrahedralize, KeepsTheBoundaryAndTheVolume) {
   for (int t : m.boundary_tags) base += t == volume::SurfaceTag::base;
   EXPECT_EQ(base, trunk.base_faces.size());
   EXPECT_GT(m.tets.size(), 100u);
+}
+
+TEST(Tetrahedralize, TetGensAddedPointsAreBoundedAndThePieceNamedWhenTheBoundStopsIt) {
+  const auto model = skeleton::build_tree_model(straight_trunk(5.0, 0.15));
+  const core::Piece trunk = trunk_piece(model);
+  volume::TetOptions o;
+  o.mend_slivers = false;
+  o.size_factor = 0.5;  // an interior finer than the boundary: many points to add
+  const core::TetMesh free_run = volume::tetrahedralize(trunk.surface, o, "trunk_0");
+  const std::size_t added = free_run.positions.size() - trunk.surface.positions.size();
+  ASSERT_GT(added, 200u);
+  std::vector<std::string> warnings;
+  core::set_log_sink([&](core::LogLevel, const std::string&, const std::string& m) { warnings.push_back(m); });
+  o.max_added_points = added / 4;
+  const core::TetMesh bounded = volume::tetrahedralize(trunk.surface, o, "trunk_0");
+  core::set_log_sink(nullptr);
+  EXPECT_LE(bounded.positions.size(), trunk.surface.positions.size() + added / 4);
+  EXPECT_TRUE(volume::check_conformity(bounded).ok());
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_CONTAINS(warnings[0], "trunk_0: TetGen stopped at the bound on its work (" + std::to_string(added / 4) +
+                                   " added points)");
 }
 
 TEST(Conformity, EachKindOfDefectIsFoundOnAnyThreadCount) {

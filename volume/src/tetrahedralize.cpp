@@ -1,7 +1,9 @@
 #include "arbormesh/volume/tetrahedralize.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
 #include <optional>
 #include <vector>
 
@@ -23,9 +25,24 @@ double mean_edge(const core::SurfaceMesh& s) {
   return s.triangles.empty() ? 0.0 : sum / (3.0 * static_cast<double>(s.triangles.size()));
 }
 
+/// The bound on the points TetGen may add to a piece (its work and memory): four times the
+/// points a uniform mesh at the boundary's mean edge length (or the interior size, with a size
+/// factor below 1) would have inside, and ten per boundary vertex. A graded mesh needs far
+/// fewer; a piece whose refinement runs away (a surface TetGen cannot meet the quality bound
+/// on) stops there with the quality it has, and says so.
+std::size_t steiner_bound(const core::SurfaceMesh& surface, const TetOptions& o, double edge) {
+  if (o.max_added_points > 0) return o.max_added_points;
+  const double h = std::min(1.0, o.size_factor) * edge;
+  const double regular_tet = h * h * h / (6.0 * std::sqrt(2.0));
+  const double volume = std::abs(core::enclosed_volume(surface));
+  const double uniform_points = regular_tet > 0.0 ? volume / regular_tet / 5.0 : 0.0;  // ~5 tets per point
+  const double bound = 4.0 * uniform_points + 10.0 * static_cast<double>(surface.positions.size()) + 1000.0;
+  return bound < 1e9 ? static_cast<std::size_t>(bound) : std::size_t(1000000000);
+}
+
 /// `max_volume` > 0 adds TetGen's volume bound (-a), used to refine the interior below the
-/// size graded from the boundary.
-std::string tetgen_switches(const TetOptions& o, int attempt, double max_volume) {
+/// size graded from the boundary; `max_steiner` bounds the added points (-S).
+std::string tetgen_switches(const TetOptions& o, int attempt, double max_volume, std::size_t max_steiner) {
   // p: piecewise linear complex; Y: keep the boundary as given (no Steiner points on it);
   // q: quality bound radius-edge / minimum dihedral; Q: quiet. Later attempts relax quality.
   char buf[96];
@@ -40,6 +57,7 @@ std::string tetgen_switches(const TetOptions& o, int attempt, double max_volume)
     std::snprintf(buf, sizeof buf, "a%.6g", max_volume);
     sw += buf;
   }
+  if (attempt < 2) sw += "S" + std::to_string(max_steiner);
   return sw;
 }
 
@@ -61,10 +79,12 @@ core::TetMesh tetrahedralize(const core::SurfaceMesh& surface, const TetOptions&
   // Interior size: graded from the boundary by the meshers; a size factor below 1 bounds the
   // element volume by that of a regular tetrahedron with edge factor x the boundary's mean edge.
   double max_volume = 0.0;
+  const double edge = mean_edge(surface);
   if (options.size_factor < 1.0) {
-    const double h = options.size_factor * mean_edge(surface);
+    const double h = options.size_factor * edge;
     max_volume = h * h * h / (6.0 * std::sqrt(2.0));
   }
+  const std::size_t max_steiner = steiner_bound(surface, options, edge);
   std::string why, first_why;
   auto run = [&](const detail::MeshJob& job, const std::string& label) {
     detail::RunResult r = detail::run_job(job, surface);
@@ -85,7 +105,7 @@ core::TetMesh tetrahedralize(const core::SurfaceMesh& surface, const TetOptions&
     job.mend_slivers = options.mend_slivers;
     std::string label;
     if (a.mesher == Mesher::tetgen) {
-      job.tetgen_switches = tetgen_switches(options, a.level, max_volume);
+      job.tetgen_switches = tetgen_switches(options, a.level, max_volume, max_steiner);
       job.tetgen_unsorted = unsorted;
       label = "TetGen -" + job.tetgen_switches + (unsorted ? kUnsortedLabel : "");
     } else {
@@ -101,6 +121,9 @@ core::TetMesh tetrahedralize(const core::SurfaceMesh& surface, const TetOptions&
       m = run(job, label);
     }
     if (m) {
+      if (a.mesher == Mesher::tetgen && a.level < 2 && m.mesh->positions.size() >= surface.positions.size() + max_steiner)
+        core::log_warning("volume", what + ": TetGen stopped at the bound on its work (" + std::to_string(max_steiner) +
+                                        " added points): the quality bound may not be met in this piece");
       if (fallback) fallback->clear();
       if (i == 0 && unsorted)  // the asked quality all the same: not a fallback
         core::log_info("volume", what + ": meshed by " + label + " after: " + first_why);

@@ -3,6 +3,7 @@
 /// Tetrahedralizing one closed piece with its boundary triangles kept exactly as given, so that
 /// two pieces sharing an interface disk share its triangles (DESIGN.md, the port contract).
 
+#include <cstddef>
 #include <string>
 
 #include "arbormesh/core/surface_mesh.h"
@@ -27,6 +28,11 @@ struct TetOptions {
   /// run again with points inside them, up to eight times, keeping the run with the fewest.
   /// Off: one mesher run per attempt (the benchmarks' reference of TetGen alone).
   bool mend_slivers = true;
+  /// Most points TetGen may add inside one piece (its work and memory; TetGen -S). 0: four
+  /// times what a uniform mesh at the boundary's edge length (or the interior size) would have
+  /// inside, plus ten per boundary vertex: a graded mesh needs far fewer, a refinement that runs
+  /// away stops there with the quality it has, and a warning names the piece.
+  std::size_t max_added_points = 0;
 };
 
 /// Tetrahedralizes the solid bounded by `surface` (closed, outward, manifold). The first
