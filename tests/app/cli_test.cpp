@@ -19,27 +19,15 @@
 #include "arbormesh/skeleton/read_tree.h"
 #include "checks.h"
 #include "lsystem_tree.h"
+#include "cli_run.h"
 #include "test_helpers.h"
 
 namespace {
 
-struct RunResult {
-  int status = -1;
-  std::string out;  // stdout and stderr together
-};
+using arbormesh::test::RunResult;
 
-RunResult run(const std::string& args) {
-  const std::string cmd = std::string(ARBORMESH_BINARY) + " " + args + " 2>&1";
-  RunResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  std::size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+/// `arbormesh ARGS`, stdout and stderr together (stdout alone with merge = false).
+RunResult run(const std::string& args, bool merge = true) { return arbormesh::test::run_arbormesh(args, merge); }
 
 std::string write_file(const std::string& test, const std::string& name, const std::string& text) {
   const auto p = (arbormesh::test::scratch_dir(test) / name).string();

@@ -17,30 +17,17 @@
 #include <nlohmann/json.hpp>
 
 #include "arbormesh/core/progress.h"
+#include "cli_run.h"
 #include "test_helpers.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct RunResult {
-  int status = -1;
-  std::string out;
-};
+using arbormesh::test::RunResult;
 
-/// Runs the arbormesh binary; `out` holds stdout, or stdout and stderr with `merge`.
-RunResult run(const std::string& args, bool merge = true) {
-  const std::string cmd = std::string(ARBORMESH_BINARY) + " " + args + (merge ? " 2>&1" : " 2>/dev/null");
-  RunResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  std::size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+/// `arbormesh ARGS`, stdout and stderr together (stdout alone with merge = false).
+RunResult run(const std::string& args, bool merge = true) { return arbormesh::test::run_arbormesh(args, merge); }
 
 /// A fresh scratch folder for one test.
 fs::path fresh_dir(const std::string& name) {
