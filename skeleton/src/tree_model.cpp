@@ -86,83 +86,124 @@ Eigen::Vector3d orthonormal_to(const Eigen::Vector3d& u, const Eigen::Vector3d& 
   return n > 1e-6 ? Eigen::Vector3d(w / n) : core::any_perpendicular(axis);
 }
 
-}  // namespace
-
-TreeModel build_tree_model(const Tree& tree, const TreeModelOptions& options) {
+/// Refuses a tree with nothing to mesh: options out of range, fewer than two nodes, broken
+/// invariants, or all nodes at one position.
+void check_input(const Tree& tree, const TreeModelOptions& options) {
   validate_options(options);
   const std::string who = tree.name.empty() ? std::string("tree") : "tree '" + tree.name + "'";
   if (tree.root < 0 || tree.nodes.size() < 2)
     throw InputError(tree.source_file, 0, who + " has fewer than two nodes: nothing to mesh");
   check_tree_invariants(tree);
-  {
-    Eigen::Vector3d lo = tree.nodes[0].position, hi = lo;
-    for (const Node& n : tree.nodes) {
-      lo = lo.cwiseMin(n.position);
-      hi = hi.cwiseMax(n.position);
-    }
-    if (!((hi - lo).norm() > 0.0))
-      throw InputError(tree.source_file, 0, who + " has all its nodes at one position: nothing to mesh");
+  Eigen::Vector3d lo = tree.nodes[0].position, hi = lo;
+  for (const Node& n : tree.nodes) {
+    lo = lo.cwiseMin(n.position);
+    hi = hi.cwiseMax(n.position);
   }
+  if (!((hi - lo).norm() > 0.0))
+    throw InputError(tree.source_file, 0, who + " has all its nodes at one position: nothing to mesh");
+}
 
-  const int root = tree.root;
-  auto node = [&](int i) -> const Node& { return tree.nodes[at(i)]; };
-  auto is_joint = [&](int i) { return node(i).children.size() >= 2; };
+/// The state build_tree_model's steps share: the skeleton cut into placement joints and
+/// branches, the balls placed on them, and the model being filled.
+struct ModelBuilder {
+  const Tree& tree;
+  const TreeModelOptions& options;
+  TreeModel model;
 
-  const std::vector<int> order = skeleton::preorder(tree);
-  std::vector<int> joint_of_node(tree.nodes.size(), -1);
-  std::vector<int> joint_node;  // placement joint -> skeleton node, in preorder
+  std::vector<int> order;          // skeleton preorder
+  std::vector<int> joint_of_node;  // skeleton node -> placement joint, -1 for none
+  std::vector<int> joint_node;     // placement joint -> skeleton node, in preorder
+  std::vector<TopoBranch> topo;
+  std::vector<PlacementBranch> curves;
+  std::vector<int> parent_branch;                // placement joint -> the branch arriving at it
+  std::vector<std::vector<int>> child_branches;  // placement joint -> the branches leaving it
+  detail::PlacementResult placed;
+  std::vector<int> branch_id;  // placement branch -> model branch, -1 when merged or absorbed
+  std::vector<std::array<double, 2>> port_arc;  // arc length of each port on its branch: [b][side]
+  std::vector<std::array<int, 2>> port_of;      // port of each branch end: [b][side]
+  std::vector<int> start_joint_of, end_joint_of;  // model joint at each end of a branch
+  double edge = 0.0;  // the tree's ring edge length (see number_ring_segments)
+
+  ModelBuilder(const Tree& t, const TreeModelOptions& o) : tree(t), options(o) {}
+
+  const Node& node(int i) const { return tree.nodes[at(i)]; }
+  bool is_joint(int i) const { return node(i).children.size() >= 2; }
+
+  void number_joints();
+  void make_branch(int start, int first_child, bool from_ground);
+  void trace_branches();
+  void add_virtual_trunk_stub();
+  void assign_orders();
+  void place_balls();
+  void number_surviving_branches();
+  int add_port(int b, int side, double s, int joint);
+  void add_ground_port();
+  void collect_absorbed_nodes();
+  void build_joints();
+  void number_ring_segments();
+  int segments_for(double r) const;
+  void trace_branch_path(std::size_t b, ModelBranch& mb) const;
+  void frame_branch_ports(const BranchCurve& c, const ModelBranch& mb);
+  void build_branches();
+  void frame_unframed_ports();
+  void fill_stats();
+};
+
+void ModelBuilder::number_joints() {
+  order = skeleton::preorder(tree);
+  joint_of_node.assign(tree.nodes.size(), -1);
   for (int i : order)
     if (is_joint(i)) {
       joint_of_node[at(i)] = static_cast<int>(joint_node.size());
       joint_node.push_back(i);
     }
+  parent_branch.assign(joint_node.size(), -1);
+  child_branches.assign(joint_node.size(), {});
+}
 
-  // Branches. Index 0 is the trunk (or the virtual stub), the others follow in preorder of
-  // their first node, children in input order.
-  std::vector<TopoBranch> topo;
-  std::vector<PlacementBranch> curves;
-  std::vector<int> parent_branch(joint_node.size(), -1);
-  std::vector<std::vector<int>> child_branches(joint_node.size());
-  auto make_branch = [&](int start, int first_child, bool from_ground) {
-    TopoBranch t;
-    std::vector<Eigen::Vector3d> pts{node(start).position};
-    // A child branch's radius at its joint is its own first node's: a thin twig leaving a thick
-    // limb must not start with the limb's radius.
-    std::vector<double> rad{from_ground ? node(start).radius : node(first_child).radius};
-    if (from_ground) t.nodes.push_back(start);
-    t.start_joint = from_ground ? -1 : joint_of_node[at(start)];
-    int cur = first_child;
-    for (;;) {
-      pts.push_back(node(cur).position);
-      rad.push_back(node(cur).radius);
-      if (is_joint(cur)) {
-        t.end_joint = joint_of_node[at(cur)];
-        break;
-      }
-      t.nodes.push_back(cur);
-      if (node(cur).children.empty()) break;
-      cur = node(cur).children.front();
+void ModelBuilder::make_branch(int start, int first_child, bool from_ground) {
+  TopoBranch t;
+  std::vector<Eigen::Vector3d> pts{node(start).position};
+  // A child branch's radius at its joint is its own first node's: a thin twig leaving a thick
+  // limb must not start with the limb's radius.
+  std::vector<double> rad{from_ground ? node(start).radius : node(first_child).radius};
+  if (from_ground) t.nodes.push_back(start);
+  t.start_joint = from_ground ? -1 : joint_of_node[at(start)];
+  int cur = first_child;
+  for (;;) {
+    pts.push_back(node(cur).position);
+    rad.push_back(node(cur).radius);
+    if (is_joint(cur)) {
+      t.end_joint = joint_of_node[at(cur)];
+      break;
     }
-    PlacementBranch pb;
-    pb.joint = {t.start_joint, t.end_joint};
-    if (from_ground) {
-      // The trunk continues straight below the root, in case its port needs the room.
-      const BranchCurve plain(pts, rad);
-      Eigen::Vector3d down = -Eigen::Vector3d::UnitZ();
-      if (plain.length() > plain.zero_length()) down = -plain.tangent_at(0.0, 0);
-      pb.curve = BranchCurve(std::move(pts), std::move(rad), down);
-    } else {
-      pb.curve = BranchCurve(std::move(pts), std::move(rad));
-    }
-    const int id = static_cast<int>(topo.size());
-    if (t.end_joint >= 0) parent_branch[at(t.end_joint)] = id;
-    if (t.start_joint >= 0) child_branches[at(t.start_joint)].push_back(id);
-    topo.push_back(std::move(t));
-    curves.push_back(std::move(pb));
-  };
+    t.nodes.push_back(cur);
+    if (node(cur).children.empty()) break;
+    cur = node(cur).children.front();
+  }
+  PlacementBranch pb;
+  pb.joint = {t.start_joint, t.end_joint};
+  if (from_ground) {
+    // The trunk continues straight below the root, in case its port needs the room.
+    const BranchCurve plain(pts, rad);
+    Eigen::Vector3d down = -Eigen::Vector3d::UnitZ();
+    if (plain.length() > plain.zero_length()) down = -plain.tangent_at(0.0, 0);
+    pb.curve = BranchCurve(std::move(pts), std::move(rad), down);
+  } else {
+    pb.curve = BranchCurve(std::move(pts), std::move(rad));
+  }
+  const int id = static_cast<int>(topo.size());
+  if (t.end_joint >= 0) parent_branch[at(t.end_joint)] = id;
+  if (t.start_joint >= 0) child_branches[at(t.start_joint)].push_back(id);
+  topo.push_back(std::move(t));
+  curves.push_back(std::move(pb));
+}
 
-  const bool root_is_joint = is_joint(root);
-  if (root_is_joint) {
+/// Branches. Index 0 is the trunk (or the virtual stub), the others follow in preorder of
+/// their first node, children in input order.
+void ModelBuilder::trace_branches() {
+  const int root = tree.root;
+  if (is_joint(root)) {
     // Placeholder for the virtual stub; filled once the root's children are known.
     topo.emplace_back();
     curves.emplace_back();
@@ -172,37 +213,40 @@ TreeModel build_tree_model(const Tree& tree, const TreeModelOptions& options) {
   for (int i : order)
     if (is_joint(i))
       for (int c : node(i).children) make_branch(i, c, false);
+}
 
-  TreeModel model;
-  if (root_is_joint) {
-    // The root has several children (QSM and treetools files do this): make it a joint whose
-    // D1 is a virtual trunk stub pointing away from its children, so the tree still has a
-    // trunk and a ground port to clamp.
-    const int rj = joint_of_node[at(root)];
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    double weight = 0.0;
-    for (int b : child_branches[at(rj)]) {
-      const BranchCurve& c = curves[at(b)].curve;
-      const double r = c.radius_at(0.0);
-      if (c.length() > c.zero_length()) mean += r * r * c.tangent_at(0.0, 0);
-      weight += r * r;
-    }
-    const Eigen::Vector3d down = mean.norm() > 1e-6 * weight ? Eigen::Vector3d(-mean.normalized())
-                                                             : Eigen::Vector3d(-Eigen::Vector3d::UnitZ());
-    TopoBranch& t = topo[0];
-    t.is_virtual = true;
-    t.start_joint = -1;
-    t.end_joint = rj;
-    curves[0].joint = {-1, rj};
-    curves[0].curve = BranchCurve({node(root).position}, {node(root).radius}, down);
-    parent_branch[at(rj)] = 0;
-    model.warnings.push_back("root " + node_name(tree, root) + " has " +
-                             std::to_string(node(root).children.size()) +
-                             " children: it is a joint, and the trunk is a virtual stub below it");
+/// The root has several children (QSM and treetools files do this): make it a joint whose
+/// D1 is a virtual trunk stub pointing away from its children, so the tree still has a
+/// trunk and a ground port to clamp.
+void ModelBuilder::add_virtual_trunk_stub() {
+  const int root = tree.root;
+  if (!is_joint(root)) return;
+  const int rj = joint_of_node[at(root)];
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  double weight = 0.0;
+  for (int b : child_branches[at(rj)]) {
+    const BranchCurve& c = curves[at(b)].curve;
+    const double r = c.radius_at(0.0);
+    if (c.length() > c.zero_length()) mean += r * r * c.tangent_at(0.0, 0);
+    weight += r * r;
   }
+  const Eigen::Vector3d down = mean.norm() > 1e-6 * weight ? Eigen::Vector3d(-mean.normalized())
+                                                           : Eigen::Vector3d(-Eigen::Vector3d::UnitZ());
+  TopoBranch& t = topo[0];
+  t.is_virtual = true;
+  t.start_joint = -1;
+  t.end_joint = rj;
+  curves[0].joint = {-1, rj};
+  curves[0].curve = BranchCurve({node(root).position}, {node(root).radius}, down);
+  parent_branch[at(rj)] = 0;
+  model.warnings.push_back("root " + node_name(tree, root) + " has " +
+                           std::to_string(node(root).children.size()) +
+                           " children: it is a joint, and the trunk is a virtual stub below it");
+}
 
-  // Orders: the thickest child (by its radius at the joint; the first one on ties) continues
-  // its parent's order, the others get one more. Parents come before children in `topo`.
+/// Orders: the thickest child (by its radius at the joint; the first one on ties) continues
+/// its parent's order, the others get one more. Parents come before children in `topo`.
+void ModelBuilder::assign_orders() {
   for (std::size_t j = 0; j < joint_node.size(); ++j) {
     const int o = topo[at(parent_branch[j])].order;
     int thickest = -1;
@@ -216,7 +260,10 @@ TreeModel build_tree_model(const Tree& tree, const TreeModelOptions& options) {
     }
     for (int b : child_branches[j]) topo[at(b)].order = b == thickest ? o : o + 1;
   }
+}
 
+/// Ball placement and merging (paper §4.1, ball_placement.cpp) on every joint's branch ends.
+void ModelBuilder::place_balls() {
   std::vector<std::vector<BranchEnd>> joint_ends(joint_node.size());
   for (std::size_t j = 0; j < joint_node.size(); ++j) {
     joint_ends[j].push_back(BranchEnd{parent_branch[j], 1});
@@ -230,55 +277,56 @@ TreeModel build_tree_model(const Tree& tree, const TreeModelOptions& options) {
   popts.shrink = options.skin_shrink;
   popts.max_port_bend = options.max_port_bend;
   model.skin_shrink = options.skin_shrink;
-  const detail::PlacementResult placed = detail::place_balls(curves, joint_ends, popts);
+  placed = detail::place_balls(curves, joint_ends, popts);
+}
 
-  // ---- Output: branches, joints, ports. ----
-  std::vector<int> branch_id(topo.size(), -1);
+/// The model's branches: those placement left a tube to (not swallowed, not absorbed).
+void ModelBuilder::number_surviving_branches() {
+  branch_id.assign(topo.size(), -1);
   for (std::size_t b = 0; b < topo.size(); ++b)
     if (!placed.internal[b] && !placed.absorbed[b]) {
       branch_id[b] = static_cast<int>(model.branches.size());
       model.branches.emplace_back();
     }
   AM_ASSERT(branch_id[0] == 0, "the trunk must survive placement");
+  port_arc.assign(topo.size(), {0.0, 0.0});
+  port_of.assign(topo.size(), {-1, -1});
+}
 
-  // Arc length of each port on its branch: [b][side].
-  std::vector<std::array<double, 2>> port_arc(topo.size(), {0.0, 0.0});
-  std::vector<std::array<int, 2>> port_of(topo.size(), {-1, -1});
-  auto add_port = [&](int b, int side, double s, int joint) {
-    const BranchCurve& c = curves[at(b)].curve;
-    core::Port p;
-    p.id = static_cast<int>(model.ports.size());
-    p.centre = c.point_at(s);
-    p.radius = c.radius_at(s);
-    const Eigen::Vector3d t = c.tangent_at(s, side);
-    p.axis = side == 0 ? t : Eigen::Vector3d(-t);  // from the joint (or ground) into the branch
-    p.joint = joint;
-    p.branch = branch_id[at(b)];
-    port_arc[at(b)][at(side)] = s;
-    port_of[at(b)][at(side)] = p.id;
-    model.ports.push_back(p);
-    return p.id;
-  };
+int ModelBuilder::add_port(int b, int side, double s, int joint) {
+  const BranchCurve& c = curves[at(b)].curve;
+  core::Port p;
+  p.id = static_cast<int>(model.ports.size());
+  p.centre = c.point_at(s);
+  p.radius = c.radius_at(s);
+  const Eigen::Vector3d t = c.tangent_at(s, side);
+  p.axis = side == 0 ? t : Eigen::Vector3d(-t);  // from the joint (or ground) into the branch
+  p.joint = joint;
+  p.branch = branch_id[at(b)];
+  port_arc[at(b)][at(side)] = s;
+  port_of[at(b)][at(side)] = p.id;
+  model.ports.push_back(p);
+  return p.id;
+}
 
-  // Ground port: at the root, unless the first joint's D1 port leaves no room for a tube above
-  // it; then further down the trunk's straight extension (always for a virtual stub).
-  {
-    const BranchCurve& c = curves[0].curve;
-    double s = 0.0;
-    if (topo[0].end_joint >= 0) {
-      const double s_port = detail::ball_arc(c, 1, placed.k[0][1]);
-      s = c.snap(std::min(0.0, s_port - detail::min_tube(options.min_tube_length, c.radius_at(s_port))));
-      if (s < 0.0 && !topo[0].is_virtual)
-        model.warnings.push_back("the trunk is too short for its port: the ground port sits " +
-                                 std::to_string(-s) + (tree.unit.empty() ? "" : " " + tree.unit) +
-                                 " below the root " + node_name(tree, root));
-    }
-    model.ground_port = add_port(0, 0, s, -1);
+/// Ground port: at the root, unless the first joint's D1 port leaves no room for a tube above
+/// it; then further down the trunk's straight extension (always for a virtual stub).
+void ModelBuilder::add_ground_port() {
+  const BranchCurve& c = curves[0].curve;
+  double s = 0.0;
+  if (topo[0].end_joint >= 0) {
+    const double s_port = detail::ball_arc(c, 1, placed.k[0][1]);
+    s = c.snap(std::min(0.0, s_port - detail::min_tube(options.min_tube_length, c.radius_at(s_port))));
+    if (s < 0.0 && !topo[0].is_virtual)
+      model.warnings.push_back("the trunk is too short for its port: the ground port sits " +
+                               std::to_string(-s) + (tree.unit.empty() ? "" : " " + tree.unit) +
+                               " below the root " + node_name(tree, tree.root));
   }
+  model.ground_port = add_port(0, 0, s, -1);
+}
 
-  std::vector<int> start_joint_of(topo.size(), -1), end_joint_of(topo.size(), -1);
-  model.joints.resize(placed.groups.size());
-  // Nodes of swallowed branches (between merged joints) and of absorbed tips join the joint.
+/// Nodes of swallowed branches (between merged joints) and of absorbed tips join the joint.
+void ModelBuilder::collect_absorbed_nodes() {
   for (std::size_t b = 0; b < topo.size(); ++b) {
     int g = -1;
     if (placed.internal[b]) g = placed.group_of_joint[at(topo[b].end_joint)];
@@ -287,6 +335,14 @@ TreeModel build_tree_model(const Tree& tree, const TreeModelOptions& options) {
     auto& absorbed = model.joints[at(g)].absorbed_nodes;
     absorbed.insert(absorbed.end(), topo[b].nodes.begin(), topo[b].nodes.end());
   }
+}
+
+/// One model joint per placed group: its nodes, its ports and active balls, its dormant balls.
+void ModelBuilder::build_joints() {
+  start_joint_of.assign(topo.size(), -1);
+  end_joint_of.assign(topo.size(), -1);
+  model.joints.resize(placed.groups.size());
+  collect_absorbed_nodes();
   std::vector<int> preorder_index(tree.nodes.size(), 0);
   for (std::size_t i = 0; i < order.size(); ++i) preorder_index[at(order[i])] = static_cast<int>(i);
   for (std::size_t g = 0; g < placed.groups.size(); ++g) {
@@ -327,21 +383,75 @@ TreeModel build_tree_model(const Tree& tree, const TreeModelOptions& options) {
       ++model.stats.capped_joints;
     }
   }
+}
 
-  // Branches: path between the ports, and the frames of their two ports.
-  // Graded ring counts: one edge length for the tree, from its thickest port.
+/// Graded ring counts: one edge length for the tree, from its thickest port.
+void ModelBuilder::number_ring_segments() {
   double r_max = 0.0;
   for (const core::Port& p : model.ports) r_max = std::max(r_max, p.radius);
-  const double edge = 2.0 * kPi * r_max / options.segments_per_circumference;
-  auto segments_for = [&](double r) {
-    const double n = edge > 0.0 ? std::ceil(2.0 * kPi * r / edge - 1e-9) : options.segments_per_circumference;
-    return static_cast<int>(std::clamp(n, static_cast<double>(options.min_segments),
-                                       static_cast<double>(options.segments_per_circumference)));
-  };
+  edge = 2.0 * kPi * r_max / options.segments_per_circumference;
+}
+
+int ModelBuilder::segments_for(double r) const {
+  const double n = edge > 0.0 ? std::ceil(2.0 * kPi * r / edge - 1e-9) : options.segments_per_circumference;
+  return static_cast<int>(std::clamp(n, static_cast<double>(options.min_segments),
+                                     static_cast<double>(options.segments_per_circumference)));
+}
+
+/// The path between a branch's two ports: skeleton nodes strictly between the two ends (port
+/// arcs are snapped onto nodes, so a node within rounding of an end is that end), without
+/// zero-length steps.
+void ModelBuilder::trace_branch_path(std::size_t b, ModelBranch& mb) const {
+  const BranchCurve& c = curves[b].curve;
+  const double s0 = port_arc[b][0];
+  const double s1 = mb.end_port >= 0 ? port_arc[b][1] : c.length();
+  mb.path.push_back(c.point_at(s0));
+  mb.path_radius.push_back(c.radius_at(s0));
+  for (std::size_t i = 0; i < c.points().size(); ++i) {
+    const double s = c.arc()[i];
+    if (s <= s0 || s >= s1) continue;
+    if ((c.points()[i] - mb.path.back()).norm() <= c.zero_length()) continue;
+    mb.path.push_back(c.points()[i]);
+    mb.path_radius.push_back(c.radii()[i]);
+  }
+  const Eigen::Vector3d last = c.point_at(s1);
+  if (mb.path.size() > 1 && (last - mb.path.back()).norm() <= c.zero_length()) {
+    mb.path.pop_back();
+    mb.path_radius.pop_back();
+  }
+  mb.path.push_back(last);
+  mb.path_radius.push_back(c.radius_at(s1));
+}
+
+/// Frames: u at the start from any_perpendicular, parallel-transported along the path to the
+/// end; both rings get the branch's segment count.
+void ModelBuilder::frame_branch_ports(const BranchCurve& c, const ModelBranch& mb) {
+  core::Port& ps = model.ports[at(mb.start_port)];
+  ps.u = core::any_perpendicular(ps.axis);
+  ps.v = ps.axis.cross(ps.u);
+  core::make_ring(ps, mb.segments);
+  if (mb.end_port < 0) return;
+  Eigen::Vector3d u = ps.u, dir = ps.axis;
+  for (std::size_t i = 0; i + 1 < mb.path.size(); ++i) {
+    const Eigen::Vector3d d = mb.path[i + 1] - mb.path[i];
+    if (d.norm() <= c.zero_length()) continue;
+    const Eigen::Vector3d next = d.normalized();
+    u = orthonormal_to(transport(u, dir, next), next);
+    dir = next;
+  }
+  core::Port& pe = model.ports[at(mb.end_port)];
+  const Eigen::Vector3d forward = -pe.axis;  // the path arrives along -axis
+  u = orthonormal_to(transport(u, dir, forward), pe.axis);
+  pe.u = u;
+  pe.v = pe.axis.cross(u);
+  core::make_ring(pe, mb.segments);
+}
+
+/// Branches: path between the ports, and the frames of their two ports.
+void ModelBuilder::build_branches() {
   for (std::size_t b = 0; b < topo.size(); ++b) {
     if (branch_id[b] < 0) continue;
     const TopoBranch& t = topo[b];
-    const BranchCurve& c = curves[b].curve;
     ModelBranch& mb = model.branches[at(branch_id[b])];
     mb.id = branch_id[b];
     mb.nodes = t.nodes;
@@ -353,67 +463,52 @@ TreeModel build_tree_model(const Tree& tree, const TreeModelOptions& options) {
     mb.is_trunk = b == 0;
     mb.is_virtual = t.is_virtual;
     AM_ASSERT(mb.start_port >= 0 && (mb.end_port >= 0) == (t.end_joint >= 0), "branch without its ports");
-
-    const double s0 = port_arc[b][0];
-    const double s1 = mb.end_port >= 0 ? port_arc[b][1] : c.length();
-    // Skeleton nodes strictly between the two ends (port arcs are snapped onto nodes, so a
-    // node within rounding of an end is that end), without zero-length steps.
-    mb.path.push_back(c.point_at(s0));
-    mb.path_radius.push_back(c.radius_at(s0));
-    for (std::size_t i = 0; i < c.points().size(); ++i) {
-      const double s = c.arc()[i];
-      if (s <= s0 || s >= s1) continue;
-      if ((c.points()[i] - mb.path.back()).norm() <= c.zero_length()) continue;
-      mb.path.push_back(c.points()[i]);
-      mb.path_radius.push_back(c.radii()[i]);
-    }
-    const Eigen::Vector3d last = c.point_at(s1);
-    if (mb.path.size() > 1 && (last - mb.path.back()).norm() <= c.zero_length()) {
-      mb.path.pop_back();
-      mb.path_radius.pop_back();
-    }
-    mb.path.push_back(last);
-    mb.path_radius.push_back(c.radius_at(s1));
-
-    // Frames: u at the start from any_perpendicular, parallel-transported to the end.
-    core::Port& ps = model.ports[at(mb.start_port)];
-    const double r_branch = std::max(ps.radius, mb.end_port >= 0 ? model.ports[at(mb.end_port)].radius : 0.0);
-    const int n_ring = segments_for(r_branch);
-    mb.segments = n_ring;
-    ps.u = core::any_perpendicular(ps.axis);
-    ps.v = ps.axis.cross(ps.u);
-    core::make_ring(ps, n_ring);
-    if (mb.end_port < 0) continue;
-    Eigen::Vector3d u = ps.u, dir = ps.axis;
-    for (std::size_t i = 0; i + 1 < mb.path.size(); ++i) {
-      const Eigen::Vector3d d = mb.path[i + 1] - mb.path[i];
-      if (d.norm() <= c.zero_length()) continue;
-      const Eigen::Vector3d next = d.normalized();
-      u = orthonormal_to(transport(u, dir, next), next);
-      dir = next;
-    }
-    core::Port& pe = model.ports[at(mb.end_port)];
-    const Eigen::Vector3d forward = -pe.axis;  // the path arrives along -axis
-    u = orthonormal_to(transport(u, dir, forward), pe.axis);
-    pe.u = u;
-    pe.v = pe.axis.cross(u);
-    core::make_ring(pe, n_ring);
+    trace_branch_path(b, mb);
+    const double r_branch = std::max(model.ports[at(mb.start_port)].radius,
+                                     mb.end_port >= 0 ? model.ports[at(mb.end_port)].radius : 0.0);
+    mb.segments = segments_for(r_branch);
+    frame_branch_ports(curves[b].curve, mb);
   }
-  // Ports no branch framed (none expected; kept total for robustness).
+}
+
+/// Ports no branch framed (none expected; kept total for robustness).
+void ModelBuilder::frame_unframed_ports() {
   for (core::Port& p : model.ports)
     if (p.ring.empty()) {
       p.u = core::any_perpendicular(p.axis);
       p.v = p.axis.cross(p.u);
       core::make_ring(p, segments_for(p.radius));
     }
+}
 
+void ModelBuilder::fill_stats() {
   model.stats.joint_nodes = joint_node.size();
   for (std::size_t b = 0; b < topo.size(); ++b) {
     model.stats.merged_branches += placed.internal[b] ? 1 : 0;
     model.stats.absorbed_tips += placed.absorbed[b] ? 1 : 0;
   }
   model.stats.ball_advances = static_cast<std::size_t>(placed.total_advances);
-  return model;
+}
+
+}  // namespace
+
+TreeModel build_tree_model(const Tree& tree, const TreeModelOptions& options) {
+  check_input(tree, options);
+  ModelBuilder m(tree, options);
+  m.number_joints();
+  m.trace_branches();
+  m.add_virtual_trunk_stub();
+  m.assign_orders();
+  m.place_balls();
+  // ---- Output: branches, joints, ports. ----
+  m.number_surviving_branches();
+  m.add_ground_port();
+  m.build_joints();
+  m.number_ring_segments();
+  m.build_branches();
+  m.frame_unframed_ports();
+  m.fill_stats();
+  return std::move(m.model);
 }
 
 }  // namespace arbormesh::skeleton
