@@ -190,86 +190,153 @@ class EdgeNumbering {
   std::vector<std::array<int, 2>> edges_;
 };
 
-}  // namespace
+/// Per boundary edge (numbered by first appearance in the boundary faces): bark faces seen,
+/// base faces seen, the pieces around it (a closed boundary has two faces at an edge, so at
+/// most two pieces), the first bark face giving the surface builder's point of the edge.
+struct BoundaryEdge {
+  int edge = -1;
+  int bark = 0, base = 0;
+  std::array<int, 4> pieces{};
+  int piece_count = 0;
+  int given_face = -1, given_side = 0;
+};
 
-double quadratic_jacobian_ratio(const std::array<Vec, 10>& x) {
-  const double v6 = (x[1] - x[0]).dot((x[2] - x[0]).cross(x[3] - x[0]));
-  if (!(v6 > 0.0)) return v6 < 0.0 ? -1.0 : 0.0;
-  double m = std::numeric_limits<double>::infinity();
-  for (const auto& p : kJacobianPoints) m = std::min(m, jacobian_det(x, p[0], p[1], p[2]));
-  return m / v6;
+/// A bark face at a vertex: its unit normal and its corner angle there.
+struct Corner {
+  Vec normal;
+  double angle;
+};
+
+/// Elements whose Jacobian ratio is below this are folded: their nodes are pulled back.
+constexpr double kMinRatio = 0.05;
+
+/// The state make_second_order's steps share: the edge numbering, the boundary edges with
+/// their bark faces, and each node's displacement from its edge's midpoint with its weight
+/// (1 = fully placed, 0 = straight).
+struct QuadraticBuilder {
+  const core::TetMesh& mesh;
+  const std::vector<PieceInfo>& pieces;
+  const std::vector<std::array<Vec, 3>>& given;
+  const int nv;
+  // The tetrahedra around each vertex: for the edge numbering and the boundary faces' pieces.
+  std::optional<Incidence> tets_at_vertex;
+  const EdgeNumbering numbering;
+  const std::vector<std::array<int, 2>>& edges;
+  const std::size_t ne;
+  QuadraticNodes q;
+  SecondOrderReport rep;
+
+  std::vector<int> face_piece;      // piece of each boundary face
+  std::vector<int> boundary_slot;   // edge -> its row in bedge, -1 inside
+  std::vector<BoundaryEdge> bedge;
+  std::vector<std::vector<Corner>> corners;  // bark faces around each vertex
+  std::vector<int> bark_start, bark_faces;   // the bark faces beside each boundary edge
+  std::vector<Vec> displacement;
+  std::vector<double> weight;
+  std::vector<char> relaxed;      // boundary nodes moved back towards their chord
+  std::vector<char> on_boundary;  // edge on the boundary
+  std::vector<std::size_t> bad;   // folded elements, in element order
+  // The elements around each node (built when any element is folded).
+  Incidence tets_around = Incidence(std::vector<std::array<int, 6>>{}, 0, 0);
+
+  QuadraticBuilder(const core::TetMesh& m, const std::vector<PieceInfo>& p, const std::vector<std::array<Vec, 3>>& g)
+      : mesh(m),
+        pieces(p),
+        given(g),
+        nv(static_cast<int>(m.positions.size())),
+        tets_at_vertex(std::in_place, m.tets, 0, static_cast<std::size_t>(nv)),
+        numbering(m.tets, *tets_at_vertex, static_cast<std::size_t>(nv)),
+        edges(numbering.edges()),
+        ne(edges.size()) {}
+
+  const Vec& end_point(std::size_t e, int k) const {
+    return mesh.positions[static_cast<std::size_t>(edges[e][static_cast<std::size_t>(k)])];
+  }
+  Vec midpoint(std::size_t e) const { return 0.5 * (end_point(e, 0) + end_point(e, 1)); }
+  double edge_length(std::size_t e) const { return (end_point(e, 0) - end_point(e, 1)).norm(); }
+  Vec face_normal(std::size_t f) const;  // not normalized
+  static Vec unit_of(const Vec& fn) { return fn.norm() > 0.0 ? Vec(fn.normalized()) : Vec::Zero(); }
+  Vec unit_normal(std::size_t f) const { return unit_of(face_normal(f)); }
+  bool is_bark(std::size_t f) const { return mesh.boundary_tags[f] != SurfaceTag::base; }
+  Vec normal_at(int a, const Vec& mean) const;
+  std::array<Vec, 10> nodes_of(std::size_t t) const;
+  void apply(std::size_t e) { q.positions[e] = midpoint(e) + weight[e] * displacement[e]; }
+
+  void number_edges();
+  void find_face_pieces();
+  void collect_boundary_edges();
+  void list_bark_faces();
+  void place_boundary_nodes();
+  bool place_on_tube(const BoundaryEdge& be, const Vec& a, const Vec& b, const Vec& m);
+  void find_folded_elements();
+  std::vector<std::size_t> recheck(const std::vector<std::size_t>& changed,
+                                   const std::vector<std::size_t>& previous) const;
+  double penalty(std::size_t e, Vec* gradient) const;
+  void curve_interior_nodes();
+  void relax_folded_elements();
+  void measure(SecondOrderReport* report);
+};
+
+Vec QuadraticBuilder::face_normal(std::size_t f) const {
+  const auto& tri = mesh.boundary[f];
+  const Vec& p0 = mesh.positions[static_cast<std::size_t>(tri[0])];
+  return (mesh.positions[static_cast<std::size_t>(tri[1])] - p0)
+      .cross(mesh.positions[static_cast<std::size_t>(tri[2])] - p0);
 }
 
-QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<PieceInfo>& pieces,
-                                 SecondOrderReport* report, const std::vector<std::array<Vec, 3>>& given) {
-  if (!given.empty() && given.size() != mesh.boundary.size())
-    throw core::MeshingError("second-order elements: " + std::to_string(given.size()) +
-                             " faces of given edge nodes for " + std::to_string(mesh.boundary.size()) + " boundary faces");
-  QuadraticNodes q;
-  const int nv = static_cast<int>(mesh.positions.size());
-  // The tetrahedra around each vertex: for the edge numbering and the boundary faces' pieces.
-  std::optional<Incidence> tets_at_vertex(std::in_place, mesh.tets, 0, static_cast<std::size_t>(nv));
-  const Incidence& tets_at = *tets_at_vertex;
-  const EdgeNumbering numbering(mesh.tets, tets_at, static_cast<std::size_t>(nv));
-  const std::vector<std::array<int, 2>>& edges = numbering.edges();
+/// Normal at vertex a seen from an edge whose faces have mean normal `mean`: the angle-weighted
+/// mean over the faces around a within 45 degrees of it (a crease, such as the rim of a flat
+/// tip, keeps each side flat).
+Vec QuadraticBuilder::normal_at(int a, const Vec& mean) const {
+  Vec n = Vec::Zero();
+  for (const Corner& c : corners[static_cast<std::size_t>(a)])
+    if (c.normal.dot(mean) > 0.7071) n += c.angle * c.normal;
+  return n.norm() > 0.0 ? Vec(n.normalized()) : Vec::Zero();
+}
+
+std::array<Vec, 10> QuadraticBuilder::nodes_of(std::size_t t) const {
+  std::array<Vec, 10> x;
+  for (int k = 0; k < 4; ++k) x[static_cast<std::size_t>(k)] = mesh.positions[static_cast<std::size_t>(mesh.tets[t][static_cast<std::size_t>(k)])];
+  for (int k = 0; k < 6; ++k) x[static_cast<std::size_t>(4 + k)] = q.positions[static_cast<std::size_t>(q.tet_edges[t][static_cast<std::size_t>(k)] - nv)];
+  return x;
+}
+
+/// Every element's six edge nodes, numbered after the vertices, at their edges' midpoints.
+void QuadraticBuilder::number_edges() {
   q.tet_edges.resize(mesh.tets.size());
   for (std::size_t t = 0; t < mesh.tets.size(); ++t)
     for (int e = 0; e < 6; ++e)
       q.tet_edges[t][static_cast<std::size_t>(e)] =
           nv + numbering.id(mesh.tets[t][static_cast<std::size_t>(kTetEdge[e][0])],
                             mesh.tets[t][static_cast<std::size_t>(kTetEdge[e][1])]);
-  const std::size_t ne = edges.size();
-  auto end_point = [&](std::size_t e, int k) -> const Vec& { return mesh.positions[static_cast<std::size_t>(edges[e][static_cast<std::size_t>(k)])]; };
-  auto midpoint = [&](std::size_t e) -> Vec { return 0.5 * (end_point(e, 0) + end_point(e, 1)); };
-  auto edge_length = [&](std::size_t e) { return (end_point(e, 0) - end_point(e, 1)).norm(); };
   q.positions.resize(ne);
   for (std::size_t e = 0; e < ne; ++e) q.positions[e] = midpoint(e);
+}
 
-  // Piece of each boundary face: the tag of the tetrahedron it bounds, found among the
-  // tetrahedra around its first corner.
-  std::vector<int> face_piece(mesh.boundary.size(), -1);
-  {
-    for (std::size_t f = 0; f < mesh.boundary.size(); ++f) {
-      const auto& tri = mesh.boundary[f];
-      for (int i = tets_at.begin(static_cast<std::size_t>(tri[0])); i < tets_at.end(static_cast<std::size_t>(tri[0])); ++i) {
-        const auto& e = mesh.tets[tets_at.at(i)];
-        if (std::find(e.begin(), e.end(), tri[1]) != e.end() && std::find(e.begin(), e.end(), tri[2]) != e.end()) {
-          face_piece[f] = mesh.tet_tags[tets_at.at(i)];
-          break;
-        }
+/// Piece of each boundary face: the tag of the tetrahedron it bounds, found among the
+/// tetrahedra around its first corner. The vertex incidence is not needed after this.
+void QuadraticBuilder::find_face_pieces() {
+  const Incidence& tets_at = *tets_at_vertex;
+  face_piece.assign(mesh.boundary.size(), -1);
+  for (std::size_t f = 0; f < mesh.boundary.size(); ++f) {
+    const auto& tri = mesh.boundary[f];
+    for (int i = tets_at.begin(static_cast<std::size_t>(tri[0])); i < tets_at.end(static_cast<std::size_t>(tri[0])); ++i) {
+      const auto& e = mesh.tets[tets_at.at(i)];
+      if (std::find(e.begin(), e.end(), tri[1]) != e.end() && std::find(e.begin(), e.end(), tri[2]) != e.end()) {
+        face_piece[f] = mesh.tet_tags[tets_at.at(i)];
+        break;
       }
     }
   }
   tets_at_vertex.reset();
+}
 
-  // Per boundary edge (numbered by first appearance in the boundary faces): bark faces seen,
-  // base faces seen, the pieces around it (a closed boundary has two faces at an edge, so at
-  // most two pieces), the first bark face giving the surface builder's point of the edge.
-  struct BoundaryEdge {
-    int edge = -1;
-    int bark = 0, base = 0;
-    std::array<int, 4> pieces{};
-    int piece_count = 0;
-    int given_face = -1, given_side = 0;
-  };
-  std::vector<int> boundary_slot(ne, -1);
-  std::vector<BoundaryEdge> bedge;
-  // Bark faces around each vertex, with their unit normals and corner angles: normals for the
-  // Hermite interpolation are averaged over the faces on the edge's side of a crease only.
-  struct Corner {
-    Vec normal;
-    double angle;
-  };
-  std::vector<std::vector<Corner>> corners(static_cast<std::size_t>(nv));
-  auto face_normal = [&](std::size_t f) -> Vec {  // not normalized
-    const auto& tri = mesh.boundary[f];
-    const Vec& p0 = mesh.positions[static_cast<std::size_t>(tri[0])];
-    return (mesh.positions[static_cast<std::size_t>(tri[1])] - p0)
-        .cross(mesh.positions[static_cast<std::size_t>(tri[2])] - p0);
-  };
-  auto unit_of = [](const Vec& fn) -> Vec { return fn.norm() > 0.0 ? Vec(fn.normalized()) : Vec::Zero(); };
-  auto unit_normal = [&](std::size_t f) { return unit_of(face_normal(f)); };
-  auto is_bark = [&](std::size_t f) { return mesh.boundary_tags[f] != SurfaceTag::base; };
+/// The boundary edges with what surrounds them, and the bark faces around each vertex with
+/// their unit normals and corner angles: normals for the Hermite interpolation are averaged
+/// over the faces on the edge's side of a crease only.
+void QuadraticBuilder::collect_boundary_edges() {
+  boundary_slot.assign(ne, -1);
+  corners.resize(static_cast<std::size_t>(nv));
   q.face_edges.resize(mesh.boundary.size());
   for (std::size_t f = 0; f < mesh.boundary.size(); ++f) {
     const auto& tri = mesh.boundary[f];
@@ -308,38 +375,51 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
       corners[static_cast<std::size_t>(tri[static_cast<std::size_t>(k)])].push_back({unit, std::atan2(u.cross(v).norm(), u.dot(v))});
     }
   }
-  // The bark faces beside each boundary edge, in face order (their unit normals: crease test
-  // and mean normal below).
-  std::vector<int> bark_start(bedge.size() + 1, 0), bark_faces;
+  on_boundary.assign(ne, 0);
+  for (const BoundaryEdge& be : bedge) on_boundary[static_cast<std::size_t>(be.edge)] = 1;
+}
+
+/// The bark faces beside each boundary edge, in face order (their unit normals: crease test
+/// and mean normal below).
+void QuadraticBuilder::list_bark_faces() {
+  bark_start.assign(bedge.size() + 1, 0);
   for (std::size_t k = 0; k < bedge.size(); ++k) bark_start[k + 1] = bark_start[k] + bedge[k].bark;
   bark_faces.resize(static_cast<std::size_t>(bark_start.back()));
-  {
-    std::vector<int> fill(bark_start.begin(), bark_start.end() - 1);
-    for (std::size_t f = 0; f < mesh.boundary.size(); ++f)
-      if (is_bark(f))
-        for (int e = 0; e < 3; ++e) {
-          const int slot =
-              boundary_slot[static_cast<std::size_t>(q.face_edges[f][static_cast<std::size_t>(e)] - nv)];
-          bark_faces[static_cast<std::size_t>(fill[static_cast<std::size_t>(slot)]++)] = static_cast<int>(f);
-        }
+  std::vector<int> fill(bark_start.begin(), bark_start.end() - 1);
+  for (std::size_t f = 0; f < mesh.boundary.size(); ++f)
+    if (is_bark(f))
+      for (int e = 0; e < 3; ++e) {
+        const int slot =
+            boundary_slot[static_cast<std::size_t>(q.face_edges[f][static_cast<std::size_t>(e)] - nv)];
+        bark_faces[static_cast<std::size_t>(fill[static_cast<std::size_t>(slot)]++)] = static_cast<int>(f);
+      }
+}
+
+/// A bark edge of a tube piece whose ends lie on the tube: its node goes radially onto the
+/// tube. Returns whether it did.
+bool QuadraticBuilder::place_on_tube(const BoundaryEdge& be, const Vec& a, const Vec& b, const Vec& m) {
+  for (int k = 0; k < be.piece_count; ++k) {
+    const int pi = be.pieces[static_cast<std::size_t>(k)];
+    const PieceInfo& piece = pieces.at(static_cast<std::size_t>(pi));
+    if (!is_tube(piece) || !on_tube(piece, a) || !on_tube(piece, b)) continue;
+    const LinePoint lp = closest_on_line(piece.centre_line, piece.centre_radius, m);
+    Vec d = m - lp.point;
+    d -= d.dot(lp.direction) * lp.direction;
+    if (d.norm() <= 1e-12 * lp.radius) continue;
+    displacement[static_cast<std::size_t>(be.edge)] = lp.point + lp.radius * d.normalized() - m;
+    ++rep.on_tube;
+    return true;
   }
+  return false;
+}
 
-  // Normal at vertex a seen from an edge whose faces have mean normal ne: the angle-weighted
-  // mean over the faces around a within 45 degrees of ne (a crease, such as the rim of a flat
-  // tip, keeps each side flat).
-  auto normal_at = [&](int a, const Vec& ne) {
-    Vec n = Vec::Zero();
-    for (const Corner& c : corners[static_cast<std::size_t>(a)])
-      if (c.normal.dot(ne) > 0.7071) n += c.angle * c.normal;
-    return n.norm() > 0.0 ? Vec(n.normalized()) : Vec::Zero();
-  };
-
-  SecondOrderReport rep;
+/// Each bark edge's node: on its tube, else the surface builder's point, else (off a crease)
+/// the midpoint of the Hermite curve between its ends; straight on the base and at creases.
+void QuadraticBuilder::place_boundary_nodes() {
   rep.edges = ne;
-  std::vector<Vec> edge_normals;  // the bark faces' unit normals beside the edge at hand
-  // Placed position of each boundary node and its weight (1 = fully placed, 0 = straight).
-  std::vector<Vec> displacement(ne, Vec::Zero());
-  std::vector<double> weight(ne, 0.0);
+  std::vector<Vec> en;  // the bark faces' unit normals beside the edge at hand
+  displacement.assign(ne, Vec::Zero());
+  weight.assign(ne, 0.0);
   for (std::size_t slot = 0; slot < bedge.size(); ++slot) {
     const BoundaryEdge& be = bedge[slot];
     const int e = be.edge;
@@ -350,20 +430,7 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
     const Vec& a = mesh.positions[static_cast<std::size_t>(edges[static_cast<std::size_t>(e)][0])];
     const Vec& b = mesh.positions[static_cast<std::size_t>(edges[static_cast<std::size_t>(e)][1])];
     const Vec m = 0.5 * (a + b);
-    bool placed = false;
-    for (int k = 0; k < be.piece_count; ++k) {
-      const int pi = be.pieces[static_cast<std::size_t>(k)];
-      const PieceInfo& piece = pieces.at(static_cast<std::size_t>(pi));
-      if (!is_tube(piece) || !on_tube(piece, a) || !on_tube(piece, b)) continue;
-      const LinePoint lp = closest_on_line(piece.centre_line, piece.centre_radius, m);
-      Vec d = m - lp.point;
-      d -= d.dot(lp.direction) * lp.direction;
-      if (d.norm() <= 1e-12 * lp.radius) continue;
-      displacement[static_cast<std::size_t>(e)] = lp.point + lp.radius * d.normalized() - m;
-      placed = true;
-      ++rep.on_tube;
-      break;
-    }
+    bool placed = place_on_tube(be, a, b, m);
     if (!placed) {
       if (be.given_face >= 0) {
         displacement[static_cast<std::size_t>(e)] =
@@ -372,7 +439,6 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
         ++rep.given;
       }
     }
-    std::vector<Vec>& en = edge_normals;
     en.clear();
     for (int i = bark_start[slot]; i < bark_start[slot + 1]; ++i)
       en.push_back(unit_normal(static_cast<std::size_t>(bark_faces[static_cast<std::size_t>(i)])));
@@ -382,11 +448,11 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
       continue;
     }
     if (!placed) {
-      Vec ne = Vec::Zero();
-      for (const Vec& n : en) ne += n;
-      if (ne.norm() > 0.0) ne.normalize();
-      const Vec na = normal_at(edges[static_cast<std::size_t>(e)][0], ne);
-      const Vec nb = normal_at(edges[static_cast<std::size_t>(e)][1], ne);
+      Vec mean = Vec::Zero();
+      for (const Vec& n : en) mean += n;
+      if (mean.norm() > 0.0) mean.normalize();
+      const Vec na = normal_at(edges[static_cast<std::size_t>(e)][0], mean);
+      const Vec nb = normal_at(edges[static_cast<std::size_t>(e)][1], mean);
       const Vec chord = b - a;
       Vec ta = chord - chord.dot(na) * na, tb = chord - chord.dot(nb) * nb;
       if (na.norm() > 0.0 && nb.norm() > 0.0 && ta.norm() > 0.0 && tb.norm() > 0.0) {
@@ -399,114 +465,110 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
     }
     weight[static_cast<std::size_t>(e)] = 1.0;
   }
-  auto apply = [&](std::size_t e) { q.positions[e] = midpoint(e) + weight[e] * displacement[e]; };
   for (std::size_t e = 0; e < ne; ++e) apply(e);
+}
 
-  // Element validity: pull boundary nodes back towards the chord where an element would fold.
-  constexpr double kMinRatio = 0.05;
-  auto nodes_of = [&](std::size_t t) {
-    std::array<Vec, 10> x;
-    for (int k = 0; k < 4; ++k) x[static_cast<std::size_t>(k)] = mesh.positions[static_cast<std::size_t>(mesh.tets[t][static_cast<std::size_t>(k)])];
-    for (int k = 0; k < 6; ++k) x[static_cast<std::size_t>(4 + k)] = q.positions[static_cast<std::size_t>(q.tet_edges[t][static_cast<std::size_t>(k)] - nv)];
-    return x;
-  };
-  std::vector<char> relaxed(ne, 0);
-  // Every element's Jacobian ratio, on all threads (each element on its own; the list of the
-  // folded ones is gathered in element order).
+/// Every element's Jacobian ratio, on all threads (each element on its own; the list of the
+/// folded ones is gathered in element order), and the elements around each node when any is
+/// folded: a node's move changes only those, so only those are checked again.
+void QuadraticBuilder::find_folded_elements() {
+  relaxed.assign(ne, 0);
   std::vector<char> folded(mesh.tets.size(), 0);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.tets.size(), 4096),
                     [&](const tbb::blocked_range<std::size_t>& r) {
                       for (std::size_t t = r.begin(); t != r.end(); ++t)
                         folded[t] = quadratic_jacobian_ratio(nodes_of(t)) < kMinRatio ? 1 : 0;
                     });
-  std::vector<std::size_t> bad;
   for (std::size_t t = 0; t < mesh.tets.size(); ++t)
     if (folded[t]) bad.push_back(t);
   folded = {};
+  if (!bad.empty()) tets_around = Incidence(q.tet_edges, nv, ne);
+}
 
-  // The elements around each node (built when any element is folded): a node's move changes
-  // only those, so only those are checked again.
-  const Incidence tets_around = bad.empty() ? Incidence(std::vector<std::array<int, 6>>{}, 0, 0) : Incidence(q.tet_edges, nv, ne);
-  std::vector<char> on_boundary(ne, 0);
-  for (const BoundaryEdge& be : bedge) on_boundary[static_cast<std::size_t>(be.edge)] = 1;
-  // The folded elements among `bad` and those around the nodes in `changed`.
-  auto recheck = [&](const std::vector<std::size_t>& changed, const std::vector<std::size_t>& previous) {
-    std::vector<std::size_t> candidates = previous;
-    for (const std::size_t e : changed)
-      for (int i = tets_around.begin(e); i < tets_around.end(e); ++i) candidates.push_back(tets_around.at(i));
-    std::sort(candidates.begin(), candidates.end());
-    candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
-    std::vector<std::size_t> still;
-    for (const std::size_t t : candidates)
-      if (quadratic_jacobian_ratio(nodes_of(t)) < kMinRatio) still.push_back(t);
-    return still;
-  };
+/// The folded elements among `previous` and those around the nodes in `changed`.
+std::vector<std::size_t> QuadraticBuilder::recheck(const std::vector<std::size_t>& changed,
+                                                   const std::vector<std::size_t>& previous) const {
+  std::vector<std::size_t> candidates = previous;
+  for (const std::size_t e : changed)
+    for (int i = tets_around.begin(e); i < tets_around.end(e); ++i) candidates.push_back(tets_around.at(i));
+  std::sort(candidates.begin(), candidates.end());
+  candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
+  std::vector<std::size_t> still;
+  for (const std::size_t t : candidates)
+    if (quadratic_jacobian_ratio(nodes_of(t)) < kMinRatio) still.push_back(t);
+  return still;
+}
 
-  // Curving the inside first: the mid-edge nodes of a folded element's interior edges follow
-  // its curved boundary (descent on a penalty of the Jacobians around each node), so that the
-  // boundary nodes can stay on the true surface.
-  if (!bad.empty()) {
-    // Around node e: the penalty sum over the elements' evaluation points of
-    // (kCurvedRatio - ratio)^2 where the ratio is below kCurvedRatio, and its gradient with
-    // respect to the node (a smooth stand-in for the worst ratio: ties do not stall it).
-    constexpr double kCurvedRatio = 0.2;
-    auto penalty = [&](std::size_t e, Vec* gradient) {
-      double sum = 0.0;
-      if (gradient) gradient->setZero();
-      for (int i = tets_around.begin(e); i < tets_around.end(e); ++i) {
-        const std::size_t t = tets_around.at(i);
-        const std::array<Vec, 10> x = nodes_of(t);
-        const double v6 = (x[1] - x[0]).dot((x[2] - x[0]).cross(x[3] - x[0]));
-        int local = 0;
-        while (q.tet_edges[t][static_cast<std::size_t>(local)] - nv != static_cast<int>(e)) ++local;
-        for (const auto& p : kJacobianPoints) {
-          const double deficit = kCurvedRatio - jacobian_det(x, p[0], p[1], p[2]) / v6;
-          if (deficit <= 0.0) continue;
-          sum += deficit * deficit;
-          if (gradient) *gradient -= (2.0 * deficit / v6) * jacobian_gradient(x, p, local);
-        }
-      }
-      return sum;
-    };
-    constexpr int kCurveRounds = 2, kCurveSteps = 8;
-    std::vector<char> moved(ne, 0);
-    for (int round = 0; round < kCurveRounds && !bad.empty(); ++round) {
-      std::vector<std::size_t> changed;
-      for (const std::size_t t : bad)
-        for (int k = 0; k < 6; ++k) {
-          const auto e = static_cast<std::size_t>(q.tet_edges[t][static_cast<std::size_t>(k)] - nv);
-          if (on_boundary[e]) continue;
-          const double len = edge_length(e);
-          for (int step = 0; step < kCurveSteps; ++step) {
-            Vec g;
-            const double before = penalty(e, &g);
-            if (!(before > 0.0) || !(g.norm() > 0.0)) break;
-            const Vec from = q.positions[e];
-            bool better = false;
-            for (double h = 0.25; h > 0.01 && !better; h *= 0.5) {
-              q.positions[e] = from - h * len * g.normalized();
-              better = penalty(e, nullptr) < before;
-            }
-            if (!better) {
-              q.positions[e] = from;
-              break;
-            }
-            if (!moved[e]) changed.push_back(e);
-            moved[e] = 1;
-          }
-        }
-      bad = recheck(changed, bad);
+/// Around node e: the penalty sum over the elements' evaluation points of
+/// (kCurvedRatio - ratio)^2 where the ratio is below kCurvedRatio, and its gradient with
+/// respect to the node (a smooth stand-in for the worst ratio: ties do not stall it).
+double QuadraticBuilder::penalty(std::size_t e, Vec* gradient) const {
+  constexpr double kCurvedRatio = 0.2;
+  double sum = 0.0;
+  if (gradient) gradient->setZero();
+  for (int i = tets_around.begin(e); i < tets_around.end(e); ++i) {
+    const std::size_t t = tets_around.at(i);
+    const std::array<Vec, 10> x = nodes_of(t);
+    const double v6 = (x[1] - x[0]).dot((x[2] - x[0]).cross(x[3] - x[0]));
+    int local = 0;
+    while (q.tet_edges[t][static_cast<std::size_t>(local)] - nv != static_cast<int>(e)) ++local;
+    for (const auto& p : kJacobianPoints) {
+      const double deficit = kCurvedRatio - jacobian_det(x, p[0], p[1], p[2]) / v6;
+      if (deficit <= 0.0) continue;
+      sum += deficit * deficit;
+      if (gradient) *gradient -= (2.0 * deficit / v6) * jacobian_gradient(x, p, local);
     }
-    // A moved inside node goes back with the boundary nodes when those are relaxed below.
-    for (std::size_t e = 0; e < ne; ++e)
-      if (moved[e]) {
-        displacement[e] = q.positions[e] - midpoint(e);
-        weight[e] = 1.0;
-        ++rep.interior_curved;
-      }
   }
-  // Rounds: first only the node whose displacement lowers the worst Jacobian most is halved,
-  // then every node of a folded element, and at last its nodes go straight.
+  return sum;
+}
+
+/// Curving the inside first: the mid-edge nodes of a folded element's interior edges follow
+/// its curved boundary (descent on a penalty of the Jacobians around each node), so that the
+/// boundary nodes can stay on the true surface.
+void QuadraticBuilder::curve_interior_nodes() {
+  if (bad.empty()) return;
+  constexpr int kCurveRounds = 2, kCurveSteps = 8;
+  std::vector<char> moved(ne, 0);
+  for (int round = 0; round < kCurveRounds && !bad.empty(); ++round) {
+    std::vector<std::size_t> changed;
+    for (const std::size_t t : bad)
+      for (int k = 0; k < 6; ++k) {
+        const auto e = static_cast<std::size_t>(q.tet_edges[t][static_cast<std::size_t>(k)] - nv);
+        if (on_boundary[e]) continue;
+        const double len = edge_length(e);
+        for (int step = 0; step < kCurveSteps; ++step) {
+          Vec g;
+          const double before = penalty(e, &g);
+          if (!(before > 0.0) || !(g.norm() > 0.0)) break;
+          const Vec from = q.positions[e];
+          bool better = false;
+          for (double h = 0.25; h > 0.01 && !better; h *= 0.5) {
+            q.positions[e] = from - h * len * g.normalized();
+            better = penalty(e, nullptr) < before;
+          }
+          if (!better) {
+            q.positions[e] = from;
+            break;
+          }
+          if (!moved[e]) changed.push_back(e);
+          moved[e] = 1;
+        }
+      }
+    bad = recheck(changed, bad);
+  }
+  // A moved inside node goes back with the boundary nodes when those are relaxed below.
+  for (std::size_t e = 0; e < ne; ++e)
+    if (moved[e]) {
+      displacement[e] = q.positions[e] - midpoint(e);
+      weight[e] = 1.0;
+      ++rep.interior_curved;
+    }
+}
+
+/// Element validity: pull nodes back towards the chord where an element would fold. Rounds:
+/// first only the node whose displacement lowers the worst Jacobian most is halved, then every
+/// node of a folded element, and at last its nodes go straight.
+void QuadraticBuilder::relax_folded_elements() {
   constexpr int kSelectiveRounds = 24, kHalvingRounds = 10, kRelaxRounds = kSelectiveRounds + kHalvingRounds + 2;
   std::vector<std::size_t> changed;
   auto relax = [&](std::size_t e, double factor) {
@@ -541,6 +603,11 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
     bad = recheck(changed, bad);
     changed.clear();
   }
+}
+
+/// The worst Jacobian ratio left (an error when an element folds even with straight edges)
+/// and how far relaxed nodes moved back.
+void QuadraticBuilder::measure(SecondOrderReport* report) {
   double min_ratio = tbb::parallel_reduce(
       tbb::blocked_range<std::size_t>(0, mesh.tets.size(), 4096), std::numeric_limits<double>::infinity(),
       [&](const tbb::blocked_range<std::size_t>& r, double lowest) {
@@ -561,7 +628,34 @@ QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<Pi
     }
   rep.min_jacobian_ratio = min_ratio;
   if (report) *report = rep;
-  return q;
+}
+
+}  // namespace
+
+QuadraticNodes make_second_order(const core::TetMesh& mesh, const std::vector<PieceInfo>& pieces,
+                                 SecondOrderReport* report, const std::vector<std::array<Vec, 3>>& given) {
+  if (!given.empty() && given.size() != mesh.boundary.size())
+    throw core::MeshingError("second-order elements: " + std::to_string(given.size()) +
+                             " faces of given edge nodes for " + std::to_string(mesh.boundary.size()) + " boundary faces");
+  QuadraticBuilder b(mesh, pieces, given);
+  b.number_edges();
+  b.find_face_pieces();
+  b.collect_boundary_edges();
+  b.list_bark_faces();
+  b.place_boundary_nodes();
+  b.find_folded_elements();
+  b.curve_interior_nodes();
+  b.relax_folded_elements();
+  b.measure(report);
+  return std::move(b.q);
+}
+
+double quadratic_jacobian_ratio(const std::array<Vec, 10>& x) {
+  const double v6 = (x[1] - x[0]).dot((x[2] - x[0]).cross(x[3] - x[0]));
+  if (!(v6 > 0.0)) return v6 < 0.0 ? -1.0 : 0.0;
+  double m = std::numeric_limits<double>::infinity();
+  for (const auto& p : kJacobianPoints) m = std::min(m, jacobian_det(x, p[0], p[1], p[2]));
+  return m / v6;
 }
 
 }  // namespace arbormesh::volume
