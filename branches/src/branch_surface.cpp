@@ -8,6 +8,7 @@
 #include "arbormesh/core/error.h"
 #include "arbormesh/core/math.h"
 #include "arbormesh/core/piece.h"
+#include "arbormesh/core/polyline.h"
 #include "arbormesh/core/port_disk.h"
 
 namespace arbormesh::branches {
@@ -80,8 +81,7 @@ CentreLine make_centre_line(const skeleton::ModelBranch& b, const Vec& start_axi
     c.p.push_back(c.p[0] + 1e-9 * c.r[0] * start_axis);
     c.r.push_back(c.r[0]);
   }
-  c.s.assign(c.p.size(), 0.0);
-  for (std::size_t i = 1; i < c.p.size(); ++i) c.s[i] = c.s[i - 1] + (c.p[i] - c.p[i - 1]).norm();
+  c.s = core::arc_lengths(c.p);
   const std::size_t n = c.p.size();
   c.tangent.resize(n);
   for (std::size_t i = 0; i < n; ++i) {

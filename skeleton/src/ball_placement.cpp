@@ -6,6 +6,7 @@
 
 #include "arbormesh/core/math.h"
 #include "arbormesh/core/error.h"
+#include "arbormesh/core/polyline.h"
 
 namespace arbormesh::skeleton::detail {
 
@@ -16,12 +17,10 @@ BranchCurve::BranchCurve(std::vector<Eigen::Vector3d> points, std::vector<double
                          const Eigen::Vector3d& extension)
     : points_(std::move(points)), radii_(std::move(radii)) {
   AM_ASSERT(!points_.empty() && points_.size() == radii_.size(), "a branch curve needs points with radii");
-  arc_.assign(points_.size(), 0.0);
+  arc_ = core::arc_lengths(points_);
   double scale = 0.0;
-  for (std::size_t i = 0; i < points_.size(); ++i) {
-    if (i > 0) arc_[i] = arc_[i - 1] + (points_[i] - points_[i - 1]).norm();
+  for (std::size_t i = 0; i < points_.size(); ++i)
     scale = std::max({scale, points_[i].cwiseAbs().maxCoeff(), radii_[i]});
-  }
   // Below ~1e-12 of the coordinates' magnitude a segment's direction is rounding noise.
   zero_length_ = 1e-12 * std::max(scale, arc_.back());
   snap_tolerance_ =

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "arbormesh/core/error.h"
+#include "arbormesh/core/format_number.h"
 #include "arbormesh/core/units.h"
 #include "arbormesh/skeleton/formats.h"
 #include "arbormesh/skeleton/tree_builder.h"
@@ -838,7 +839,7 @@ class GeometryBuilder {
     const DressingUnits units = read_dressing(path_);
     size_factor_ = units.length_unit / units.diameter_unit;
     if (!units.file.empty() && size_factor_ != 1.0)
-      warn("diameters converted by LengthUnit/DiameterUnit = " + number(size_factor_) + " from " +
+      warn("diameters converted by LengthUnit/DiameterUnit = " + core::format_number(size_factor_) + " from " +
            units.file);
     select_nodes();
     read_sizes();
@@ -873,11 +874,6 @@ class GeometryBuilder {
  private:
   [[noreturn]] void fail(long line, const std::string& what) const { throw InputError(path_, line, what); }
   void warn(const std::string& what) { m_.warn(path_ + ": " + what); }
-  static std::string number(double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%g", v);
-    return buf;
-  }
   const Entity& ent(int e) const { return m_.entities[static_cast<std::size_t>(e)]; }
 
   /// A geometry value: empty stays NaN; anything else must be a finite number.
@@ -1448,7 +1444,8 @@ class GeometryBuilder {
       const double size = (hi - lo).norm();
       if (size > 0 && rmax > 0.5 * size)
         tree.warnings.push_back(path_ + ": tree " + in_quotes(tree.name) + ": largest radius " +
-                                number(rmax) + " is more than half the tree's size " + number(size) +
+                                core::format_number(rmax) + " is more than half the tree's size " +
+                                core::format_number(size) +
                                 ": are diameters in another unit than coordinates? (see --radius-unit)");
     }
     return trees;

@@ -15,16 +15,12 @@
 #include <vector>
 
 #include "arbormesh/core/error.h"
+#include "arbormesh/core/format_number.h"
 #include "arbormesh/skeleton/formats.h"
 
 namespace arbormesh::skeleton {
 namespace {
 
-std::string number(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
 
 /// Child of every node that continues its axis (-1 for a tip), and the nesting depth its
 /// subtree needs; computed leaves-first without recursion.
@@ -114,8 +110,8 @@ void write_mtg(std::ostream& out, const Tree& tree) {
     line += item.mark;
     line += "N" + std::to_string(item.node + 1);
     line.append(static_cast<std::size_t>(value_column - item.depth), '\t');
-    line += number(node.position.x()) + '\t' + number(node.position.y()) + '\t' + number(node.position.z()) +
-            '\t' + number(node.radius) + '\n';
+    line += core::format_exact(node.position.x()) + '\t' + core::format_exact(node.position.y()) + '\t' +
+            core::format_exact(node.position.z()) + '\t' + core::format_exact(node.radius) + '\n';
     out << line;
     // Pushed in reverse: branches (in child order) come out first, then the continuation.
     const int next = layout.continuation[static_cast<std::size_t>(item.node)];

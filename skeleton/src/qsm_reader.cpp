@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "arbormesh/core/error.h"
+#include "arbormesh/core/format_number.h"
 #include "arbormesh/skeleton/formats.h"
 #include "arbormesh/skeleton/tree_builder.h"
 #include "qsm_cylinders.h"
@@ -33,11 +34,6 @@ namespace {
 using detail::parse_integral;
 using detail::QsmCylinder;
 
-std::string number_text(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
 
 
 long long require_integral(std::string_view s, const std::string& path, long line, const std::string& what) {
@@ -463,7 +459,7 @@ std::vector<Tree> read_qsm_csv(const std::string& text, const std::string& path,
       c.length = require_finite(field(length), path, line_no, name(length));
       if (c.length < 0)
         throw InputError(path, line_no,
-                         name(length) + ": length must not be negative, found " + number_text(c.length));
+                         name(length) + ": length must not be negative, found " + core::format_number(c.length));
       const Eigen::Vector3d axis{require_finite(field(ax), path, line_no, name(ax)),
                                  require_finite(field(ay), path, line_no, name(ay)),
                                  require_finite(field(az), path, line_no, name(az))};

@@ -10,9 +10,9 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
 #include "arbormesh/core/error.h"
+#include "arbormesh/core/format_number.h"
 #include "arbormesh/core/log.h"
 #include "tree_edit.h"
 
@@ -98,12 +98,6 @@ struct Graph {
   }
 };
 
-std::string fmt(const char* f, double a) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, a);
-  return buf;
-}
-
 void validate(const RegularizeOptions& o) {
   auto bad = [](const std::string& what) { throw core::InputError("regularization: " + what); };
   if (!(o.min_radius >= 0.0) || !std::isfinite(o.min_radius)) bad("min_radius must be >= 0");
@@ -148,7 +142,7 @@ void prune_thin_twigs(Graph& g, const RegularizeOptions& o, RegularizeReport& re
   }
   if (rep.pruned_twigs > 0)
     rep.lines.push_back("pruned " + std::to_string(rep.pruned_twigs) + " branches thinner than --min-radius " +
-                        fmt("%g", o.min_radius) + " (" + std::to_string(rep.pruned_twig_nodes) + " nodes)");
+                        core::format_number(o.min_radius) + " (" + std::to_string(rep.pruned_twig_nodes) + " nodes)");
 }
 
 /// 2. Nodes closer to their parent than merge_fraction x the larger radius.
@@ -169,7 +163,7 @@ void merge_close_nodes(Graph& g, const RegularizeOptions& o, RegularizeReport& r
   }
   if (rep.merged_nodes > 0)
     rep.lines.push_back("merged " + std::to_string(rep.merged_nodes) + " nodes closer to their parent than " +
-                        fmt("%g", o.merge_fraction) + " x their radius");
+                        core::format_number(o.merge_fraction) + " x their radius");
 }
 
 /// 3. Branches leaving a joint backwards (before smoothing: a pruned child can leave a bend).
@@ -187,7 +181,7 @@ void prune_backward_branches(Graph& g, const RegularizeOptions& o, RegularizeRep
   }
   if (rep.pruned_joint_branches > 0)
     rep.lines.push_back("pruned " + std::to_string(rep.pruned_joint_branches) +
-                        " branches leaving their joint at more than " + fmt("%g", o.max_joint_angle_deg) +
+                        " branches leaving their joint at more than " + core::format_number(o.max_joint_angle_deg) +
                         " degrees to the parent (" + std::to_string(rep.pruned_joint_nodes) + " nodes)");
 }
 
@@ -209,7 +203,7 @@ void smooth_bends(Graph& g, const RegularizeOptions& o, RegularizeReport& rep) {
   }
   if (rep.smoothed_bends > 0)
     rep.lines.push_back("removed " + std::to_string(rep.smoothed_bends) + " nodes where a branch turned by more than " +
-                        fmt("%g", o.max_bend_deg) + " degrees");
+                        core::format_number(o.max_bend_deg) + " degrees");
 }
 
 /// 5. One radius per branch (paper §6.2), unless tapered radii are asked for.
@@ -229,7 +223,7 @@ void average_branch_radii(Graph& g, const RegularizeOptions& o, RegularizeReport
   }
   if (rep.averaged_branches > 0)
     rep.lines.push_back("averaged the radii of " + std::to_string(rep.averaged_branches) +
-                        " branches (largest change " + fmt("%.1f", 100.0 * rep.max_average_change) + "%)");
+                        " branches (largest change " + core::format_number(100.0 * rep.max_average_change, "%.1f") + "%)");
 }
 
 /// 6. Da Vinci: children's summed cross-section at most (1 + tolerance) x the parent's, and no
@@ -264,7 +258,7 @@ void apply_da_vinci_rule(Graph& g, const RegularizeOptions& o, RegularizeReport&
   }
   if (rep.da_vinci_joints > 0)
     rep.lines.push_back("da Vinci's rule: scaled the children at " + std::to_string(rep.da_vinci_joints) +
-                        " joints (smallest factor " + fmt("%.3g", rep.da_vinci_min_factor) + ")");
+                        " joints (smallest factor " + core::format_number(rep.da_vinci_min_factor, "%.3g") + ")");
 }
 
 /// A regularization that removes more than a quarter of the tree says so, naming the option
@@ -279,14 +273,14 @@ void warn_when_much_removed(const Tree& tree, const Graph& g, const RegularizeOp
   auto add = [&](std::size_t count, const std::string& option) {
     if (count > 0) why.push_back(std::to_string(count) + " by " + option);
   };
-  add(rep.pruned_twig_nodes, "--min-radius " + fmt("%g", o.min_radius));
-  add(rep.merged_nodes, "--merge-fraction " + fmt("%g", o.merge_fraction));
-  add(rep.pruned_joint_nodes, "--max-joint-angle " + fmt("%g", o.max_joint_angle_deg));
-  add(rep.smoothed_bends, "--max-bend " + fmt("%g", o.max_bend_deg));
+  add(rep.pruned_twig_nodes, "--min-radius " + core::format_number(o.min_radius));
+  add(rep.merged_nodes, "--merge-fraction " + core::format_number(o.merge_fraction));
+  add(rep.pruned_joint_nodes, "--max-joint-angle " + core::format_number(o.max_joint_angle_deg));
+  add(rep.smoothed_bends, "--max-bend " + core::format_number(o.max_bend_deg));
   std::string list;
   for (std::size_t k = 0; k < why.size(); ++k) list += (k == 0 ? "" : ", ") + why[k];
   const std::string line = "regularization removed " + std::to_string(removed) + " of " + std::to_string(n) +
-                           " nodes (" + fmt("%.0f", 100.0 * static_cast<double>(removed) / static_cast<double>(n)) +
+                           " nodes (" + core::format_number(100.0 * static_cast<double>(removed) / static_cast<double>(n), "%.0f") +
                            "%, more than a quarter): " + list +
                            "; loosen those options, or give --no-regularize, to keep more";
   rep.lines.push_back("warning: " + line);

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "arbormesh/core/error.h"
+#include "arbormesh/core/format_number.h"
 #include "arbormesh/core/units.h"
 #include "arbormesh/skeleton/formats.h"
 #include "arbormesh/skeleton/tree_builder.h"
@@ -40,11 +41,6 @@ long long require_integral(std::string_view s, const std::string& path, long lin
 }
 
 
-std::string format_double(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
 
 // Replaces line breaks and other control characters so a name cannot end the comment line.
 std::string one_line(const std::string& s) {
@@ -153,10 +149,10 @@ void write_swc(std::ostream& out, const Tree& tree) {
     line += std::to_string(type);
     for (int k = 0; k < 3; ++k) {
       line += ' ';
-      line += format_double(n.position[k]);
+      line += core::format_exact(n.position[k]);
     }
     line += ' ';
-    line += format_double(n.radius);
+    line += core::format_exact(n.radius);
     line += ' ';
     line += std::to_string(parent);
     line += '\n';

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "arbormesh/core/error.h"
+#include "arbormesh/core/format_number.h"
 #include "arbormesh/core/units.h"
 #include "arbormesh/skeleton/formats.h"
 #include "arbormesh/skeleton/tree_builder.h"
@@ -127,11 +128,6 @@ Header parse_header(std::string_view line, const std::string& path, long line_no
   return h;
 }
 
-std::string format_double(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
 
 }  // namespace
 
@@ -316,8 +312,8 @@ void write_treetools(std::ostream& out, const std::vector<Tree>& trees) {
     for (std::size_t k = 0; k < order.size(); ++k) {
       const Node& n = t.nodes[static_cast<std::size_t>(order[k])];
       if (k) line += ", ";
-      line += format_double(n.position.x()) + ',' + format_double(n.position.y()) + ',' +
-              format_double(n.position.z()) + ',' + format_double(n.radius) + ',' +
+      line += core::format_exact(n.position.x()) + ',' + core::format_exact(n.position.y()) + ',' +
+              core::format_exact(n.position.z()) + ',' + core::format_exact(n.radius) + ',' +
               std::to_string(n.parent < 0 ? -1 : seg[static_cast<std::size_t>(n.parent)]);
       for (std::size_t c = 0; c < names.size(); ++c)
         line += ',' + std::string(detail::trim(n.attributes[static_cast<std::size_t>(index[c][ti])]));
