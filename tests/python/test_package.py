@@ -10,6 +10,7 @@ faces on tetrahedra); errors raise the package's exceptions with the file and li
 write leaves nothing behind. Judged by its exit code: 1 when a check failed or none ran.
 """
 import filecmp
+import json
 import os
 import shutil
 import subprocess
@@ -70,9 +71,18 @@ def main():
 
     result = arbormesh.mesh(tree, **typed(options))
     result.write(*[os.path.join(py, "t" + e) for e in formats])
-    for name in ["t" + e for e in formats] + ["t.parts.json"]:
+    for name in ["t" + e for e in formats]:
         a, b = os.path.join(cli, name), os.path.join(py, name)
         check(os.path.exists(b) and filecmp.cmp(a, b, shallow=False), name + ": the package writes the CLI's bytes")
+    # The sidecar: the same document, but for the provenance the command line records (its
+    # version and the effective configuration of its options, which a library call has not got).
+    cli_side = json.load(open(os.path.join(cli, "t.parts.json")))
+    py_side = json.load(open(os.path.join(py, "t.parts.json")))
+    check("arbormesh_version" in cli_side and "configuration" in cli_side,
+          "the CLI's sidecar records its version and configuration")
+    for key in ("arbormesh_version", "configuration"):
+        cli_side.pop(key, None)
+    check(cli_side == py_side, "t.parts.json: the package writes the CLI's sidecar (but for the CLI's provenance)")
     check(sorted(os.listdir(py)) == sorted(["t" + e for e in formats] + ["t.parts.json"]), "no temporaries left")
 
     # The arrays.
