@@ -45,7 +45,7 @@ endif()
 # (find_package(arbormesh), target arbormesh::pipeline).
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-set(arbormesh_libraries core skeleton joints branches volume pipeline)
+set(arbormesh_libraries core skeleton joints branches quadpatch volume pipeline)
 foreach(m IN LISTS arbormesh_libraries)
   set_target_properties(arbormesh_${m} PROPERTIES EXPORT_NAME ${m})
   install(TARGETS arbormesh_${m} EXPORT arbormeshTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

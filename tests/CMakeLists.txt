@@ -44,6 +44,10 @@ arbormesh_add_test_executable(arbormesh_core_tests
   SOURCES core/error_test.cpp core/largest_first_test.cpp core/port_disk_test.cpp core/units_test.cpp
   LIBS arbormesh::core)
 
+arbormesh_add_test_executable(arbormesh_quadpatch_tests
+  SOURCES quadpatch/quad_mesh_test.cpp
+  LIBS arbormesh::quadpatch)
+
 arbormesh_add_test_executable(arbormesh_skeleton_tests
   SOURCES
     skeleton/text_file_test.cpp
