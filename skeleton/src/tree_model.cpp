@@ -51,6 +51,8 @@ void validate_options(const TreeModelOptions& o) {
     throw InputError("ball_step must be in (0, 100], got " + std::to_string(o.ball_step));
   if (!(o.min_tube_length >= 0.0) || o.min_tube_length > 100.0)
     throw InputError("min_tube_length must be in [0, 100], got " + std::to_string(o.min_tube_length));
+  if (o.segment_multiple < 1 || o.segment_multiple > 8)
+    throw InputError("segment_multiple must be in [1, 8], got " + std::to_string(o.segment_multiple));
   if (o.min_segments < 6 || o.min_segments > o.segments_per_circumference)
     throw InputError("min_segments must be in [6, segments_per_circumference = " +
                      std::to_string(o.segments_per_circumference) + "], got " + std::to_string(o.min_segments));
@@ -394,8 +396,10 @@ void ModelBuilder::number_ring_segments() {
 
 int ModelBuilder::segments_for(double r) const {
   const double n = edge > 0.0 ? std::ceil(2.0 * kPi * r / edge - 1e-9) : options.segments_per_circumference;
-  return static_cast<int>(std::clamp(n, static_cast<double>(options.min_segments),
-                                     static_cast<double>(options.segments_per_circumference)));
+  const int clamped = static_cast<int>(std::clamp(n, static_cast<double>(options.min_segments),
+                                                  static_cast<double>(options.segments_per_circumference)));
+  const int m = options.segment_multiple;
+  return (clamped + m - 1) / m * m;
 }
 
 /// The path between a branch's two ports: skeleton nodes strictly between the two ends (port

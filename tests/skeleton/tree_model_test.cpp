@@ -127,12 +127,13 @@ void expect_valid_model(const skeleton::Tree& tree, const TreeModel& model, cons
   for (const core::Port& p : model.ports) r_max = std::max(r_max, p.radius);
   for (const auto& b : model.branches) {
     EXPECT_GE(b.segments, options.min_segments);
-    EXPECT_LE(b.segments, options.segments_per_circumference);
+    EXPECT_LE(b.segments, options.segments_per_circumference + options.segment_multiple - 1);
+    EXPECT_EQ(b.segments % options.segment_multiple, 0) << "branch " << b.id;
     const double rb = std::max(model.ports[static_cast<std::size_t>(b.start_port)].radius,
                                b.end_port >= 0 ? model.ports[static_cast<std::size_t>(b.end_port)].radius : 0.0);
     const double ideal = options.segments_per_circumference * rb / r_max;
     EXPECT_LE(std::abs(std::clamp(ideal, double(options.min_segments), double(options.segments_per_circumference)) -
-                       b.segments), 1.0 + 1e-6)
+                       b.segments), options.segment_multiple + 1e-6)
         << "branch " << b.id;
     EXPECT_EQ(model.ports[static_cast<std::size_t>(b.start_port)].ring.size(), static_cast<std::size_t>(b.segments));
     if (b.end_port >= 0) {
@@ -432,6 +433,34 @@ TEST(TreeModel, YJoint) {
   EXPECT_EQ(m.branches[2].order, 1);
   EXPECT_EQ(m.branches[0].path.front(), Vector3d(0, 0, 0));
   EXPECT_EQ(m.branches[0].nodes, (std::vector<int>{0, 1}));
+}
+
+// Ring counts for the all-quad surface: a multiple of segment_multiple on every port (a disk
+// closed by quads needs an even boundary), each the smallest such count at or above the graded one.
+TEST(TreeModel, RingCountsRoundUpToTheSegmentMultiple) {
+  Sketch s;
+  const int j = trunk(s);
+  s.chain(j, Vector3d(0, 0, 2) + 2.0 * dir(0, 45), 2, 0.07);
+  s.chain(j, Vector3d(0, 0, 2) + 2.0 * dir(180, 45), 2, 0.13);
+  TreeModelOptions o;
+  o.segments_per_circumference = 25;
+  o.min_segments = 7;
+  const TreeModel graded = build_checked(s.tree, o);
+  bool some_odd = false;
+  for (const auto& b : graded.branches) some_odd |= b.segments % 2 == 1;
+  EXPECT_TRUE(some_odd) << "the test needs an odd graded count";
+  for (int multiple : {2, 4}) {
+    o.segment_multiple = multiple;
+    const TreeModel rounded = build_checked(s.tree, o);
+    ASSERT_EQ(rounded.branches.size(), graded.branches.size());
+    for (std::size_t i = 0; i < graded.branches.size(); ++i) {
+      const int n = graded.branches[i].segments;
+      EXPECT_EQ(rounded.branches[i].segments, (n + multiple - 1) / multiple * multiple) << "branch " << i;
+    }
+    for (const core::Port& p : rounded.ports) EXPECT_EQ(p.ring.size() % static_cast<std::size_t>(multiple), 0u);
+  }
+  o.segment_multiple = 9;
+  EXPECT_THROW(skeleton::build_tree_model(s.tree, o), core::InputError);
 }
 
 /// A child that turns sharply a little past its joint (QSM and measured skeletons zig-zag):

@@ -87,6 +87,11 @@ struct TreeModelOptions {
   /// Fewest points on a port ring (thin twigs), in [6, segments_per_circumference]. Setting it
   /// equal to segments_per_circumference gives every port the same N.
   int min_segments = 8;
+  /// Every ring count rounded up to a multiple of this (after the clamp, so a count may pass
+  /// segments_per_circumference by less than the multiple). 1 leaves the counts as they are;
+  /// the all-quad surface (quadpatch) needs even counts (a disk closed by quads has an even
+  /// boundary). [1, 8].
+  int segment_multiple = 1;
   /// Ball advance step as a multiple of the ball radius (paper: k_i += r_i, so 1). (0, 100].
   double ball_step = 1.0;
   /// Shortest tube between two ports, and from a port to a tip, as a multiple of the larger
