@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 packages=(
   build-essential cmake ninja-build pkg-config
   libcgal-dev libgmp-dev libmpfr-dev libtet1.5-dev libopenmesh-dev libgmsh-dev
-  libeigen3-dev libboost-graph-dev libtbb-dev libcli11-dev nlohmann-json3-dev libtomlplusplus-dev libgtest-dev libmatio-dev zlib1g-dev
+  libeigen3-dev libboost-graph-dev libnanoflann-dev libtbb-dev libcli11-dev nlohmann-json3-dev libtomlplusplus-dev libgtest-dev libmatio-dev zlib1g-dev
   python3 python3-dev python3-numpy python3-pybind11 python3-meshio python3-gmsh calculix-ccx time snakemake
   chromium  # the HTML report's test opens it headless (tests/report/report_test.py)
 )

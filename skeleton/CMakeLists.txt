@@ -13,6 +13,7 @@ add_library(arbormesh_skeleton
   src/tree_builder.cpp
   src/tree_edit.cpp
   src/collisions.cpp
+  src/cloud_skeleton.cpp
   src/tree_model.cpp
   src/union_volume.cpp
   src/treetools_io.cpp
