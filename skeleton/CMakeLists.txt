@@ -14,6 +14,11 @@ add_library(arbormesh_skeleton
   src/tree_edit.cpp
   src/collisions.cpp
   src/cloud_skeleton.cpp
+  src/cloud_graph.cpp
+  src/cloud_isolation.cpp
+  src/cloud_trunk_sampling.cpp
+  src/cloud_classification.cpp
+  src/cloud_connectivity.cpp
   src/tree_model.cpp
   src/union_volume.cpp
   src/treetools_io.cpp

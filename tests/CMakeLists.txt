@@ -260,3 +260,11 @@ arbormesh_add_test_executable(arbormesh_config_tests
   SOURCES app/config_test.cpp
   LIBS arbormesh::core nlohmann_json::nlohmann_json)
 add_dependencies(arbormesh_config_tests arbormesh)
+
+# Issue 24, part 2: point clouds to skeletons (tests/skeleton/cloud_skeleton_test.cpp): synthetic
+# scans with their truth (examples/synthetic_scan.h), and the real cloud/QSM pairs of
+# ../shared/data (CloudSkeletonRealPair.*, label realdata).
+arbormesh_add_test_executable(arbormesh_cloud_skeleton_tests
+  SOURCES skeleton/cloud_skeleton_test.cpp
+  REALDATA "CloudSkeletonRealPair.*"
+  LIBS arbormesh::skeleton arbormesh_lsystem arbormesh_synthetic_scan)

@@ -31,10 +31,14 @@ struct CloudSkeletonOptions {
   double trunk_sample_fraction = 0.2;
   /// Multiple of the trunk sample's standard deviation at which the limits sit (the paper: 2).
   double sigma_factor = 2.0;
-  /// Ground: points lower than this above the local ground level are ground and dropped.
-  /// The ground level at a point is the lowest point within ground_window horizontally.
+  /// Ground: points lower than ground_tolerance above the local ground level are ground and
+  /// dropped. The ground level on a grid of ground_window / 20 cells is the lowest of (a
+  /// cell's lowest point + ground_slope x the distance to it) over the cells within
+  /// ground_window / 2: the ground under a crown is the ground beside it, where the terrain
+  /// may rise by ground_slope (unit per unit).
   double ground_tolerance = 0.15;
-  double ground_window = 10.0;
+  double ground_window = 20.0;
+  double ground_slope = 0.2;
   /// The horizontal slice above the ground where trunks are looked for (isolation), and where
   /// CloudTreeSummary::trunk_diameter is measured (its middle: 1.3 m, breast height, by
   /// default).
@@ -51,6 +55,9 @@ struct CloudSkeletonOptions {
   /// Clusters of fewer points are dropped as outliers (§3.2: 3) or, in §3.3, merged into the
   /// cluster below them.
   std::size_t min_cluster_points = 3;
+  /// §3.2's shortest paths to the root weigh an edge into a point not yet classified as wood
+  /// by this factor, 1..100 (1: plain lengths), so that paths keep to the wood found before.
+  double path_leaf_penalty = 3.0;
   /// Trees with fewer wood points than this are not skeletonized (a note says so).
   std::size_t min_tree_points = 50;
 };
@@ -62,11 +69,11 @@ struct CloudTreeSummary {
   double trunk_diameter = 0.0;   ///< of the circle fitted in the trunk slice, cloud unit
   std::size_t points = 0;        ///< points given to the tree
   std::size_t wood_points = 0;   ///< of which classified as wood
-  /// §3.1 limits (NaN when not used): the trunk sample's intensity range mean ± sigma_factor σ
-  /// and its neighbourhood density (points per unit area) limit mean - sigma_factor σ, with the
-  /// neighbourhood distance it stands for.
+  /// §3.1 limits from the trunk sample: its intensity range mean -/+ sigma_factor σ (NaN when
+  /// not used) and its sparsity limit, mean + sigma_factor σ of the mean distance to the k
+  /// nearest neighbours, cloud unit (also the neighbourhood distance limit of §3.2's growth).
   double intensity_low = 0.0, intensity_high = 0.0;
-  double density_limit = 0.0, distance_limit = 0.0;
+  double sparsity_limit = 0.0;
   bool used_intensity = false;   ///< false: sparsity alone (no or constant intensity)
 };
 
