@@ -49,8 +49,8 @@ struct CloudSkeletonOptions {
   std::size_t trunk_min_points = 20;
   double trunk_radius_min = 0.01;
   double trunk_radius_max = 2.0;
-  /// Longest neighbour-graph edge, absolute (0 = automatic: 6 x the median distance to the
-  /// k-th neighbour). Points linked to no trunk through such edges are dropped as noise.
+  /// Longest neighbour-graph edge, absolute (0 = automatic: 8 x the median of the points' mean
+  /// distance to their k nearest neighbours). Points linked to no trunk through such edges are dropped as noise.
   double max_edge = 0.0;
   /// Clusters of fewer points are dropped as outliers (§3.2: 3) or, in §3.3, merged into the
   /// cluster below them.
