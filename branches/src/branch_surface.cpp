@@ -6,6 +6,7 @@
 #include <string>
 
 #include "arbormesh/core/error.h"
+#include "arbormesh/core/frames.h"
 #include "arbormesh/core/math.h"
 #include "arbormesh/core/piece.h"
 #include "arbormesh/core/polyline.h"
@@ -19,19 +20,9 @@ using core::kTwoPi;
 
 using Vec = Eigen::Vector3d;
 
-/// Rotates `u` by the rotation taking unit `from` onto unit `to` (parallel transport step).
-Vec transport(const Vec& u, const Vec& from, const Vec& to) {
-  const Vec axis = from.cross(to);
-  const double s = axis.norm(), c = from.dot(to);
-  if (s < 1e-15) return c > 0 ? u : -u;
-  return Eigen::AngleAxisd(std::atan2(s, c), axis / s) * u;
-}
-
-Vec orthonormal_to(const Vec& u, const Vec& t) {
-  Vec w = u - u.dot(t) * t;
-  const double n = w.norm();
-  return n > 1e-12 ? Vec(w / n) : core::any_perpendicular(t);
-}
+using core::orthonormal_to;
+using core::transport;
+namespace tolerance = core::tolerance;
 
 /// Arc-length parametrised centre line with per-vertex tangents (bisectors at inner vertices,
 /// so that rings at a bend lean half-way and neighbouring rings do not cross).
@@ -62,7 +53,7 @@ struct CentreLine {
     const auto k = segment(x);
     const double t = local(k, x);
     const Vec v = (1 - t) * tangent[k] + t * tangent[k + 1];
-    return v.norm() > 1e-12 ? Vec(v.normalized()) : tangent[k];
+    return v.norm() > tolerance::kRounding ? Vec(v.normalized()) : tangent[k];
   }
 };
 
@@ -70,7 +61,7 @@ CentreLine make_centre_line(const skeleton::ModelBranch& b, const Vec& start_axi
   CentreLine c;
   for (std::size_t i = 0; i < b.path.size(); ++i) {
     // Drop repeated points: they carry no direction.
-    if (!c.p.empty() && (b.path[i] - c.p.back()).norm() <= 1e-12 * (1.0 + b.path[i].norm())) {
+    if (!c.p.empty() && (b.path[i] - c.p.back()).norm() <= tolerance::kRounding * (1.0 + b.path[i].norm())) {
       c.r.back() = b.path_radius[i];
       continue;
     }
@@ -78,7 +69,7 @@ CentreLine make_centre_line(const skeleton::ModelBranch& b, const Vec& start_axi
     c.r.push_back(b.path_radius[i]);
   }
   if (c.p.size() == 1) {  // a zero-length branch: give it a tiny extent along the port axis
-    c.p.push_back(c.p[0] + 1e-9 * c.r[0] * start_axis);
+    c.p.push_back(c.p[0] + tolerance::kOnGeometry * c.r[0] * start_axis);
     c.r.push_back(c.r[0]);
   }
   c.s = core::arc_lengths(c.p);
@@ -88,7 +79,7 @@ CentreLine make_centre_line(const skeleton::ModelBranch& b, const Vec& start_axi
     const Vec in = i > 0 ? Vec((c.p[i] - c.p[i - 1]).normalized()) : Vec::Zero();
     const Vec out = i + 1 < n ? Vec((c.p[i + 1] - c.p[i]).normalized()) : Vec::Zero();
     Vec t = in + out;
-    c.tangent[i] = t.norm() > 1e-9 ? Vec(t.normalized()) : (out.norm() > 0 ? out : in);
+    c.tangent[i] = t.norm() > tolerance::kOnGeometry ? Vec(t.normalized()) : (out.norm() > 0 ? out : in);
   }
   return c;
 }
@@ -183,7 +174,7 @@ void TubeBuilder::place_stations() {
   std::vector<double> raw;
   while (true) {
     const double step = options.ring_spacing * kTwoPi * line.radius(x) / n;
-    x += std::max(step, 1e-12 * (1.0 + length));
+    x += std::max(step, tolerance::kRounding * (1.0 + length));
     if (x >= sweep_end - 0.5 * step) break;
     raw.push_back(x);
   }
@@ -245,7 +236,7 @@ void TubeBuilder::sweep_rings() {
   for (int k = 0; k < n; ++k) param.push_back({0.0, prev_t[static_cast<std::size_t>(k)]});
   for (std::size_t i = 0; i < stations.size(); ++i) {
     const double x = stations[i];
-    const double twist = twist_end * x / std::max(length, 1e-300);
+    const double twist = twist_end * x / std::max(length, tolerance::kUnderflow);
     const double shift = (i % 2 == 0) ? 0.5 / n : 0.0;
     std::vector<int> ring(static_cast<std::size_t>(n));
     std::vector<double> ring_t(static_cast<std::size_t>(n));
@@ -340,7 +331,7 @@ void TubeBuilder::add_sweep_edge_nodes() {
   if (out.edge_nodes.empty()) out.edge_nodes.assign(mesh.triangles.size(), core::no_edge_nodes());
   std::vector<char> on_sweep(param.size());
   for (std::size_t v = 0; v < param.size(); ++v)
-    on_sweep[v] = (sweep_point(param[v][0], param[v][1]) - mesh.positions[v]).norm() <= 1e-9 * (line.radius(param[v][0]) + (mesh.positions[v] - line.p[0]).norm()) ? 1 : 0;
+    on_sweep[v] = (sweep_point(param[v][0], param[v][1]) - mesh.positions[v]).norm() <= tolerance::kOnGeometry * (line.radius(param[v][0]) + (mesh.positions[v] - line.p[0]).norm()) ? 1 : 0;
   for (std::size_t f = 0; f < sweep_faces; ++f)
     for (std::size_t k = 0; k < 3; ++k) {
       const auto a = static_cast<std::size_t>(mesh.triangles[f][k]), b = static_cast<std::size_t>(mesh.triangles[f][(k + 1) % 3]);

@@ -2,8 +2,11 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include "arbormesh/core/tolerance.h"
 
 namespace arbormesh::joints::detail {
+
+namespace tolerance = core::tolerance;
 
 int MixedComplex::locate(const Eigen::Vector3d& x, int start) const {
   if (start < 0 || static_cast<std::size_t>(start) >= cells.size()) return -1;
@@ -13,7 +16,7 @@ int MixedComplex::locate(const Eigen::Vector3d& x, int start) const {
     // Barycentric coordinates below -1e-12 count as outside: a point on an edge or a vertex
     // shared by many cells (the skin mesh's vertices lie on cell edges) would otherwise walk
     // round it on rounding noise.
-    const double tolerance = -1e-12 * (t[1] - t[0]).dot((t[2] - t[0]).cross(t[3] - t[0]));
+    const double outside = -tolerance::kRounding * (t[1] - t[0]).dot((t[2] - t[0]).cross(t[3] - t[0]));
     int next = -1;
     // Rotate the first face tested so that the walk cannot cycle on degenerate cells.
     for (int j = 0; j < 4 && next < 0; ++j) {
@@ -24,7 +27,7 @@ int MixedComplex::locate(const Eigen::Vector3d& x, int start) const {
       std::array<Eigen::Vector3d, 4> q = t;
       q[static_cast<std::size_t>(i)] = x;
       const double o = (q[1] - q[0]).dot((q[2] - q[0]).cross(q[3] - q[0]));
-      if (o < tolerance) next = n >= 0 ? n : -2;
+      if (o < outside) next = n >= 0 ? n : -2;
     }
     if (next == -1) return c;
     if (next == -2) return -1;
@@ -65,7 +68,7 @@ double MixedComplex::snap_on_ray(const Eigen::Vector3d& origin, const Eigen::Vec
     if (!(std::abs(d) > 0.0)) break;
     const double step = q.value(x) / d;
     rho -= step;
-    if (std::abs(step) < 1e-12 * (1.0 + std::abs(rho))) break;
+    if (std::abs(step) < tolerance::kRounding * (1.0 + std::abs(rho))) break;
   }
   return rho;
 }

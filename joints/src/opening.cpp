@@ -12,8 +12,11 @@
 #include "arbormesh/core/math.h"
 #include "arbormesh/core/error.h"
 #include "mesh_topology.h"
+#include "arbormesh/core/tolerance.h"
 
 namespace arbormesh::joints::detail {
+
+namespace tolerance = core::tolerance;
 
 namespace {
 
@@ -57,7 +60,7 @@ int axis_exit_face(const core::SurfaceMesh& m, const PortFrame& p) {
     const Eigen::Vector3d w = m.positions[v] - o;
     plane[v] = Eigen::Vector2d(w.dot(p.u), w.dot(p.v));
   }
-  const double margin = 1e-6 * p.radius;
+  const double margin = tolerance::kContact * p.radius;
   for (std::size_t f = 0; f < m.triangles.size(); ++f) {
     const auto& t = m.triangles[f];
     const Eigen::Vector2d& q0 = plane[at(t[0])];
@@ -74,14 +77,14 @@ int axis_exit_face(const core::SurfaceMesh& m, const PortFrame& p) {
     // Moller-Trumbore, with a slightly enlarged triangle so a ray through an edge still hits.
     const Eigen::Vector3d pv = d.cross(e2);
     const double det = e1.dot(pv);
-    if (std::abs(det) < 1e-300) continue;
+    if (std::abs(det) < tolerance::kUnderflow) continue;
     const double inv = 1.0 / det;
     const Eigen::Vector3d tv = o - a;
     const double bu = tv.dot(pv) * inv;
-    if (bu < -1e-9 || bu > 1.0 + 1e-9) continue;
+    if (bu < -tolerance::kOnGeometry || bu > 1.0 + tolerance::kOnGeometry) continue;
     const Eigen::Vector3d qv = tv.cross(e1);
     const double bv = d.dot(qv) * inv;
-    if (bv < -1e-9 || bu + bv > 1.0 + 1e-9) continue;
+    if (bv < -tolerance::kOnGeometry || bu + bv > 1.0 + tolerance::kOnGeometry) continue;
     const double s = e2.dot(qv) * inv;
     if (s > 0.0 && s < best_t) {
       best_t = s;
@@ -165,11 +168,11 @@ std::pair<double, int> ray_hit(const std::vector<Segment>& segs, const Eigen::Ve
   for (const Segment& s : segs) {
     const Eigen::Vector2d e = s.b - s.a;
     const double den = dir.x() * e.y() - dir.y() * e.x();
-    if (std::abs(den) < 1e-300) continue;
+    if (std::abs(den) < tolerance::kUnderflow) continue;
     // origin + t dir = a + q e
     const double t = (s.a.x() * e.y() - s.a.y() * e.x()) / den;
     const double q = (s.a.x() * dir.y() - s.a.y() * dir.x()) / den;
-    if (q >= -1e-12 && q <= 1.0 + 1e-12 && t > 0.0 && t < best) best = t, face = s.face;
+    if (q >= -tolerance::kRounding && q <= 1.0 + tolerance::kRounding && t > 0.0 && t < best) best = t, face = s.face;
   }
   return {best, face};
 }
@@ -295,14 +298,14 @@ double Collar::shift(double t, double phi, double rho) const {
 Eigen::Vector3d Collar::apply(const Eigen::Vector3d& x) const {
   const Eigen::Vector3d w = port_.radial(x);
   const double rho = w.norm();
-  if (rho < 1e-9 * port_.radius) return x;  // on the axis: only the cap's apex, clipped anyway
+  if (rho < tolerance::kOnGeometry * port_.radius) return x;  // on the axis: only the cap's apex, clipped anyway
   return x + (shift(port_.axial(x), port_.angle(x), rho) / rho) * w;
 }
 
 Eigen::Vector3d Collar::invert(const Eigen::Vector3d& x) const {
   const Eigen::Vector3d w = port_.radial(x);
   const double rho = w.norm();
-  if (rho < 1e-9 * port_.radius) return x;
+  if (rho < tolerance::kOnGeometry * port_.radius) return x;
   const double t = port_.axial(x), phi = port_.angle(x);
   // rho = rho' + shift(t, phi, rho'): t and phi do not change under a radial move.
   double r0 = rho;
@@ -392,7 +395,7 @@ std::vector<int> clip_port_cap(core::SurfaceMesh& mesh, const PortFrame& port, d
   // The new boundary: loops whose vertices all lie on this plane near the axis.
   auto on_this_plane = [&](int v) {
     const Eigen::Vector3d& x = mesh.positions[at(v)];
-    return std::abs(port.axial(x) - offset) <= 1e-9 * (r + std::abs(offset)) && port.radial(x).norm() < 3.0 * r;
+    return std::abs(port.axial(x) - offset) <= tolerance::kOnGeometry * (r + std::abs(offset)) && port.radial(x).norm() < 3.0 * r;
   };
   std::vector<char> on(mesh.positions.size(), 0);
   for (std::size_t v = 0; v < on.size(); ++v) on[v] = on_this_plane(static_cast<int>(v)) ? 1 : 0;
@@ -454,7 +457,7 @@ std::vector<int> zip_to_ring(core::SurfaceMesh& mesh, const PortFrame& port, con
       throw core::MeshingError(port_name(port) + ": the skin's cut near the port is not star-shaped about its axis");
     b[at(j)] = b[at(j - 1)] + step;
   }
-  if (std::abs(b[at(m)] - b[0] - 2.0 * kPi) > 1e-6)
+  if (std::abs(b[at(m)] - b[0] - 2.0 * kPi) > tolerance::kContact)
     throw core::MeshingError(port_name(port) + ": the skin's cut near the port does not wind once about its axis");
 
   // Merge the two loops by angle: each step advances the one whose next vertex comes first.

@@ -15,8 +15,11 @@
 #include <cstdint>
 #include <limits>
 #include <utility>
+#include "arbormesh/core/tolerance.h"
 
 namespace arbormesh::joints::detail {
+
+namespace tolerance = core::tolerance;
 
 namespace {
 
@@ -206,13 +209,13 @@ Eigen::Vector3d segment_root(const Eigen::Vector3d& u, const Eigen::Vector3d& v,
       const double h = -0.5 * (c1 + std::copysign(std::sqrt(disc), c1));
       const double r0 = h / c2;
       const double r1 = h != 0.0 ? c0 / h : r0;
-      const bool in0 = r0 >= -1e-9 && r0 <= 1.0 + 1e-9;
-      const bool in1 = r1 >= -1e-9 && r1 <= 1.0 + 1e-9;
+      const bool in0 = r0 >= -tolerance::kOnGeometry && r0 <= 1.0 + tolerance::kOnGeometry;
+      const bool in1 = r1 >= -tolerance::kOnGeometry && r1 <= 1.0 + tolerance::kOnGeometry;
       if (in0 && in1) best = std::abs(r0 - t) < std::abs(r1 - t) ? r0 : r1;
       else if (in0) best = r0;
       else if (in1) best = r1;
     }
-    if (best >= -1e-9 && best <= 1.0 + 1e-9) t = best;
+    if (best >= -tolerance::kOnGeometry && best <= 1.0 + tolerance::kOnGeometry) t = best;
   }
   t = std::clamp(t, 0.0, 1.0);
   return u + t * d;

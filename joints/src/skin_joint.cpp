@@ -33,8 +33,11 @@
 #include "remesh.h"
 #include "size_field.h"
 #include "skin_surface.h"
+#include "arbormesh/core/tolerance.h"
 
 namespace arbormesh::joints {
+
+namespace tolerance = core::tolerance;
 
 namespace {
 
@@ -115,7 +118,7 @@ void keep_component_of_ports(core::SurfaceMesh& m, const std::vector<PortFrame>&
       const Eigen::Vector3d e1 = m.positions[at(t[1])] - a, e2 = m.positions[at(t[2])] - a;
       const Eigen::Vector3d pv = p.axis.cross(e2);
       const double det = e1.dot(pv);
-      if (std::abs(det) < 1e-300) continue;
+      if (std::abs(det) < tolerance::kUnderflow) continue;
       const Eigen::Vector3d tv = p.centre - a;
       const double u = tv.dot(pv) / det;
       const Eigen::Vector3d qv = tv.cross(e1);

@@ -17,8 +17,11 @@
 #include "arbormesh/skeleton/union_volume.h"
 #include "arbormesh/volume/fibre_field.h"
 #include "arbormesh/volume/tetrahedralize.h"
+#include "arbormesh/core/tolerance.h"
 
 namespace arbormesh::pipeline {
+
+namespace tolerance = core::tolerance;
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -43,7 +46,7 @@ void add_centre_lines(const skeleton::Tree& tree, const skeleton::TreeModel& mod
       const auto& j = model.joints.at(static_cast<std::size_t>(p.id));
       if (j.nodes.empty()) continue;
       const Eigen::Vector3d c = tree.nodes.at(static_cast<std::size_t>(j.nodes[0])).position;
-      const double reach = 10.0 * std::max(p.radius, 1e-12);
+      const double reach = 10.0 * std::max(p.radius, tolerance::kRounding);
       info.centre_line = {c - reach * p.fibre, c + reach * p.fibre};
     } else {
       const auto& b = model.branches.at(static_cast<std::size_t>(p.id));

@@ -16,8 +16,11 @@
 
 #include "arbormesh/core/error.h"
 #include "arbormesh/pipeline/mesh_tree.h"
+#include "arbormesh/core/tolerance.h"
 
 namespace arbormesh::pipeline {
+
+namespace tolerance = core::tolerance;
 namespace {
 
 Rgb mix(Rgb a, Rgb b, double t) {
@@ -134,7 +137,7 @@ Projection fit_view(View view, const Eigen::Vector3d& lo, const Eigen::Vector3d&
 std::array<int, 2> view_size(View view, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, int height,
                              int max_width) {
   const auto e = extent(basis(view), lo, hi);
-  const double du = std::max(e[1] - e[0], 1e-12), dv = std::max(e[3] - e[2], 1e-12);
+  const double du = std::max(e[1] - e[0], tolerance::kRounding), dv = std::max(e[3] - e[2], tolerance::kRounding);
   // The margin of fit_view on both sides, so that the box fills the free part.
   double h = height, w = std::round(du / dv * h * 0.92 + 0.08 * h);
   if (w > max_width) {
@@ -209,7 +212,7 @@ Image render_surface(const core::SurfaceMesh& mesh, const std::vector<Rgb>& colo
       return (b.x() - a.x()) * (p.y() - a.y()) - (b.y() - a.y()) * (p.x() - a.x());
     };
     const double area = edge(q[0], q[1], q[2]);
-    if (!(std::abs(area) > 1e-12)) continue;
+    if (!(std::abs(area) > tolerance::kRounding)) continue;
     const double lens[3] = {(q[2] - q[1]).norm(), (q[0] - q[2]).norm(), (q[1] - q[0]).norm()};
     const int x0 = std::max(0, static_cast<int>(std::floor(std::min({q[0].x(), q[1].x(), q[2].x()}))));
     const int x1 = std::min(W - 1, static_cast<int>(std::ceil(std::max({q[0].x(), q[1].x(), q[2].x()}))));

@@ -7,8 +7,11 @@
 #include "arbormesh/core/math.h"
 #include "arbormesh/core/error.h"
 #include "arbormesh/core/polyline.h"
+#include "arbormesh/core/tolerance.h"
 
 namespace arbormesh::skeleton::detail {
+
+namespace tolerance = core::tolerance;
 
 // ---------------------------------------------------------------------------------------------
 // BranchCurve
@@ -22,9 +25,9 @@ BranchCurve::BranchCurve(std::vector<Eigen::Vector3d> points, std::vector<double
   for (std::size_t i = 0; i < points_.size(); ++i)
     scale = std::max({scale, points_[i].cwiseAbs().maxCoeff(), radii_[i]});
   // Below ~1e-12 of the coordinates' magnitude a segment's direction is rounding noise.
-  zero_length_ = 1e-12 * std::max(scale, arc_.back());
+  zero_length_ = tolerance::kRounding * std::max(scale, arc_.back());
   snap_tolerance_ =
-      1e-9 * std::max(arc_.back(), *std::max_element(radii_.begin(), radii_.end())) + zero_length_;
+      tolerance::kOnGeometry * std::max(arc_.back(), *std::max_element(radii_.begin(), radii_.end())) + zero_length_;
   const double e = extension.norm();
   if (e > 0.0 && std::isfinite(e)) {
     extension_ = extension / e;
@@ -98,7 +101,7 @@ bool ball_meets_half_cylinder(const Eigen::Vector3d& base, const Eigen::Vector3d
     distance = -a;
   else
     distance = std::hypot(a, q - cylinder_radius);
-  const double touching = 1e-6 * std::max(cylinder_radius, radius);
+  const double touching = tolerance::kContact * std::max(cylinder_radius, radius);
   return distance < radius - std::max(touching, margin);
 }
 
@@ -107,7 +110,7 @@ bool ball_disturbs_port_circle(const Eigen::Vector3d& port_centre, const Eigen::
                                double shrink) {
   const Eigen::Vector3d w = centre - port_centre;
   const double d = w.norm();
-  const double tolerance = 1e-6 * std::max(port_radius, radius);
+  const double tolerance = tolerance::kContact * std::max(port_radius, radius);
   // Concentric balls: the larger one's cell swallows the other's.
   if (d <= tolerance) return radius > port_radius - tolerance;
   // How far the port circle reaches along n. (Only the circle matters: the cap beyond it is
@@ -283,7 +286,7 @@ class Placer {
                                                        : c.point_at(c.length());
     const Eigen::Vector3d chord = a.centre - previous;
     const double length = chord.norm();
-    if (length <= 1e-9 * a.radius) return false;
+    if (length <= tolerance::kOnGeometry * a.radius) return false;
     return chord.dot(a.axis) < std::cos(options_.max_port_bend * core::kPi / 180.0) * length;
   }
 
@@ -322,7 +325,7 @@ class Placer {
     double s = s_from;
     for (int n = 0; n < 1000; ++n) {
       s += options_.step * c.radius_at(s);
-      if (s >= s_to - 1e-9 * std::max(1.0, std::abs(s_to))) break;
+      if (s >= s_to - tolerance::kOnGeometry * std::max(1.0, std::abs(s_to))) break;
       g.dormant.push_back(PlacedBall{c.point_at(s), c.radius_at(s), b});
     }
   }

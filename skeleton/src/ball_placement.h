@@ -16,8 +16,11 @@
 #include <array>
 #include <cstddef>
 #include <vector>
+#include "arbormesh/core/tolerance.h"
 
 namespace arbormesh::skeleton::detail {
+
+namespace tolerance = core::tolerance;
 
 /// Centre line of one branch: a polyline with a radius at each vertex, walked by arc length.
 /// Radii are interpolated linearly in arc length between vertices. The trunk may continue
@@ -82,7 +85,7 @@ inline double ball_arc(const BranchCurve& curve, int side, double k) {
 
 /// Shortest tube allowed between two ports (or a port and a tip): factor x radius, and never
 /// zero, so that ports never coincide even with a factor of 0.
-inline double min_tube(double factor, double radius) { return std::max(factor, 1e-6) * radius; }
+inline double min_tube(double factor, double radius) { return std::max(factor, tolerance::kContact) * radius; }
 
 /// The intersection test of paper §4.1.1 (Fig. 4), in the 3D form used here: does the ball
 /// (centre, radius) meet the half-infinite solid cylinder {base + t*axis + w : t >= 0,

@@ -13,8 +13,11 @@
 
 #include "arbormesh/core/error.h"
 #include "tree_edit.h"
+#include "arbormesh/core/tolerance.h"
 
 namespace arbormesh::skeleton {
+
+namespace tolerance = core::tolerance;
 namespace {
 
 using Vec = Eigen::Vector3d;
@@ -47,13 +50,13 @@ double segment_distance2(const Vec& p0, const Vec& p1, const Vec& q0, const Vec&
   const Vec d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
   const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
   double s = 0.0, t = 0.0;
-  if (a <= 1e-300 && e <= 1e-300) {
+  if (a <= tolerance::kUnderflow && e <= tolerance::kUnderflow) {
     s = t = 0.0;
-  } else if (a <= 1e-300) {
+  } else if (a <= tolerance::kUnderflow) {
     t = std::clamp(f / e, 0.0, 1.0);
   } else {
     const double c = d1.dot(r);
-    if (e <= 1e-300) {
+    if (e <= tolerance::kUnderflow) {
       s = std::clamp(-c / a, 0.0, 1.0);
     } else {
       const double b = d1.dot(d2), denom = a * e - b * b;

@@ -18,6 +18,7 @@
 #include <string>
 
 #include "arbormesh/core/error.h"
+#include "arbormesh/core/frames.h"
 #include "arbormesh/skeleton/validate.h"
 #include "ball_placement.h"
 
@@ -73,20 +74,9 @@ std::string node_name(const Tree& tree, int i) {
   return n;
 }
 
-/// Rotates u by the smallest rotation taking unit `from` to unit `to` (one step of discrete
-/// parallel transport along a polyline).
-Eigen::Vector3d transport(const Eigen::Vector3d& u, const Eigen::Vector3d& from, const Eigen::Vector3d& to) {
-  const double c = from.dot(to);
-  if (c < -1.0 + 1e-12) return u;  // a U-turn: rotate by pi about u's own direction, keeping u
-  const Eigen::Vector3d k = from.cross(to);
-  return u + k.cross(u) + k.cross(k.cross(u)) / (1.0 + c);
-}
-
-Eigen::Vector3d orthonormal_to(const Eigen::Vector3d& u, const Eigen::Vector3d& axis) {
-  const Eigen::Vector3d w = u - u.dot(axis) * axis;
-  const double n = w.norm();
-  return n > 1e-6 ? Eigen::Vector3d(w / n) : core::any_perpendicular(axis);
-}
+using core::orthonormal_to;
+using core::transport;
+namespace tolerance = core::tolerance;
 
 /// Refuses a tree with nothing to mesh: options out of range, fewer than two nodes, broken
 /// invariants, or all nodes at one position.
@@ -232,7 +222,7 @@ void ModelBuilder::add_virtual_trunk_stub() {
     if (c.length() > c.zero_length()) mean += r * r * c.tangent_at(0.0, 0);
     weight += r * r;
   }
-  const Eigen::Vector3d down = mean.norm() > 1e-6 * weight ? Eigen::Vector3d(-mean.normalized())
+  const Eigen::Vector3d down = mean.norm() > tolerance::kContact * weight ? Eigen::Vector3d(-mean.normalized())
                                                            : Eigen::Vector3d(-Eigen::Vector3d::UnitZ());
   TopoBranch& t = topo[0];
   t.is_virtual = true;
@@ -395,7 +385,7 @@ void ModelBuilder::number_ring_segments() {
 }
 
 int ModelBuilder::segments_for(double r) const {
-  const double n = edge > 0.0 ? std::ceil(2.0 * kPi * r / edge - 1e-9) : options.segments_per_circumference;
+  const double n = edge > 0.0 ? std::ceil(2.0 * kPi * r / edge - tolerance::kOnGeometry) : options.segments_per_circumference;
   const int clamped = static_cast<int>(std::clamp(n, static_cast<double>(options.min_segments),
                                                   static_cast<double>(options.segments_per_circumference)));
   const int m = options.segment_multiple;

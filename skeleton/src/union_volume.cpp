@@ -9,8 +9,11 @@
 #include <vector>
 
 #include "arbormesh/core/math.h"
+#include "arbormesh/core/tolerance.h"
 
 namespace arbormesh::skeleton {
+
+namespace tolerance = core::tolerance;
 namespace {
 
 using Vec = Eigen::Vector3d;
@@ -109,7 +112,7 @@ UnionVolume union_of(const std::vector<Capsule>& shapes, int samples, std::uint6
   }
   std::nth_element(extent.begin(), extent.begin() + static_cast<std::ptrdiff_t>(extent.size() / 2), extent.end());
   Grid g;
-  g.set_cell(std::max(extent[extent.size() / 2], 1e-12 * (hi - lo).norm()));
+  g.set_cell(std::max(extent[extent.size() / 2], tolerance::kRounding * (hi - lo).norm()));
   g.origin = lo;
   for (std::size_t s = 0; s < shapes.size(); ++s) {
     const Capsule& c = shapes[s];

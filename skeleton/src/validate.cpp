@@ -4,8 +4,11 @@
 #include <cmath>
 
 #include "arbormesh/core/error.h"
+#include "arbormesh/core/tolerance.h"
 
 namespace arbormesh::skeleton {
+
+namespace tolerance = core::tolerance;
 
 std::size_t merge_coincident_nodes(Tree& tree) {
   if (tree.nodes.size() < 2 || tree.root < 0) return 0;
@@ -14,7 +17,7 @@ std::size_t merge_coincident_nodes(Tree& tree) {
     lo = lo.cwiseMin(n.position);
     hi = hi.cwiseMax(n.position);
   }
-  const double tol = std::max(1e-9 * (hi - lo).norm(), 1e-300);
+  const double tol = std::max(tolerance::kOnGeometry * (hi - lo).norm(), tolerance::kUnderflow);
   const std::size_t n = tree.nodes.size();
   std::vector<int> target(n);  // node each one merges into (itself when kept)
   for (std::size_t i = 0; i < n; ++i) target[i] = static_cast<int>(i);

@@ -8,8 +8,11 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include "arbormesh/core/tolerance.h"
 
 namespace arbormesh::volume {
+
+namespace tolerance = core::tolerance;
 namespace {
 
 using Vec = Eigen::Vector3d;
@@ -109,7 +112,7 @@ class SegmentTree {
     Vec sum = Vec::Zero();
     for (const auto& [id, w] : buffer) sum += w * segments_[id].direction;
     const double n = sum.norm();
-    return n > 1e-9 ? Vec(sum / n) : segments_[nearest].direction;
+    return n > tolerance::kOnGeometry ? Vec(sum / n) : segments_[nearest].direction;
   }
 
  private:
@@ -202,7 +205,7 @@ std::vector<AxisSegment> axis_chain(const std::vector<Vec>& line, const std::vec
   std::vector<double> r;
   for (std::size_t i = 0; i < line.size(); ++i) {
     const double ri = i < radius.size() ? radius[i] : 0.0;
-    if (!p.empty() && (line[i] - p.back()).norm() <= 1e-12 * (1.0 + line[i].norm())) {
+    if (!p.empty() && (line[i] - p.back()).norm() <= tolerance::kRounding * (1.0 + line[i].norm())) {
       r.back() = ri;
       continue;
     }
@@ -247,7 +250,7 @@ Vec fibre_at(const std::vector<AxisSegment>& axis, const Vec& q, const Vec& fall
     sum += (1.0 - x * x * (3.0 - 2.0 * x)) * s.direction;  // 1 at the nearest, 0 a band's width beyond
   }
   const double n = sum.norm();
-  return n > 1e-9 ? Vec(sum / n) : axis[nearest].direction;
+  return n > tolerance::kOnGeometry ? Vec(sum / n) : axis[nearest].direction;
 }
 
 std::vector<Vec> fibre_field(const core::TetMesh& mesh, const std::vector<PieceInfo>& pieces, const FibreOptions& o) {

@@ -9,8 +9,11 @@
 #include "arbormesh/volume/fibre_field.h"
 #include "arbormesh/volume/inp.h"
 #include "text_out.h"
+#include "arbormesh/core/tolerance.h"
 
 namespace arbormesh::volume {
+
+namespace tolerance = core::tolerance;
 namespace {
 
 using Vec = Eigen::Vector3d;
@@ -62,7 +65,7 @@ void material_frame(const std::vector<AxisSegment>& axis, const Vec& centroid, c
   l = fibre.norm() > 0 ? Vec(fibre.normalized()) : Vec::UnitZ();
   Vec radial = centroid - nearest_axis_point(axis, centroid);
   radial -= radial.dot(l) * l;
-  r = radial.norm() > 1e-12 * (1.0 + centroid.norm()) ? Vec(radial.normalized()) : core::any_perpendicular(l);
+  r = radial.norm() > tolerance::kRounding * (1.0 + centroid.norm()) ? Vec(radial.normalized()) : core::any_perpendicular(l);
 }
 
 void material_frame(const PieceInfo& piece, const Vec& centroid, Vec& l, Vec& r) {

@@ -12,8 +12,11 @@
 
 #include "arbormesh/core/error.h"
 #include "arbormesh/volume/assemble.h"
+#include "arbormesh/core/tolerance.h"
 
 namespace arbormesh::volume {
+
+namespace tolerance = core::tolerance;
 namespace {
 
 using Vec = Eigen::Vector3d;
@@ -55,9 +58,9 @@ LinePoint closest_on_line(const std::vector<Vec>& line, const std::vector<double
 bool on_tube(const PieceInfo& piece, const Vec& q) {
   const LinePoint lp = closest_on_line(piece.centre_line, piece.centre_radius, q);
   if (!(lp.radius > 0.0) || !std::isfinite(lp.distance)) return false;
-  if (std::abs(lp.distance - lp.radius) > 1e-6 * lp.radius) return false;
+  if (std::abs(lp.distance - lp.radius) > tolerance::kContact * lp.radius) return false;
   // The radial vector must be perpendicular to the segment: not past the line's ends.
-  return std::abs((q - lp.point).dot(lp.direction)) <= 1e-6 * lp.radius;
+  return std::abs((q - lp.point).dot(lp.direction)) <= tolerance::kContact * lp.radius;
 }
 
 bool is_tube(const PieceInfo& p) {
@@ -405,7 +408,7 @@ bool QuadraticBuilder::place_on_tube(const BoundaryEdge& be, const Vec& a, const
     const LinePoint lp = closest_on_line(piece.centre_line, piece.centre_radius, m);
     Vec d = m - lp.point;
     d -= d.dot(lp.direction) * lp.direction;
-    if (d.norm() <= 1e-12 * lp.radius) continue;
+    if (d.norm() <= tolerance::kRounding * lp.radius) continue;
     displacement[static_cast<std::size_t>(be.edge)] = lp.point + lp.radius * d.normalized() - m;
     ++rep.on_tube;
     return true;

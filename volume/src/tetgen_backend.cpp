@@ -17,8 +17,11 @@
 #include "arbormesh/core/log.h"
 #include "arbormesh/volume/quality.h"
 #include "tetgen_backend.h"
+#include "arbormesh/core/tolerance.h"
 
 namespace arbormesh::volume::detail {
+
+namespace tolerance = core::tolerance;
 namespace {
 
 std::string tetgen_error_text(int code) {
@@ -155,7 +158,7 @@ bool contains(const core::TetMesh& m, std::size_t t, const Eigen::Vector3d& x) {
   for (int k = 0; k < 4; ++k) {
     Eigen::Vector3d q[4] = {p[0], p[1], p[2], p[3]};
     q[k] = x;
-    if ((q[1] - q[0]).dot((q[2] - q[0]).cross(q[3] - q[0])) < 1e-9 * whole) return false;
+    if ((q[1] - q[0]).dot((q[2] - q[0]).cross(q[3] - q[0])) < tolerance::kOnGeometry * whole) return false;
   }
   return true;
 }
