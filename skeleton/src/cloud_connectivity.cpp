@@ -123,10 +123,12 @@ Tree connect_clusters(const PointCloud& cloud, const NeighbourGraph& graph, cons
     for (Index v : cl.points) cl.centroid += cloud.points[ws.global[v]];
     cl.centroid /= static_cast<double>(cl.points.size());
   };
-  // A cluster that ends (no cluster above it) beside the cluster below it rather than beyond
-  // it, its centroid within the reach of that cluster's points, is a patch of the same surface
-  // cut off by the bins (a hole or an occlusion edge bends the distance to the root), not a
-  // branch: it joins the cluster below. From the top down, so that a chain of them folds up.
+  // A branch that ends (no cluster above its tip) beside the cluster it starts from rather
+  // than beyond it -- its tip's centroid within that cluster's reach plus one bin -- is a patch
+  // of the same surface cut off by the bins (a hole or an occlusion edge bends the distance to
+  // the root), not a branch: its clusters join the one it starts from. A branch here is a
+  // chain of clusters with one cluster above each, from a tip down to a cluster with several
+  // above it (or the root's). From the top down, so that patches on patches fold up.
   std::vector<double> reach(clusters.size(), 0.0);
   std::vector<int> above_count(clusters.size(), 0);
   for (int c : kept) {
@@ -139,14 +141,25 @@ Tree connect_clusters(const PointCloud& cloud, const NeighbourGraph& graph, cons
   }
   std::vector<char> folded(clusters.size(), 0);
   for (auto it = kept.rbegin(); it != kept.rend(); ++it) {
-    Cluster& cl = clusters[static_cast<std::size_t>(*it)];
-    if (cl.parent < 0 || above_count[static_cast<std::size_t>(*it)] > 0) continue;
-    Cluster& below = clusters[static_cast<std::size_t>(cl.parent)];
-    if ((cl.centroid - below.centroid).norm() >= reach[static_cast<std::size_t>(cl.parent)]) continue;
-    below.points.insert(below.points.end(), cl.points.begin(), cl.points.end());
-    cl.points.clear();
-    folded[static_cast<std::size_t>(*it)] = 1;
-    --above_count[static_cast<std::size_t>(cl.parent)];
+    const int tip = *it;
+    Cluster& cl = clusters[static_cast<std::size_t>(tip)];
+    if (cl.parent < 0 || folded[static_cast<std::size_t>(tip)] || above_count[static_cast<std::size_t>(tip)] > 0)
+      continue;
+    std::vector<int> chain{tip};
+    int base = cl.parent;
+    while (clusters[static_cast<std::size_t>(base)].parent >= 0 && above_count[static_cast<std::size_t>(base)] == 1) {
+      chain.push_back(base);
+      base = clusters[static_cast<std::size_t>(base)].parent;
+    }
+    Cluster& start = clusters[static_cast<std::size_t>(base)];
+    if ((cl.centroid - start.centroid).norm() >= reach[static_cast<std::size_t>(base)] + tree.bin_width) continue;
+    for (int c : chain) {
+      auto& points = clusters[static_cast<std::size_t>(c)].points;
+      start.points.insert(start.points.end(), points.begin(), points.end());
+      points.clear();
+      folded[static_cast<std::size_t>(c)] = 1;
+    }
+    --above_count[static_cast<std::size_t>(base)];
   }
   std::vector<int> unfolded;
   for (int c : kept)
