@@ -1,9 +1,12 @@
 add_library(arbormesh_skeleton
   src/ball_placement.cpp
+  src/cloud_readers.cpp
   src/graph_reader.cpp
+  src/las_reader.cpp
   src/mtg_reader.cpp
   src/mtg_writer.cpp
   src/mat_reader.cpp
+  src/ply_format.cpp
   src/qsm_reader.cpp
   src/regularize.cpp
   src/read_tree.cpp

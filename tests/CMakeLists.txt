@@ -261,6 +261,14 @@ arbormesh_add_test_executable(arbormesh_config_tests
   LIBS arbormesh::core nlohmann_json::nlohmann_json)
 add_dependencies(arbormesh_config_tests arbormesh)
 
+# Issue 24, part 1: the point-cloud readers (tests/skeleton/cloud_readers_test.cpp): LAS 1.0-1.4
+# in every point format, extra bytes, text and PLY clouds, bad files; RealClouds reads each file
+# of ../shared/data/clouds (one test per file, label realdata).
+arbormesh_add_test_executable(arbormesh_cloud_readers_tests
+  SOURCES skeleton/cloud_readers_test.cpp
+  REALDATA "*RealClouds*"
+  LIBS arbormesh::skeleton)
+
 # Issue 24, part 2: point clouds to skeletons (tests/skeleton/cloud_skeleton_test.cpp): synthetic
 # scans with their truth (examples/synthetic_scan.h), and the real cloud/QSM pairs of
 # ../shared/data (CloudSkeletonRealPair.*, label realdata).

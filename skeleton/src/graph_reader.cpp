@@ -25,11 +25,15 @@
 #include "arbormesh/core/error.h"
 #include "arbormesh/skeleton/formats.h"
 #include "arbormesh/skeleton/tree_builder.h"
+#include "ply_format.h"
 #include "text_file.h"
 
 namespace arbormesh::skeleton {
 
 using core::InputError;
+using detail::PlyBody;
+using detail::PlyElement;
+using detail::PlyProperty;
 
 namespace {
 
@@ -219,223 +223,12 @@ bool is_diameter_name(const std::string& name, const ReadOptions& options) {
   return detail::iequals(name, "diameter") || detail::iequals(name, "width");
 }
 
-// ---------------------------------------------------------------------------------------------
-// PLY
-
-enum class PlyType { int8, uint8, int16, uint16, int32, uint32, float32, float64 };
-
-bool parse_ply_type(std::string_view s, PlyType& t) {
-  const std::string n = detail::to_lower(s);
-  if (n == "char" || n == "int8") t = PlyType::int8;
-  else if (n == "uchar" || n == "uint8") t = PlyType::uint8;
-  else if (n == "short" || n == "int16") t = PlyType::int16;
-  else if (n == "ushort" || n == "uint16") t = PlyType::uint16;
-  else if (n == "int" || n == "int32") t = PlyType::int32;
-  else if (n == "uint" || n == "uint32") t = PlyType::uint32;
-  else if (n == "float" || n == "float32") t = PlyType::float32;
-  else if (n == "double" || n == "float64") t = PlyType::float64;
-  else return false;
-  return true;
-}
-
-std::size_t type_size(PlyType t) {
-  switch (t) {
-    case PlyType::int8:
-    case PlyType::uint8: return 1;
-    case PlyType::int16:
-    case PlyType::uint16: return 2;
-    case PlyType::int32:
-    case PlyType::uint32:
-    case PlyType::float32: return 4;
-    case PlyType::float64: return 8;
-  }
-  return 1;
-}
-
-bool is_integer_type(PlyType t) { return t != PlyType::float32 && t != PlyType::float64; }
-
-struct PlyProperty {
-  std::string name;
-  PlyType type = PlyType::float32;
-  bool is_list = false;
-  PlyType count_type = PlyType::uint8;
-};
-
-struct PlyElement {
-  std::string name;
-  long long count = 0;
-  long line = 0;
-  std::vector<PlyProperty> properties;
-};
-
-enum class PlyFormat { ascii, binary_le, binary_be };
-
-// Reads the values of the body one at a time, as text tokens or binary words.
-class PlyBody {
- public:
-  PlyBody(std::string_view bytes, std::size_t start, PlyFormat format, long first_line, const std::string& path)
-      : bytes_(bytes), pos_(start), format_(format), line_(first_line), path_(path) {}
-
-  /// Reads one value of type `t`; `what` names it in messages.
-  double read(PlyType t, const std::string& what) {
-    if (format_ == PlyFormat::ascii) {
-      const std::string_view token = next_token(what);
-      double v = 0;
-      if (is_integer_type(t)) {
-        long long i = 0;
-        if (!detail::parse_integral(token, i))
-          throw InputError(path_, line_, what + ": expected an integer, found '" + std::string(token) + "'");
-        v = static_cast<double>(i);
-      } else if (!detail::parse_double(token, v)) {
-        throw InputError(path_, line_, what + ": expected a number, found '" + std::string(token) + "'");
-      }
-      return v;
-    }
-    const std::size_t size = type_size(t);
-    if (bytes_.size() - pos_ < size)
-      throw InputError(path_, 0, what + ": the file ends at byte " + std::to_string(bytes_.size()));
-    unsigned char b[8];
-    std::memcpy(b, bytes_.data() + pos_, size);
-    pos_ += size;
-    const bool little = format_ == PlyFormat::binary_le;
-    std::uint64_t u = 0;
-    for (std::size_t k = 0; k < size; ++k) u |= static_cast<std::uint64_t>(b[little ? k : size - 1 - k]) << (8 * k);
-    switch (t) {
-      case PlyType::int8: return static_cast<std::int8_t>(u);
-      case PlyType::uint8: return static_cast<double>(u);
-      case PlyType::int16: return static_cast<std::int16_t>(u);
-      case PlyType::uint16: return static_cast<double>(u);
-      case PlyType::int32: return static_cast<std::int32_t>(u);
-      case PlyType::uint32: return static_cast<double>(u);
-      case PlyType::float32: {
-        const std::uint32_t w = static_cast<std::uint32_t>(u);
-        float f = 0;
-        std::memcpy(&f, &w, 4);
-        return f;
-      }
-      case PlyType::float64: {
-        double d = 0;
-        std::memcpy(&d, &u, 8);
-        return d;
-      }
-    }
-    return 0;
-  }
-
-  /// The line of the value read last (0 in binary files).
-  long line() const { return format_ == PlyFormat::ascii ? line_ : 0; }
-  /// At most how many more values of at least `min_size` bytes (binary) or one token each
-  /// (ASCII: at least two bytes) the rest of the file can hold.
-  std::size_t capacity(std::size_t min_size) const {
-    const std::size_t rest = bytes_.size() - pos_;
-    return format_ == PlyFormat::ascii ? rest / 2 + 1 : rest / std::max<std::size_t>(1, min_size);
-  }
-  /// Moves to the next line (ASCII: an element instance per line, as every writer writes it;
-  /// values left on a line are an error).
-  void end_instance(const std::string& what) {
-    if (format_ != PlyFormat::ascii) return;
-    while (pos_ < bytes_.size() && bytes_[pos_] != '\n') {
-      const char c = bytes_[pos_];
-      if (c != ' ' && c != '\t' && c != '\r')
-        throw InputError(path_, line_, what + ": more values than the header's properties");
-      ++pos_;
-    }
-  }
-
- private:
-  std::string_view next_token(const std::string& what) {
-    for (;;) {
-      while (pos_ < bytes_.size() && (bytes_[pos_] == ' ' || bytes_[pos_] == '\t' || bytes_[pos_] == '\r')) ++pos_;
-      if (pos_ >= bytes_.size()) throw InputError(path_, line_, what + ": the file ends here");
-      if (bytes_[pos_] != '\n') break;
-      ++pos_;
-      ++line_;
-    }
-    const std::size_t start = pos_;
-    while (pos_ < bytes_.size() && bytes_[pos_] != ' ' && bytes_[pos_] != '\t' && bytes_[pos_] != '\r' &&
-           bytes_[pos_] != '\n')
-      ++pos_;
-    return bytes_.substr(start, pos_ - start);
-  }
-
-  std::string_view bytes_;
-  std::size_t pos_;
-  PlyFormat format_;
-  long line_;
-  const std::string& path_;
-};
-
 }  // namespace
 
 /// PLY skeleton graph. See formats.h.
 std::vector<Tree> read_ply_graph(const std::string& bytes, const std::string& path, const ReadOptions& options) {
-  // Header: ASCII lines up to end_header.
-  std::size_t pos = 0;
-  long line_no = 0;
-  auto next_line = [&](std::string_view& out) {
-    if (pos >= bytes.size()) return false;
-    std::size_t nl = bytes.find('\n', pos);
-    if (nl == std::string::npos) nl = bytes.size();
-    out = std::string_view(bytes).substr(pos, nl - pos);
-    if (!out.empty() && out.back() == '\r') out.remove_suffix(1);
-    pos = nl + 1;
-    ++line_no;
-    return true;
-  };
-  std::string_view line;
-  if (!next_line(line) || detail::trim(line) != "ply")
-    throw InputError(path, 1, "not a PLY file: the first line must be 'ply'");
-  PlyFormat format = PlyFormat::ascii;
-  bool have_format = false, ended = false;
-  std::vector<PlyElement> elements;
-  while (next_line(line)) {
-    const auto f = detail::split_ws(line);
-    if (f.empty()) continue;
-    const std::string key = detail::to_lower(f[0]);
-    if (key == "comment" || key == "obj_info") continue;
-    if (key == "end_header") {
-      ended = true;
-      break;
-    }
-    if (key == "format") {
-      if (f.size() < 2) throw InputError(path, line_no, "format line without a format");
-      const std::string name = detail::to_lower(f[1]);
-      if (name == "ascii") format = PlyFormat::ascii;
-      else if (name == "binary_little_endian") format = PlyFormat::binary_le;
-      else if (name == "binary_big_endian") format = PlyFormat::binary_be;
-      else
-        throw InputError(path, line_no,
-                         "unknown PLY format '" + std::string(f[1]) +
-                             "' (known: ascii, binary_little_endian, binary_big_endian)");
-      have_format = true;
-    } else if (key == "element") {
-      long long count = 0;
-      if (f.size() != 3 || !detail::parse_int(f[2], count) || count < 0)
-        throw InputError(path, line_no, "expected 'element NAME COUNT'");
-      elements.push_back({detail::to_lower(f[1]), count, line_no, {}});
-    } else if (key == "property") {
-      if (elements.empty()) throw InputError(path, line_no, "property before any element");
-      PlyProperty p;
-      bool ok = false;
-      if (f.size() == 5 && detail::to_lower(f[1]) == "list") {
-        p.is_list = true;
-        ok = parse_ply_type(f[2], p.count_type) && is_integer_type(p.count_type) && parse_ply_type(f[3], p.type);
-        p.name = std::string(f[4]);
-      } else if (f.size() == 3) {
-        ok = parse_ply_type(f[1], p.type);
-        p.name = std::string(f[2]);
-      }
-      if (!ok)
-        throw InputError(path, line_no,
-                         "expected 'property TYPE NAME' or 'property list COUNT_TYPE TYPE NAME' with PLY types "
-                         "(char uchar short ushort int uint float double, or int8 ... float64)");
-      elements.back().properties.push_back(p);
-    } else {
-      throw InputError(path, line_no, "unknown PLY header line '" + std::string(detail::trim(line)) + "'");
-    }
-  }
-  if (!ended) throw InputError(path, line_no, "the PLY header has no end_header line");
-  if (!have_format) throw InputError(path, 2, "the PLY header has no format line");
+  const detail::PlyHeader header = detail::parse_ply_header(bytes, path);
+  const std::vector<PlyElement>& elements = header.elements;
 
   const PlyElement* vertex_el = nullptr;
   const PlyElement* edge_el = nullptr;
@@ -453,9 +246,9 @@ std::vector<Tree> read_ply_graph(const std::string& bytes, const std::string& pa
                        "as a PLY with 'element edge' (vertex1 vertex2) and radii on its vertices");
     throw InputError(path, 0,
                      "a point cloud (" + std::to_string(vertex_el->count) +
-                         " vertices, no edges), not a skeleton graph: point clouds will need `arbormesh skeleton`, "
-                         "the point-cloud front end, which is not built yet; a skeleton graph as PLY needs "
-                         "'element edge' with vertex1 vertex2 (or a vertex_indices list)");
+                         " vertices, no edges), not a skeleton graph: point clouds go through the point-cloud "
+                         "front end, `arbormesh skeleton FILE -o tree.swc` (or `arbormesh mesh FILE -o tree.msh`); a "
+                         "skeleton graph as PLY needs 'element edge' with vertex1 vertex2 (or a vertex_indices list)");
   }
 
   Graph g;
@@ -509,12 +302,12 @@ std::vector<Tree> read_ply_graph(const std::string& bytes, const std::string& pa
   if (iradius < 0 && iedge_radius < 0)
     throw InputError(path, vertex_el->line, "the skeleton graph has no radii: " + g.radius_help);
 
-  PlyBody body(bytes, pos, format, line_no + 1, path);
+  PlyBody body(bytes, header, path);
   const long long nvertices = vertex_el->count;
   for (const PlyElement& el : elements) {
     if (el.properties.empty()) continue;  // nothing to read, whatever its count
     std::size_t min_size = 0;
-    for (const PlyProperty& p : el.properties) min_size += type_size(p.is_list ? p.count_type : p.type);
+    for (const PlyProperty& p : el.properties) min_size += ply_type_size(p.is_list ? p.count_type : p.type);
     if (static_cast<unsigned long long>(el.count) > body.capacity(min_size))
       throw InputError(path, el.line,
                        "element " + el.name + " has " + std::to_string(el.count) +
@@ -533,7 +326,7 @@ std::vector<Tree> read_ply_graph(const std::string& bytes, const std::string& pa
         const int i = static_cast<int>(k);
         if (p.is_list) {
           const double count = body.read(p.count_type, what + " " + p.name + " count");
-          if (count < 0 || count > static_cast<double>(body.capacity(type_size(p.type))))
+          if (count < 0 || count > static_cast<double>(body.capacity(ply_type_size(p.type))))
             throw InputError(path, body.line(),
                              what + " " + p.name + ": list of " + number_text(count) +
                                  " values, more than the rest of the file holds");

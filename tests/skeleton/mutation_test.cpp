@@ -12,6 +12,9 @@
 // (tests/data/archi_qsm.csv), and one chain 200,000 nodes deep is read in every format (a
 // reader that recurses per level would overflow the stack).
 //
+// Point clouds (LAS, text, PLY; the real ones under clouds/ and some written at test time) get
+// the same treatment through read_point_cloud: a cloud of finite points or an InputError.
+//
 // TreeQSM .mat files are binary: besides the text mutations above (which reach them through
 // read_trees, their NUL bytes sending them there), the real one and small ones written at test
 // time (v5 plain and zlib-compressed, TreeQSM 2.0's arrays) get binary mutations: cuts at
@@ -60,9 +63,11 @@
 #include <vector>
 
 #include "arbormesh/core/error.h"
+#include "arbormesh/skeleton/cloud_io.h"
 #include "arbormesh/skeleton/formats.h"
 #include "arbormesh/skeleton/read_tree.h"
 #include "arbormesh/skeleton/validate.h"
+#include "las_files.h"
 #include "test_helpers.h"
 #include "treeqsm_mat_files.h"
 
@@ -763,28 +768,49 @@ std::vector<Tree> read_direct(InputFormat format, const std::string& text, const
   return read_trees(path, options);
 }
 
+/// The contract on what a skeleton reader returned: trees that pass check_tree_invariants with
+/// finite positions and positive radii. "" when it holds, else what is wrong; `outcome` gets
+/// "trees: N".
+std::string contract_problem(const std::vector<Tree>& trees, std::string& outcome) {
+  for (std::size_t k = 0; k < trees.size(); ++k) {
+    const Tree& tree = trees[k];
+    try {
+      check_tree_invariants(tree);
+    } catch (const core::LogicError& e) {
+      return "tree " + std::to_string(k) + " breaks an invariant: " + e.what();
+    }
+    for (std::size_t i = 0; i < tree.nodes.size(); ++i) {
+      const Node& n = tree.nodes[i];
+      if (!n.position.allFinite() || !std::isfinite(n.radius) || !(n.radius > 0))
+        return "tree " + std::to_string(k) + " node " + std::to_string(i) + " has a bad position or radius";
+    }
+  }
+  outcome = "trees: " + std::to_string(trees.size());
+  return {};
+}
+
+/// The contract on what a point-cloud reader returned: points, all finite (origin too), and an
+/// intensity per point or none. `outcome` gets "cloud: N points".
+std::string contract_problem(const PointCloud& cloud, std::string& outcome) {
+  if (cloud.points.empty()) return "an empty cloud instead of an InputError";
+  if (!cloud.origin.allFinite()) return "a non-finite origin";
+  for (std::size_t i = 0; i < cloud.points.size(); ++i)
+    if (!cloud.points[i].allFinite()) return "point " + std::to_string(i) + " is not finite";
+  if (!cloud.intensity.empty() && cloud.intensity.size() != cloud.points.size())
+    return std::to_string(cloud.intensity.size()) + " intensities for " + std::to_string(cloud.points.size()) + " points";
+  for (const float v : cloud.intensity)
+    if (!std::isfinite(v)) return "an intensity that is not finite";
+  outcome = "cloud: " + std::to_string(cloud.points.size()) + " points";
+  return {};
+}
+
 /// Checks the contract on what a reader did; returns "" when it holds, else what is wrong.
-/// `outcome` gets "trees: N" or "InputError: message" when the contract holds. `lines`, when
-/// not 0, is the number of lines of the input: an error must not point past its end.
+/// `outcome` gets what contract_problem says or "InputError: message" when the contract holds.
+/// `lines`, when not 0, is the number of lines of the input: an error must not point past its end.
 template <class Read>
 std::string check_outcome(Read&& read, const std::string& path, std::string& outcome, long lines = 0) {
   try {
-    const std::vector<Tree> trees = read();
-    for (std::size_t k = 0; k < trees.size(); ++k) {
-      const Tree& tree = trees[k];
-      try {
-        check_tree_invariants(tree);
-      } catch (const core::LogicError& e) {
-        return "tree " + std::to_string(k) + " breaks an invariant: " + e.what();
-      }
-      for (std::size_t i = 0; i < tree.nodes.size(); ++i) {
-        const Node& n = tree.nodes[i];
-        if (!n.position.allFinite() || !std::isfinite(n.radius) || !(n.radius > 0))
-          return "tree " + std::to_string(k) + " node " + std::to_string(i) + " has a bad position or radius";
-      }
-    }
-    outcome = "trees: " + std::to_string(trees.size());
-    return {};
+    return contract_problem(read(), outcome);
   } catch (const core::InputError& e) {
     const std::string what = e.what();
     if (what.empty()) return "InputError with an empty message";
@@ -808,6 +834,9 @@ std::string check_outcome(Read&& read, const std::string& path, std::string& out
   }
 }
 
+/// Whether an outcome that holds the contract loaded something (rather than an InputError).
+bool loaded(const std::string& outcome) { return outcome.rfind("InputError", 0) != 0; }
+
 struct RunSummary {
   int mutations = 0;
   int via_file = 0;
@@ -823,9 +852,10 @@ struct RunSummary {
 /// Runs `count` mutations of `original`, a file's text. `relative` names it in messages and
 /// seeds the mutations; `direct_path` is the path given to the per-format reader on the direct
 /// route (the real file's, so that read_mtg finds a .drf beside it); `format` picks that reader
-/// (automatic: read_trees only).
+/// (automatic: read_trees only). `cloud`: a point cloud, every mutation read by read_point_cloud
+/// from a file.
 void run_mutations(const std::string& relative, const std::string& original, const std::string& direct_path,
-                   InputFormat format, int count, RunSummary& summary) {
+                   InputFormat format, int count, RunSummary& summary, bool cloud = false) {
   install_crash_reporting();
   bool only_one = false;
   const std::uint64_t only_seed = env_seed(only_one);
@@ -854,13 +884,14 @@ void run_mutations(const std::string& relative, const std::string& original, con
     const Kind kind = i < 0 ? Kind::none : rng.pick(kind_table());
     const std::string detail = apply(kind, text, rng);
     const bool has_nul = text.find('\0') != std::string::npos;
-    const bool via_file = i < 0 || has_nul || format == InputFormat::automatic ||
+    const bool via_file = i < 0 || has_nul || cloud || format == InputFormat::automatic ||
                           format == InputFormat::treeqsm_mat || i % 10 == 0;
 
     char seed_hex[32];
     std::snprintf(seed_hex, sizeof seed_hex, "0x%016llx", static_cast<unsigned long long>(seed));
     const std::string what = relative + " seed=" + seed_hex + " base=" + (use_prefix ? "prefix" : "full") +
-                             " kind=" + kind_name(kind) + " route=" + (via_file ? "read_trees" : "direct") +
+                             " kind=" + kind_name(kind) +
+                             " route=" + (cloud ? "read_point_cloud" : via_file ? "read_trees" : "direct") +
                              " (" + detail + ")";
     std::snprintf(g_current, sizeof g_current, "%s", what.c_str());
 
@@ -874,15 +905,16 @@ void run_mutations(const std::string& relative, const std::string& original, con
     std::string outcome;
     // Lines as split_lines counts them (LF-separated), plus one for an unterminated last line.
     const long lines = static_cast<long>(std::count(text.begin(), text.end(), '\n')) + 1;
-    std::string problem = via_file ? check_outcome([&] { return read_trees(path); }, path, outcome, lines)
-                                   : check_outcome([&] { return read_direct(format, text, path); }, path, outcome,
-                                                   lines);
+    std::string problem = cloud      ? check_outcome([&] { return read_point_cloud(path); }, path, outcome, lines)
+                          : via_file ? check_outcome([&] { return read_trees(path); }, path, outcome, lines)
+                                     : check_outcome([&] { return read_direct(format, text, path); }, path, outcome,
+                                                     lines);
     const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     alarm(0);
     if (problem.empty() && dt > slow_limit)
       problem = "took " + std::to_string(dt) + " s (limit ARBORMESH_MUTATION_SLOW=" + std::to_string(slow_limit) + ")";
     if (via_file) std::filesystem::remove(path);
-    if (problem.empty()) ++(outcome.rfind("trees", 0) == 0 ? summary.trees : summary.errors);
+    if (problem.empty()) ++(loaded(outcome) ? summary.trees : summary.errors);
     if (verbose) std::cout << what << "\n    -> " << (problem.empty() ? outcome : "FAILURE: " + problem) << "\n";
 
     ++summary.mutations;
@@ -1162,10 +1194,11 @@ std::string mutate_binary(Text& t, Rng& rng, std::size_t cut_at) {
   }
 }
 
-/// Runs `count` binary mutations of the .mat `original` (every one through read_trees), the
-/// first `cuts` of them truncations spread evenly over the file.
+/// Runs `count` binary mutations of the .mat (or .ply, .las) `original`, every one through
+/// read_trees (`cloud`: read_point_cloud), the first `cuts` of them truncations spread evenly
+/// over the file. `loads`: the unmutated file must load (else it must give an InputError).
 void run_binary_mutations(const std::string& relative, const std::string& original, int count, int cuts,
-                          RunSummary& summary) {
+                          RunSummary& summary, bool cloud = false, bool loads = true) {
   install_crash_reporting();
   bool only_one = false;
   const std::uint64_t only_seed = env_seed(only_one);
@@ -1174,6 +1207,7 @@ void run_binary_mutations(const std::string& relative, const std::string& origin
   std::string stem = relative;
   std::replace(stem.begin(), stem.end(), '/', '_');
   const std::filesystem::path scratch = test::scratch_dir("mutation");
+  const std::string ext = std::filesystem::path(relative).extension().string();
   const std::string path = (scratch / ("binary_" + stem)).string();
   const std::uint64_t base_seed = fnv1a("binary " + relative);
   int shown = 0;
@@ -1194,11 +1228,12 @@ void run_binary_mutations(const std::string& relative, const std::string& origin
     alarm(watchdog);
     const auto t0 = std::chrono::steady_clock::now();
     std::string outcome;
-    std::string problem = check_outcome([&] { return read_trees(path); }, path, outcome);
+    std::string problem = cloud ? check_outcome([&] { return read_point_cloud(path); }, path, outcome)
+                                : check_outcome([&] { return read_trees(path); }, path, outcome);
     const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     alarm(0);
-    if (i < 0 && problem.empty() && outcome.rfind("trees", 0) != 0)
-      problem = "the unmutated file does not load: " + outcome;
+    if (i < 0 && problem.empty() && loaded(outcome) != loads)
+      problem = loads ? "the unmutated file does not load: " + outcome : "the unmutated file loads: " + outcome;
     if (problem.empty() && dt > slow_limit) problem = "took " + std::to_string(dt) + " s";
     ++summary.mutations;
     ++summary.via_file;
@@ -1208,11 +1243,11 @@ void run_binary_mutations(const std::string& relative, const std::string& origin
       summary.slowest_what = what;
     }
     if (problem.empty()) {
-      ++(outcome.rfind("trees", 0) == 0 ? summary.trees : summary.errors);
+      ++(loaded(outcome) ? summary.trees : summary.errors);
       continue;
     }
     ++summary.failures;
-    const std::filesystem::path keep = scratch / ("failed_binary_" + stem + "_" + seed_hex + ".mat");
+    const std::filesystem::path keep = scratch / ("failed_binary_" + stem + "_" + seed_hex + ext);
     std::ofstream(keep, std::ios::binary) << text;
     if (shown++ < 10)
       ADD_FAILURE() << problem << "\n  mutation: " << what << "\n  mutated file kept in: " << keep.string()
@@ -1379,6 +1414,130 @@ TEST(MutationEngine, ContractChecker) {
               return std::vector<Tree>{t};
             }),
             "");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Point clouds (cloud_io.h): text clouds get the text mutations, LAS and binary PLY clouds the
+// binary ones, every one through read_point_cloud; a cloud that loads must hold finite points.
+
+class MutationCloudText : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(MutationCloudText, CleanErrorOrValidCloud) {
+  AM_REQUIRE_DATA(path, GetParam());
+  RunSummary summary;
+  run_mutations(GetParam(), slurp(path), path, InputFormat::automatic, mutations_per_file(), summary, true);
+  print_summary(GetParam(), summary);
+  EXPECT_EQ(summary.failures, 0) << "see the failures above (at most 10 shown)";
+}
+
+INSTANTIATE_TEST_SUITE_P(RealFiles, MutationCloudText,
+                         ::testing::Values("clouds/rTwig_cloud.txt", "clouds/AdTree_tree1.xyz"), test_name);
+
+struct BinaryCloud {
+  std::string file;
+  bool loads;
+};
+
+class MutationCloudBinary : public ::testing::TestWithParam<BinaryCloud> {};
+
+TEST_P(MutationCloudBinary, CleanErrorOrValidCloud) {
+  AM_REQUIRE_DATA(path, GetParam().file);
+  RunSummary summary;
+  const int n = binary_mutations() / 4;
+  run_binary_mutations(GetParam().file, slurp(path), n, n / 4, summary, true, GetParam().loads);
+  print_summary(GetParam().file + " (binary)", summary);
+  EXPECT_EQ(summary.failures, 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(RealFiles, MutationCloudBinary,
+                         ::testing::Values(BinaryCloud{"clouds/aRchi_Tree_1_point_cloud.las", true},
+                                           BinaryCloud{"clouds/arbor_slice_buttress.las", true},
+                                           BinaryCloud{"clouds/rlas_example.las", true},
+                                           BinaryCloud{"clouds/TreeLS_pine.laz", false}),
+                         [](const ::testing::TestParamInfo<BinaryCloud>& info) {
+                           std::string n;
+                           for (char c : info.param.file) n += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+                           return n;
+                         });
+
+/// A small scan written at test time: points on a leaning cylinder, intensity rising with height.
+std::vector<Eigen::Vector3d> cylinder_points(int n, const Eigen::Vector3d& at) {
+  std::vector<Eigen::Vector3d> p;
+  for (int i = 0; i < n; ++i) {
+    const double t = 0.7 * i, z = 0.01 * i;
+    p.push_back(at + Eigen::Vector3d(std::round(1e3 * (0.2 * std::cos(t) + 0.05 * z)) / 1e3,
+                                     std::round(1e3 * 0.2 * std::sin(t)) / 1e3, std::round(1e3 * z) / 1e3));
+  }
+  return p;
+}
+
+std::string text_cloud(const std::vector<Eigen::Vector3d>& p) {
+  std::ostringstream out;
+  out.precision(12);
+  out << "//X,Y,Z,Intensity,scalar_Deviation\n";
+  for (std::size_t i = 0; i < p.size(); ++i)
+    out << p[i].x() << "," << p[i].y() << "," << p[i].z() << "," << 100 + i % 50 << "," << 0.01 * (i % 7) << "\n";
+  return out.str();
+}
+
+std::string ply_cloud(const std::vector<Eigen::Vector3d>& p, const std::string& kind) {
+  PointCloud c;
+  c.points = p;
+  for (std::size_t i = 0; i < p.size(); ++i) c.intensity.push_back(static_cast<float>(i % 50));
+  c.intensity_name = "intensity";
+  const std::string file = (test::scratch_dir("mutation") / ("cloud_base_" + kind + ".ply")).string();
+  write_point_cloud_ply(file, c, {{"tree", false, std::vector<double>(p.size(), 1.0)}});
+  std::string bytes = slurp(file);
+  std::filesystem::remove(file);
+  if (kind == "ascii") {  // the same cloud as ASCII PLY, for the text mutations
+    std::ostringstream out;
+    out.precision(17);
+    out << "ply\nformat ascii 1.0\nelement vertex " << p.size()
+        << "\nproperty double x\nproperty double y\nproperty double z\nproperty float intensity\nend_header\n";
+    for (std::size_t i = 0; i < p.size(); ++i) out << p[i].x() << " " << p[i].y() << " " << p[i].z() << " " << i % 50 << "\n";
+    bytes = out.str();
+  }
+  return bytes;
+}
+
+TEST(MutationCloudWritten, TextAndAsciiPly) {
+  const auto points = cylinder_points(300, {512000.5, 5400000.25, 300});
+  RunSummary summary;
+  const std::filesystem::path dir = test::scratch_dir("mutation");
+  run_mutations("written/cloud.csv", text_cloud(points), (dir / "cloud_direct.csv").string(), InputFormat::automatic,
+                mutations_per_file(), summary, true);
+  run_mutations("written/cloud_ascii.ply", ply_cloud(points, "ascii"), (dir / "cloud_direct.ply").string(),
+                InputFormat::automatic, mutations_per_file(), summary, true);
+  print_summary("written text clouds", summary);
+  EXPECT_GT(summary.trees, 0);
+  EXPECT_EQ(summary.failures, 0);
+}
+
+TEST(MutationCloudWritten, LasAndBinaryPly) {
+  const auto points = cylinder_points(200, {512000.5, 5400000.25, 300});
+  test::LasSpec las14;
+  las14.minor = 4;
+  las14.format = 7;
+  las14.points = points;
+  las14.offset = {512000, 5400000, 0};
+  las14.extra = {{"deviation", 9, 0, 0, std::vector<double>(points.size(), 0.5)},
+                 {"amplitude", 4, 0.01, 0, std::vector<double>(points.size(), 3.0)}};
+  test::LasSpec las10;
+  las10.minor = 0;
+  las10.format = 1;
+  las10.points = points;
+  las10.offset = {500000, 5000000, 0};
+  for (std::size_t i = 0; i < points.size(); ++i) las10.intensity.push_back(static_cast<std::uint16_t>(i));
+  RunSummary summary;
+  const int n = binary_mutations() / 4;
+  for (const auto& [name, bytes] : std::vector<std::pair<std::string, std::string>>{
+           {"written/cloud_14_f7.las", test::write_las(las14)},
+           {"written/cloud_10_f1.las", test::write_las(las10)},
+           {"written/cloud_le.ply", ply_cloud(points, "le")}})
+    run_binary_mutations(name, bytes, n, std::min<int>(n / 4, static_cast<int>(bytes.size())), summary, true);
+  print_summary("written LAS and binary PLY clouds", summary);
+  EXPECT_GT(summary.trees, 0);
+  EXPECT_EQ(summary.failures, 0);
 }
 
 }  // namespace

@@ -20,6 +20,8 @@ struct PointCloud {
   std::vector<float> intensity;                      ///< one per point, or empty (none in the file)
   std::string intensity_name;                        ///< the field the intensity came from
   std::string unit;                                  ///< length unit ("" = undeclared)
+  std::string format;                                ///< what was read, e.g. "LAS 1.2 point format 3"
+  std::vector<std::string> warnings;                 ///< what the reader dropped or doubts
 
   std::size_t size() const { return points.size(); }
   bool has_intensity() const { return !intensity.empty(); }
