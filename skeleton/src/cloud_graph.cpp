@@ -35,6 +35,91 @@ struct EdgeWeight {
 using CsrGraph = boost::compressed_sparse_row_graph<boost::directedS, boost::no_property, EdgeWeight,
                                                     boost::no_property, Index, Index>;
 
+struct Bridge {
+  Index from = kNone, to = kNone;
+  float length = std::numeric_limits<float>::infinity();
+};
+
+// Pieces of the point set that no k-nearest-neighbour link joins although they lie within
+// max_edge of each other (dense clumps whose k nearest are all inside: the k-NN graph's usual
+// blind spot) get one link each, to the nearest point of another piece, found by a radius
+// search from each of their points; repeated while pieces merge. The largest piece searches
+// never, a piece that found nothing searches again only once it has grown.
+std::vector<Bridge> bridge_pieces(const std::vector<Eigen::Vector3d>& points, const KdTree& tree,
+                                  const std::vector<Index>& knn, const std::vector<float>& knn_length,
+                                  std::size_t k, double max_edge) {
+  const auto n = static_cast<Index>(points.size());
+  std::vector<Index> rank(n), parent(n);
+  const boost::typed_identity_property_map<Index> identity;
+  auto rank_map = boost::make_iterator_property_map(rank.begin(), identity);
+  auto parent_map = boost::make_iterator_property_map(parent.begin(), identity);
+  boost::disjoint_sets<decltype(rank_map), decltype(parent_map)> sets(rank_map, parent_map);
+  for (Index i = 0; i < n; ++i) sets.make_set(i);
+  for (Index i = 0; i < n; ++i)
+    for (std::size_t m = 0; m < k; ++m)
+      if (knn[i * k + m] != kNone && knn_length[i * k + m] <= max_edge) sets.union_set(i, knn[i * k + m]);
+  std::vector<Bridge> bridges;
+  std::vector<char> searched_in_vain(n, 0);  // by root: found nothing at its present size
+  const double radius_sq = max_edge * max_edge;
+  for (int round = 0; round < 16; ++round) {
+    std::vector<std::pair<Index, Index>> by_piece(n);  // (root, point)
+    std::vector<Index> root_of(n);
+    for (Index i = 0; i < n; ++i) {
+      root_of[i] = sets.find_set(i);
+      by_piece[i] = {root_of[i], i};
+    }
+    std::sort(by_piece.begin(), by_piece.end());
+    std::vector<std::pair<std::size_t, std::size_t>> pieces;  // [begin, end) in by_piece
+    std::size_t largest = 0;
+    for (std::size_t a = 0; a < by_piece.size();) {
+      std::size_t b = a;
+      while (b < by_piece.size() && by_piece[b].first == by_piece[a].first) ++b;
+      pieces.emplace_back(a, b);
+      if (b - a > pieces[largest].second - pieces[largest].first) largest = pieces.size() - 1;
+      a = b;
+    }
+    if (pieces.size() <= 1) break;
+    std::vector<Bridge> found(pieces.size());
+    tbb::parallel_for(std::size_t(0), pieces.size(), [&](std::size_t p) {
+      const Index root = by_piece[pieces[p].first].first;
+      if (p == largest || searched_in_vain[root]) return;
+      std::vector<std::pair<Index, double>> near;
+      Bridge best;
+      for (std::size_t e = pieces[p].first; e < pieces[p].second; ++e) {
+        const Index i = by_piece[e].second;
+        near.clear();
+        tree.radiusSearch(points[i].data(), radius_sq, near, nanoflann::SearchParams(32, 0, false));
+        for (const auto& [j, d2] : near) {
+          const auto len = static_cast<float>(std::sqrt(d2));
+          if (len > best.length || (len == best.length && std::make_pair(i, j) > std::make_pair(best.from, best.to)))
+            continue;
+          if (root_of[j] == root) continue;  // same piece
+          best = {i, j, len};
+        }
+      }
+      found[p] = best;
+    });
+    bool merged = false;
+    for (std::size_t p = 0; p < pieces.size(); ++p) {
+      const Index root = by_piece[pieces[p].first].first;
+      if (p == largest || searched_in_vain[root]) continue;
+      if (found[p].from == kNone) {
+        searched_in_vain[root] = 1;
+        continue;
+      }
+      bridges.push_back(found[p]);
+      sets.union_set(found[p].from, found[p].to);
+      merged = true;
+    }
+    if (!merged) break;
+    // Roots change as pieces merge: a grown piece may search again.
+    for (Index i = 0; i < n; ++i)
+      if (searched_in_vain[i] && sets.find_set(i) != i) searched_in_vain[i] = 0;
+    for (const auto& b : bridges) searched_in_vain[sets.find_set(b.from)] = 0;
+  }
+  return bridges;
+}
+
 }  // namespace
 
 NeighbourGraph build_neighbour_graph(const std::vector<Eigen::Vector3d>& points, int k, double max_edge) {
@@ -76,6 +161,7 @@ NeighbourGraph build_neighbour_graph(const std::vector<Eigen::Vector3d>& points,
     max_edge = 8.0 * s[n / 2];
   }
   g.max_edge = max_edge;
+  const std::vector<Bridge> bridges = bridge_pieces(points, tree, knn, knn_length, kk, max_edge);
   // Symmetrize: count, fill, then sort and deduplicate each row.
   std::vector<Index> degree(n + 1, 0);
   for (std::size_t i = 0; i < n; ++i)
@@ -85,6 +171,10 @@ NeighbourGraph build_neighbour_graph(const std::vector<Eigen::Vector3d>& points,
       ++degree[i];
       ++degree[j];
     }
+  for (const auto& b : bridges) {
+    ++degree[b.from];
+    ++degree[b.to];
+  }
   g.offsets.assign(n + 1, 0);
   for (std::size_t i = 0; i < n; ++i) g.offsets[i + 1] = g.offsets[i] + degree[i];
   std::vector<Index> fill(g.offsets.begin(), g.offsets.end() - 1);
@@ -100,6 +190,12 @@ NeighbourGraph build_neighbour_graph(const std::vector<Eigen::Vector3d>& points,
       g.targets[fill[j]] = static_cast<Index>(i);
       g.lengths[fill[j]++] = len;
     }
+  for (const auto& b : bridges) {
+    g.targets[fill[b.from]] = b.to;
+    g.lengths[fill[b.from]++] = b.length;
+    g.targets[fill[b.to]] = b.from;
+    g.lengths[fill[b.to]++] = b.length;
+  }
   knn.clear();
   knn.shrink_to_fit();
   // Rows sorted by target; a pair found from both ends kept once. Compacted in place.
