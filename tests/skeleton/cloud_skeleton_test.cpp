@@ -11,8 +11,14 @@
 
 #include "arbormesh/core/error.h"
 #include "arbormesh/skeleton/cloud_skeleton.h"
+#include "arbormesh/skeleton/read_tree.h"
 #include "lsystem_tree.h"
 #include "synthetic_scan.h"
+#include "test_helpers.h"
+#if __has_include("arbormesh/skeleton/cloud_io.h")
+#include "arbormesh/skeleton/cloud_io.h"
+#define ARBORMESH_HAVE_CLOUD_READERS 1
+#endif
 
 namespace {
 
@@ -216,5 +222,90 @@ TEST(CloudSkeleton, BadOptionsAndTinyClouds) {
   cloud.points[7].x() = std::nan("");
   EXPECT_THROW(skeleton::skeletonize_cloud(cloud), core::InputError);
 }
+
+// Figures compared between a skeleton made from a cloud and a QSM of the same tree. Branch
+// orders by the same rule on both: at each node the child carrying the longest subtree
+// continues the parent's order, the others start the next one.
+struct TreeFigures {
+  double height = 0, diameter_130 = 0, length_orders_01 = 0;
+};
+
+TreeFigures tree_figures(const skeleton::Tree& tree, double ground_z) {
+  const std::vector<int> order_of_preorder = skeleton::preorder(tree);
+  std::vector<double> below(tree.size(), 0.0);  // length of each node's subtree
+  for (auto it = order_of_preorder.rbegin(); it != order_of_preorder.rend(); ++it) {
+    const auto& node = tree.nodes[static_cast<std::size_t>(*it)];
+    if (node.parent >= 0)
+      below[static_cast<std::size_t>(node.parent)] +=
+          below[static_cast<std::size_t>(*it)] +
+          (node.position - tree.nodes[static_cast<std::size_t>(node.parent)].position).norm();
+  }
+  std::vector<int> order(tree.size(), 0);
+  for (int i : order_of_preorder) {
+    const auto& node = tree.nodes[static_cast<std::size_t>(i)];
+    int main = -1;
+    double longest = -1;
+    for (int c : node.children) {
+      const double l = below[static_cast<std::size_t>(c)] + (tree.nodes[static_cast<std::size_t>(c)].position - node.position).norm();
+      if (l > longest) {
+        longest = l;
+        main = c;
+      }
+    }
+    for (int c : node.children) order[static_cast<std::size_t>(c)] = order[static_cast<std::size_t>(i)] + (c == main ? 0 : 1);
+  }
+  TreeFigures f;
+  const double breast = ground_z + 1.3;
+  for (std::size_t i = 0; i < tree.size(); ++i) {
+    const auto& node = tree.nodes[i];
+    f.height = std::max(f.height, node.position.z() - ground_z);
+    if (node.parent < 0 || order[i] > 1) continue;
+    const auto& parent = tree.nodes[static_cast<std::size_t>(node.parent)];
+    f.length_orders_01 += (node.position - parent.position).norm();
+    if (order[i] == 0 && f.diameter_130 == 0 && (parent.position.z() - breast) * (node.position.z() - breast) <= 0 &&
+        node.position.z() != parent.position.z()) {
+      const double t = (breast - parent.position.z()) / (node.position.z() - parent.position.z());
+      f.diameter_130 = 2 * (parent.radius + t * (node.radius - parent.radius));
+    }
+  }
+  return f;
+}
+
+// A real cloud against the QSM of the same tree: trunk diameter at 1.3 m within 10%, height
+// within 5%, total length of orders 0-1 within 25%. The cloud's heights are above the ground
+// skeletonize_cloud found, the QSM's above its lowest node.
+void compare_with_qsm(const std::string& cloud_file, const std::string& qsm_file) {
+  const std::string cloud_path = test::data_file(cloud_file), qsm_path = test::data_file(qsm_file);
+  if (cloud_path.empty() || qsm_path.empty()) GTEST_SKIP() << cloud_file << " or " << qsm_file << " not in ../shared/data";
+#ifndef ARBORMESH_HAVE_CLOUD_READERS
+  GTEST_SKIP() << "the point-cloud readers (skeleton/cloud_io.h) are not built yet";
+#else
+  const skeleton::PointCloud cloud = skeleton::read_point_cloud(cloud_path);
+  const skeleton::CloudSkeleton found = skeleton::skeletonize_cloud(cloud);
+  for (const auto& note : found.notes) std::cout << note << '\n';
+  ASSERT_FALSE(found.trees.empty());
+  std::size_t main = 0;
+  for (std::size_t t = 0; t < found.summaries.size(); ++t)
+    if (found.summaries[t].points > found.summaries[main].points) main = t;
+  const std::vector<skeleton::Tree> qsm = skeleton::read_trees(qsm_path);
+  ASSERT_FALSE(qsm.empty());
+  double qsm_base = std::numeric_limits<double>::infinity();
+  for (const auto& node : qsm.front().nodes) qsm_base = std::min(qsm_base, node.position.z());
+  const TreeFigures got = tree_figures(found.trees[main], found.summaries[main].position.z());
+  const TreeFigures want = tree_figures(qsm.front(), qsm_base);
+  std::cout << "cloud: height " << got.height << ", diameter at 1.3 m " << got.diameter_130 << ", orders 0-1 "
+            << got.length_orders_01 << "; QSM: " << want.height << ", " << want.diameter_130 << ", "
+            << want.length_orders_01 << '\n';
+  EXPECT_NEAR(got.diameter_130, want.diameter_130, 0.10 * want.diameter_130);
+  EXPECT_NEAR(got.height, want.height, 0.05 * want.height);
+  EXPECT_NEAR(got.length_orders_01, want.length_orders_01, 0.25 * want.length_orders_01);
+#endif
+}
+
+TEST(CloudSkeletonRealPair, ArchiTree1AgainstTreeQSM) {
+  compare_with_qsm("clouds/aRchi_Tree_1_point_cloud.las", "qsm/aRchi_Tree_1_TreeQSM.txt");
+}
+
+TEST(CloudSkeletonRealPair, RTwigAgainstItsQSM) { compare_with_qsm("clouds/rTwig_cloud.txt", "qsm/rTwig_QSM.csv"); }
 
 }  // namespace
