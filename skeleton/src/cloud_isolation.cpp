@@ -64,6 +64,26 @@ class GroundGrid {
   std::vector<double> ground_;
 };
 
+// A slice cluster whose lower and upper halves' circles lie further apart than tan(35 degrees)
+// times their height difference is a branch crossing the slice, not a trunk.
+bool leans_too_much(const PointCloud& cloud, const Isolation& iso, const std::vector<Index>& members, double middle) {
+  std::vector<Eigen::Vector2d> low, high;
+  double z_low = 0, z_high = 0;
+  for (Index i : members) {
+    if (iso.height[i] < middle) {
+      low.push_back(cloud.points[i].head<2>());
+      z_low += iso.height[i];
+    } else {
+      high.push_back(cloud.points[i].head<2>());
+      z_high += iso.height[i];
+    }
+  }
+  const Circle a = fit_circle(low), b = fit_circle(high);
+  if (!a.ok || !b.ok) return false;
+  const double rise = z_high / static_cast<double>(high.size()) - z_low / static_cast<double>(low.size());
+  return (b.centre - a.centre).norm() > 0.7 * rise;
+}
+
 // Trunks: clusters of the slice points that cross most of the slice's height and fit a circle
 // of a plausible radius closely.
 std::vector<std::pair<Trunk, std::vector<Index>>> find_trunks(const PointCloud& cloud, const NeighbourGraph& graph,
@@ -95,6 +115,10 @@ std::vector<std::pair<Trunk, std::vector<Index>>> find_trunks(const PointCloud& 
       ++rejected;
       continue;
     }
+    if (leans_too_much(cloud, iso, m, 0.5 * (o.trunk_slice_low + o.trunk_slice_high))) {
+      ++rejected;
+      continue;
+    }
     Trunk t;
     t.centre = c.centre;
     t.radius = c.radius;
@@ -107,7 +131,7 @@ std::vector<std::pair<Trunk, std::vector<Index>>> find_trunks(const PointCloud& 
   notes.push_back("isolation: " + std::to_string(trunks.size()) + " trunk(s) in the slice " +
                   core::format_number(o.trunk_slice_low) + "-" + core::format_number(o.trunk_slice_high) +
                   " above the ground, " + std::to_string(rejected) + " slice cluster(s) of " +
-                  std::to_string(o.trunk_min_points) + "+ points not trunk-like (too short, not round, radius outside [" +
+                  std::to_string(o.trunk_min_points) + "+ points not trunk-like (too short, leaning over 35 degrees, not round, radius outside [" +
                   core::format_number(o.trunk_radius_min) + ", " + core::format_number(o.trunk_radius_max) + "])");
   return trunks;
 }

@@ -38,6 +38,26 @@ class StageClock {
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
+// Diameter of the skeleton's trunk (from the root, the thickest child at each node) where it
+// crosses height z; 0 when it does not reach it.
+double trunk_diameter_at(const Tree& tree, double z) {
+  for (int i = tree.root; i >= 0;) {
+    const Node& node = tree.nodes[static_cast<std::size_t>(i)];
+    int next = -1;
+    for (int c : node.children)
+      if (next < 0 || tree.nodes[static_cast<std::size_t>(c)].radius > tree.nodes[static_cast<std::size_t>(next)].radius)
+        next = c;
+    if (next < 0) break;
+    const Node& up = tree.nodes[static_cast<std::size_t>(next)];
+    if ((node.position.z() - z) * (up.position.z() - z) <= 0 && up.position.z() != node.position.z()) {
+      const double t = (z - node.position.z()) / (up.position.z() - node.position.z());
+      return 2 * (node.radius + t * (up.radius - node.radius));
+    }
+    i = next;
+  }
+  return 0.0;
+}
+
 }  // namespace
 
 void validate_cloud_skeleton_options(const CloudSkeletonOptions& o) {
@@ -136,7 +156,9 @@ CloudSkeleton skeletonize_cloud(const PointCloud& cloud, const CloudSkeletonOpti
     CloudTreeSummary s;
     s.position = Eigen::Vector3d(trunk.centre.x(), trunk.centre.y(), trunk.ground_z);
     s.height = tree.base_height + tree.height;
-    s.trunk_diameter = 2 * trunk.radius;
+    s.trunk_diameter = trunk_diameter_at(
+        skeleton, trunk.ground_z + 0.5 * (options.trunk_slice_low + options.trunk_slice_high));
+    if (s.trunk_diameter <= 0) s.trunk_diameter = 2 * trunk.radius;
     s.points = tree.sub.global.size();
     s.wood_points = wood_points;
     s.intensity_low = limits.used_intensity ? limits.intensity_low : std::nan("");

@@ -186,6 +186,36 @@ TEST(CloudSkeleton, SparsityAloneWithoutIntensity) {
   expect_accurate(scan, found);
 }
 
+// A pole leaning at 45 degrees through the trunk slice is no trunk: one tree is found, and
+// the pole's points, reachable from no trunk, are dropped.
+TEST(CloudSkeleton, LeaningPoleIsNoTrunk) {
+  examples::LSystemOptions o;
+  o.joints = 6;
+  skeleton::Tree pole;
+  pole.unit = "m";
+  pole.nodes.resize(2);
+  pole.nodes[0].position = Eigen::Vector3d(0, 0, 0.3);
+  pole.nodes[1].position = Eigen::Vector3d(2.0, 0, 2.3);
+  pole.nodes[0].radius = pole.nodes[1].radius = 0.06;
+  pole.nodes[1].parent = 0;
+  pole.nodes[0].children = {1};
+  pole.root = 0;
+  const examples::SyntheticScan scan =
+      examples::scan_trees({examples::generate_lsystem_tree(o), pole}, {Eigen::Vector3d::Zero(), Eigen::Vector3d(3, 0, 0)}, {});
+  const skeleton::CloudSkeleton found = skeleton::skeletonize_cloud(scan.cloud);
+  ASSERT_EQ(found.trees.size(), 1u);
+  EXPECT_LT((found.summaries[0].position.head<2>()).norm(), 0.2);
+  std::size_t pole_points = 0, pole_given = 0;
+  for (std::size_t i = 0; i < scan.cloud.size(); ++i)
+    if (scan.tree_of_point[i] == 1) {
+      ++pole_points;
+      if (found.tree_of_point[i] >= 0) ++pole_given;
+    }
+  EXPECT_GT(pole_points, 1000u);
+  EXPECT_EQ(pole_given, 0u);
+  EXPECT_GE(static_cast<double>(found.dropped_points), 0.99 * static_cast<double>(pole_points));
+}
+
 TEST(CloudSkeleton, Deterministic) {
   const examples::SyntheticScan scan = make_scan(2, 6);
   const skeleton::CloudSkeleton a = skeleton::skeletonize_cloud(scan.cloud);

@@ -66,7 +66,10 @@ struct CloudSkeletonOptions {
 struct CloudTreeSummary {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< trunk centre at the ground
   double height = 0.0;           ///< highest point above the ground, cloud unit
-  double trunk_diameter = 0.0;   ///< of the circle fitted in the trunk slice, cloud unit
+  /// Of the skeleton's trunk (the thickest child at each node) at the middle of the trunk
+  /// slice above the ground (1.3 m by default), or of the circle fitted to the slice where the
+  /// skeleton does not reach that height; cloud unit.
+  double trunk_diameter = 0.0;
   std::size_t points = 0;        ///< points given to the tree
   std::size_t wood_points = 0;   ///< of which classified as wood
   /// §3.1 limits from the trunk sample: its intensity range mean -/+ sigma_factor σ (NaN when
