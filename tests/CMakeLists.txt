@@ -276,3 +276,9 @@ arbormesh_add_test_executable(arbormesh_cloud_skeleton_tests
   SOURCES skeleton/cloud_skeleton_test.cpp
   REALDATA "CloudSkeletonRealPair.*"
   LIBS arbormesh::skeleton arbormesh_lsystem arbormesh_synthetic_scan)
+
+# Quad tubes, caps, base and the whole tree's quads (issue 23, part 2).
+arbormesh_add_test_executable(arbormesh_tree_quads_tests
+  SOURCES quadpatch/tree_quads_test.cpp
+  REALDATA "${arbormesh_realdata_tests}"
+  LIBS arbormesh::quadpatch arbormesh::pipeline arbormesh::joints arbormesh_lsystem)

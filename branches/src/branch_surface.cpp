@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <string>
 
 #include "arbormesh/core/error.h"
@@ -115,6 +116,7 @@ struct TubeBuilder {
   double sweep_end = 0.0;
   std::vector<double> stations;
   double twist_end = 0.0;  // extra rotation at the end so the rings meet the end port's points
+  int end_offset = 0;      // sweep angle index that meets end ring point 0 (TubeGeometry)
   std::vector<Vec> frames, frame_tangents;
   Vec u_end = Vec::Zero();
   std::vector<int> end_ids;
@@ -219,6 +221,7 @@ void TubeBuilder::match_end_ring() {
   const double d = end_t[0] - prev_t[0];
   const double step = 1.0 / n;
   twist_end = d - step * std::round(d / step);
+  end_offset = static_cast<int>(((std::lround(d / step) % n) + n) % n);
 }
 
 Vec TubeBuilder::sweep_point(double x, double t) const {
@@ -388,6 +391,47 @@ BranchSurface build_branch_surface(const skeleton::TreeModel& model, int branch_
   if (b.start_port == model.ground_port) tube.add_ground_base();
   tube.tag_faces();
   return std::move(tube.out);
+}
+
+TubeGeometry tube_geometry(const skeleton::TreeModel& model, int branch_id, const BranchOptions& options) {
+  AM_ASSERT(branch_id >= 0 && static_cast<std::size_t>(branch_id) < model.branches.size(), "branch id out of range");
+  const skeleton::ModelBranch& b = model.branches[static_cast<std::size_t>(branch_id)];
+  AM_ASSERT(b.start_port >= 0, "branch without a start port");
+  AM_ASSERT(b.path.size() == b.path_radius.size() && !b.path.empty(), "branch path and radii differ");
+  // The builder keeps a reference to its options: both live as long as the sweep function.
+  struct Held {
+    BranchOptions options;
+    std::unique_ptr<TubeBuilder> tube;
+  };
+  auto held = std::make_shared<Held>();
+  held->options = options;
+  held->tube = std::make_unique<TubeBuilder>(model, b, held->options);
+  TubeBuilder& tube = *held->tube;
+  tube.check_rings();
+  tube.line = make_centre_line(b, tube.ps.axis);
+  tube.length = tube.line.length();
+  tube.add_start_ring();
+  tube.place_stations();
+  tube.transport_frames();
+  tube.match_end_ring();
+  TubeGeometry g;
+  g.ring_points = tube.n;
+  g.length = tube.length;
+  g.sweep_end = tube.sweep_end;
+  g.stations = tube.stations;
+  g.start_phase = tube.t_start;
+  g.twist_end = tube.twist_end;
+  g.end_offset = tube.end_offset;
+  g.point = [held](double x, double t) { return held->tube->sweep_point(x, t); };
+  if (!tube.pe) {  // as add_tip_cap
+    g.cap_axis = tube.line.tangent.back();
+    g.cap_u = orthonormal_to(tube.u_end, g.cap_axis);
+    g.cap_v = g.cap_axis.cross(g.cap_u);
+    g.cap_base = tube.line.point(tube.sweep_end);
+    g.cap_radius = tube.line.radius(tube.sweep_end);
+    g.cap_height = tube.cap_h;
+  }
+  return g;
 }
 
 }  // namespace arbormesh::branches
