@@ -6,6 +6,7 @@ find_package(CGAL REQUIRED)
 
 add_library(arbormesh_joints
   src/closest_point.cpp
+  src/joint_skin.cpp
   src/mesh_topology.cpp
   src/mixed_complex.cpp
   src/opening.cpp

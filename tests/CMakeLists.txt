@@ -282,3 +282,10 @@ arbormesh_add_test_executable(arbormesh_tree_quads_tests
   SOURCES quadpatch/tree_quads_test.cpp
   REALDATA "${arbormesh_realdata_tests}"
   LIBS arbormesh::quadpatch arbormesh::pipeline arbormesh::joints arbormesh_lsystem)
+
+# The joints' quad patches (issue 23, part 1): tests/quadpatch/joint_quads_test.cpp on hand-made
+# and random joints (tests/joints/joint_factory.cpp); RandomJoints is slow.
+arbormesh_add_test_executable(arbormesh_joint_quads_tests
+  SOURCES quadpatch/joint_quads_test.cpp joints/joint_factory.cpp
+  SLOW "JointQuads.RandomJoints"
+  LIBS arbormesh::quadpatch arbormesh::joints arbormesh::skeleton)

@@ -31,16 +31,19 @@ struct JointQuadOptions {
   /// factor 2 of this. [0.25, 4].
   double edge_ratio = 1.0;
   /// Skew of a 6-sided patch above which it is split around two valence-5 singularities instead
-  /// of one valence-6: the skew is 1 - (smallest / largest) of the three ring-arc splits of the
-  /// valence-6 layout (0 for a patch whose three arcs are equal; 1 where that layout does not
-  /// exist, as when one arc is longer than the other two together). [0, 1].
+  /// of one valence-6 (when that layout is less skewed): the skew is 1 - (smallest / largest)
+  /// of the six side splits of the valence-6 layout (the spoke lengths; 0 for a regular
+  /// hexagon; the layout does not exist when one ring arc is longer than the other two
+  /// together, or one path longer than the other two). [0, 1].
   double max_skew = 0.6;
   /// Relaxation rounds over the whole joint's quads (each vertex but the rings moved to the
   /// mean of its neighbours, then projected onto the exact skin). [0, 200].
   int relax_iterations = 30;
   /// The skin (joints::JointSkin): CGAL subdivision steps of the reference mesh the Voronoi
-  /// decomposition and the projection use. [0, 3].
-  int skin_subdivisions = 0;
+  /// decomposition and the projection use. 1 by default: on the unsubdivided mesh (chords up to
+  /// a fifth of a ball radius inside the skin) the Newton steps onto the exact skin miss from
+  /// some points (ring points among them). [0, 3].
+  int skin_subdivisions = 1;
   /// Keep the layout stages (Voronoi regions, Delaunay graph, paths, patches) in
   /// JointQuads::stages, for write_joint_quad_debug.
   bool keep_stages = false;
@@ -62,8 +65,8 @@ struct JointQuadInfo {
   std::size_t quads = 0;
   double min_scaled_jacobian = 1.0;
   std::size_t below_0_3 = 0;  ///< quads with scaled Jacobian < 0.3
-  /// Largest distance of a vertex to the exact skin (its reprojection's move), x the smallest
-  /// port radius of the joint.
+  /// Largest distance of a vertex to the exact skin (joints::JointSkin::off_skin), x the
+  /// smallest port radius of the joint.
   double max_skin_distance_rel = 0.0;
   double seconds_skin = 0.0;    ///< the closed skin and its projector (joints::JointSkin)
   double seconds_layout = 0.0;  ///< Voronoi, Delaunay, paths, counts
@@ -93,6 +96,8 @@ struct JointQuads {
   QuadMesh mesh;
   /// For each entry of ModelJoint::ports, the mesh vertex of ring point k (k = 0..N-1).
   std::vector<std::vector<int>> port_rings;
+  /// The layout's singular vertices (patch centres: valence 6, or 5 in pairs), ascending.
+  std::vector<int> centres;
   JointQuadInfo info;
   JointQuadStages stages;  ///< filled with JointQuadOptions::keep_stages
 };
