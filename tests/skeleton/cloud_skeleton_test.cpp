@@ -12,6 +12,8 @@
 #include "arbormesh/core/error.h"
 #include "arbormesh/skeleton/cloud_skeleton.h"
 #include "arbormesh/skeleton/read_tree.h"
+#include "arbormesh/skeleton/regularize.h"
+#include "arbormesh/skeleton/validate.h"
 #include "lsystem_tree.h"
 #include "synthetic_scan.h"
 #include "test_helpers.h"
@@ -163,6 +165,11 @@ void expect_accurate(const examples::SyntheticScan& scan, const skeleton::CloudS
       }
     }
     EXPECT_EQ(skeleton::preorder(tree).size(), tree.size()) << "every node reachable from the root";
+    EXPECT_NO_THROW(skeleton::check_tree_invariants(tree));
+    skeleton::Tree copy = tree;
+    EXPECT_EQ(skeleton::merge_coincident_nodes(copy), 0u);
+    // The existing regularization takes it as it takes any read tree.
+    EXPECT_GT(skeleton::regularize_tree(tree, skeleton::RegularizeOptions{}).size(), 1u);
   }
 }
 
