@@ -347,6 +347,7 @@ std::string option_unit(const std::string& key) {
       {"config", "file"},
       {"debug-dir", "folder"},
       {"parts", "-"},
+      {"quads", "-"},
       {"on-collision", "-"},
       {"threads", "threads (0: all cores)"},
       {"msh-version", "format version"},

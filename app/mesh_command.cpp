@@ -12,6 +12,7 @@
 #include "arbormesh/core/progress.h"
 #include "arbormesh/core/thread_limit.h"
 #include "arbormesh/pipeline/mesh_tree.h"
+#include "arbormesh/pipeline/quad_outputs.h"
 #include "arbormesh/pipeline/report_html.h"
 #include "arbormesh/skeleton/formats.h"
 #include "arbormesh/volume/materials.h"
@@ -33,6 +34,7 @@ struct MeshOptions {
   std::string report;
   std::string preview;  ///< --preview: a PNG of the front and side views
   std::string parts = "all";
+  bool quads = false;  ///< --quads: the all-quad surface instead of triangles and tetrahedra
   std::string mesher = "tetgen";
   int msh_version = 41;
   bool binary = false;
@@ -105,6 +107,12 @@ CommandRunner add_mesh_command(CLI::App& app) {
                   "branch, joint), for thumbnails; several trees give one file per tree named with _<K>");
   cmd->add_option("--parts", o->parts, "Pieces to build: all, joints or branches (the last two: surfaces only)")
       ->check(CLI::IsMember({"all", "joints", "branches"}));
+  cmd->add_flag("--quads", o->quads,
+                "Write the all-quad surface (paper section 5) instead: joints' quad patches and quad tubes, caps "
+                "and base, welded at the port rings, one piece id per face; outputs .obj (f a b c d), .ply, .vtu "
+                "(VTK_QUAD) or .msh (quadrangles, a physical surface per piece plus base); no tetrahedra. Ring "
+                "counts are rounded up to even numbers. With --parts joints: the joints' patches alone, open at "
+                "their rings");
   const char* sizing = "Sizing";
   cmd->add_option("--segments-per-circumference", o->pipeline.model.segments_per_circumference,
                   "Points on the ring of the thickest branch; sets the edge length of the whole tree "
@@ -193,6 +201,7 @@ CommandRunner add_mesh_command(CLI::App& app) {
       "  arbormesh mesh tree.mtg -o tree.ply                  # surface only, no tetrahedra\n"
       "  arbormesh mesh tree.mtg -o tree.inp --order 2 --materials wood.json  # CalculiX deck, C3D10\n"
       "  arbormesh mesh tree.mtg -o joints.ply --parts joints # the joint pieces, open at their ports\n"
+      "  arbormesh mesh tree.mtg --quads -o tree.obj          # the all-quad surface (.obj .ply .vtu .msh)\n"
       "  arbormesh mesh tree.mtg -o tree.msh --config tree.toml --shrink 0.3  # options from a file, one overridden\n"
       "  arbormesh mesh tree.mtg -o again.msh --config tree.parts.json        # the same mesh as tree.msh");
   return [cmd, o]() {
@@ -204,7 +213,16 @@ CommandRunner add_mesh_command(CLI::App& app) {
     if (!o->config.empty()) apply_config_file(*cmd, o->config);
     pipeline::MeshTreeOptions& po = o->pipeline;
     po.build_surface = po.build_volume = false;
+    po.quads = o->quads;
+    if (o->quads) {
+      for (const auto& out : o->outputs)
+        if (!pipeline::is_quad_format(out))
+          throw core::InputError(out, 0, "--quads writes the all-quad surface: name it .obj, .ply, .vtu or .msh");
+      // A disk closed by quads has an even boundary: every ring gets an even point count.
+      po.model.segment_multiple = std::max(po.model.segment_multiple, 2);
+    }
     for (const auto& out : o->outputs) {
+      if (o->quads) break;
       if (!volume::is_surface_format(out) && !volume::is_volume_format(out))
         throw core::InputError(out, 0, "unknown output format (accepted: .msh, .vtu, .inp, .obj, .ply, .stl, .off)");
       po.build_surface |= volume::is_surface_format(out);

@@ -17,6 +17,7 @@
 #include "arbormesh/skeleton/union_volume.h"
 #include "arbormesh/volume/fibre_field.h"
 #include "arbormesh/volume/tetrahedralize.h"
+#include "quads.h"
 #include "arbormesh/core/tolerance.h"
 
 namespace arbormesh::pipeline {
@@ -309,6 +310,12 @@ MeshTreeResult mesh_tree(const skeleton::Tree& input, const MeshTreeOptions& o) 
     rep.surface = sr;
     result.surface = std::move(s);
     rep.seconds.push_back({"surface", seconds_since(t0), peak_memory_mib()});
+  }
+  if (o.quads) {
+    const auto t0 = Clock::now();
+    core::progress_stage("quads");
+    build_quads(result, o);
+    rep.seconds.push_back({"quads", seconds_since(t0), peak_memory_mib()});
   }
   if (o.build_volume) {
     auto out = std::make_shared<volume::VolumeOutput>();

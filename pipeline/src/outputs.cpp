@@ -7,6 +7,7 @@
 #include "arbormesh/core/error.h"
 #include "arbormesh/core/file_set.h"
 #include "arbormesh/pipeline/mesh_tree.h"
+#include "arbormesh/pipeline/quad_outputs.h"
 #include "arbormesh/pipeline/render.h"
 #include "sidecar.h"
 
@@ -85,6 +86,38 @@ std::string report_json(const MeshReport& r, int indent) {
     f["all"] = share(r.fibre->all);
     j["fibre"] = f;
   }
+  if (r.quads) {
+    const auto& q = *r.quads;
+    auto valences = [](const std::map<int, std::size_t>& m) {
+      nlohmann::json v = nlohmann::json::object();
+      for (const auto& [valence, count] : m) v[std::to_string(valence)] = count;
+      return v;
+    };
+    nlohmann::json joints = nlohmann::json::array();
+    for (const auto& jq : q.joints)
+      joints.push_back({{"name", jq.name}, {"patches", jq.patches}, {"six_sided", jq.six_sided},
+                        {"two_fives", jq.two_fives}, {"layout", jq.layout},
+                        {"singularities_by_valence", valences(jq.singularities_by_valence)},
+                        {"min_scaled_jacobian", jq.min_scaled_jacobian}, {"seconds", jq.seconds}});
+    j["quads"] = {{"vertices", q.vertices},
+                  {"quads", q.quads},
+                  {"closed", q.closed},
+                  {"components", q.components},
+                  {"boundary_loops", q.boundary_loops},
+                  {"genus", q.genus},
+                  {"irregular_vertices_by_valence", valences(q.irregular_by_valence)},
+                  {"min_scaled_jacobian", q.min_scaled_jacobian},
+                  {"scaled_jacobian_percentiles", {{"p1", q.scaled_jacobian_p1}, {"p5", q.scaled_jacobian_p5}, {"p50", q.scaled_jacobian_p50}}},
+                  {"quads_below_0_3", q.below_0_3},
+                  {"inverted", q.inverted},
+                  {"joints", joints},
+                  {"seconds_joints", q.seconds_joints},
+                  {"seconds_tubes", q.seconds_tubes}};
+    if (q.triangle_volume != 0.0) {
+      j["quads"]["enclosed_volume"] = q.enclosed_volume;
+      j["quads"]["triangle_surface_volume"] = q.triangle_volume;
+    }
+  }
   nlohmann::json st = nlohmann::json::object();
   for (const auto& s : r.seconds) st[s.stage] = s.seconds;
   j["seconds"] = st;
@@ -109,7 +142,10 @@ void write_outputs(const std::vector<Output>& outputs, const volume::ExportOptio
   // Check everything before writing anything.
   for (const Output& out : outputs) {
     if (!out.result) throw core::LogicError("write_outputs: an output without a result");
-    if (volume::is_volume_format(out.path)) {
+    if (out.result->quads && !is_preview_format(out.path)) {
+      if (!is_quad_format(out.path))
+        throw core::InputError(out.path, 0, "the all-quad surface is written as .obj, .ply, .vtu or .msh");
+    } else if (volume::is_volume_format(out.path)) {
       if (!out.result->volume)
         throw core::InputError(out.path, 0, "no volume mesh was made for this output (surface parts only?)");
     } else if (volume::is_surface_format(out.path)) {
@@ -128,7 +164,11 @@ void write_outputs(const std::vector<Output>& outputs, const volume::ExportOptio
     const MeshTreeResult& r = *out.result;
     volume::ExportOptions ex = options;
     ex.unit = r.tree.unit;
-    if (volume::is_volume_format(out.path)) {
+    if (r.quads && !is_preview_format(out.path)) {
+      std::vector<std::string> names;
+      for (const auto& p : r.pieces) names.push_back(p.name);
+      files.add(out.path, [&r, names](const std::string& path) { write_quad_surface(path, *r.quads, names, r.tree.unit); });
+    } else if (volume::is_volume_format(out.path)) {
       files.add(out.path, [&](const std::string& path) { volume::write_volume(path, *r.volume, *r.piece_info, ex); });
       // One sidecar per result, beside its first volume output.
       if (std::find(with_sidecar.begin(), with_sidecar.end(), &r) == with_sidecar.end()) {

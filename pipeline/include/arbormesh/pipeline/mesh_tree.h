@@ -12,6 +12,7 @@
 /// of threads.
 
 #include <Eigen/Core>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -20,6 +21,8 @@
 #include "arbormesh/branches/branch_surface.h"
 #include "arbormesh/core/piece.h"
 #include "arbormesh/joints/skin_joint.h"
+#include "arbormesh/quadpatch/joint_quads.h"
+#include "arbormesh/quadpatch/tree_quads.h"
 #include "arbormesh/skeleton/collisions.h"
 #include "arbormesh/skeleton/regularize.h"
 #include "arbormesh/skeleton/tree.h"
@@ -50,6 +53,12 @@ struct MeshTreeOptions {
   Parts parts = Parts::all;
   bool build_surface = false;  ///< assemble the whole closed surface (or the chosen parts)
   bool build_volume = true;    ///< tetrahedralize, stitch and check (Parts::all only)
+  /// Also build the all-quad surface (quadpatch; MeshTreeResult::quads) of the chosen parts:
+  /// the joints' quad patches (open at their rings with Parts::joints) and the quad tubes. The
+  /// model must have even ring counts (model.segment_multiple >= 2).
+  bool quads = false;
+  quadpatch::JointQuadOptions joint_quads;
+  quadpatch::TubeQuadOptions tube_quads;
   volume::VolumeOptions volume;                 ///< threads is set from `threads`
   int order = 1;                                ///< 1: 4-node tetrahedra; 2: 10-node
   /// Material rules (volume::read_material_rules); null: the default green wood everywhere.
@@ -99,6 +108,28 @@ struct MeshReport {
   };
   std::optional<Volume> volume;
   std::optional<volume::SecondOrderReport> second_order;  ///< with order 2
+  /// The all-quad surface (MeshTreeOptions::quads).
+  struct Quads {
+    std::size_t vertices = 0, quads = 0, components = 0, boundary_loops = 0;
+    bool closed = false;  ///< a closed, oriented 2-manifold
+    long genus = 0;
+    std::map<int, std::size_t> irregular_by_valence;  ///< interior vertices of valence != 4
+    double min_scaled_jacobian = 0.0;
+    double scaled_jacobian_p1 = 0.0, scaled_jacobian_p5 = 0.0, scaled_jacobian_p50 = 0.0;
+    std::size_t below_0_3 = 0, inverted = 0;
+    /// Parts::all: the quads' enclosed volume and the triangle surface's.
+    double enclosed_volume = 0.0, triangle_volume = 0.0;
+    struct Joint {
+      std::string name;
+      int patches = 0, six_sided = 0, two_fives = 0;
+      std::string layout;
+      std::map<int, std::size_t> singularities_by_valence;
+      double min_scaled_jacobian = 0.0, seconds = 0.0;
+    };
+    std::vector<Joint> joints;
+    double seconds_joints = 0.0, seconds_tubes = 0.0;  ///< the quad stage's parts (summed over joints)
+  };
+  std::optional<Quads> quads;
   /// With a volume: per part kind, the share of the volume whose element fibre is within 15
   /// and 30 degrees of the nearest segment of the (regularized) skeleton.
   std::optional<volume::FibreAgreement> fibre;
@@ -129,6 +160,7 @@ struct MeshTreeResult {
   std::shared_ptr<const std::vector<volume::PieceInfo>> piece_info;
   std::shared_ptr<const volume::AssembledSurface> surface;  ///< with build_surface
   std::shared_ptr<const volume::VolumeOutput> volume;       ///< with build_volume
+  std::shared_ptr<const quadpatch::TreeQuads> quads;        ///< with MeshTreeOptions::quads
   MeshReport report;
 };
 
