@@ -282,6 +282,14 @@ arbormesh_add_test_executable(arbormesh_tree_quads_tests
   SOURCES quadpatch/tree_quads_test.cpp
   REALDATA "${arbormesh_realdata_tests}"
   LIBS arbormesh::quadpatch arbormesh::pipeline arbormesh::joints arbormesh_lsystem)
+# ... and `arbormesh mesh --quads` read back by meshio and gmsh (.obj .ply .vtu .msh).
+if(NOT ARBORMESH_SANITIZE AND arbormesh_no_meshio EQUAL 0)
+  add_test(NAME ReadBack.QuadSurface
+           COMMAND ${ARBORMESH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/quadpatch/quad_read_back.py $<TARGET_FILE:arbormesh>
+                   ${PROJECT_SOURCE_DIR}/examples/trees/straight_trunk.swc
+                   ${CMAKE_CURRENT_SOURCE_DIR}/data/lsystem_5_joints_seed_4.mtg ${CMAKE_CURRENT_BINARY_DIR}/scratch/quad_read_back)
+  set_tests_properties(ReadBack.QuadSurface PROPERTIES TIMEOUT 300 LABELS python)
+endif()
 
 # The joints' quad patches (issue 23, part 1): tests/quadpatch/joint_quads_test.cpp on hand-made
 # and random joints (tests/joints/joint_factory.cpp); RandomJoints is slow.

@@ -367,13 +367,18 @@ void TubeBuilder::tag_faces() {
     out.edge_nodes.resize(mesh.triangles.size(), core::no_edge_nodes());
 }
 
-}  // namespace
-
-BranchSurface build_branch_surface(const skeleton::TreeModel& model, int branch_id, const BranchOptions& options) {
+const skeleton::ModelBranch& checked_branch(const skeleton::TreeModel& model, int branch_id) {
   AM_ASSERT(branch_id >= 0 && static_cast<std::size_t>(branch_id) < model.branches.size(), "branch id out of range");
   const skeleton::ModelBranch& b = model.branches[static_cast<std::size_t>(branch_id)];
   AM_ASSERT(b.start_port >= 0, "branch without a start port");
   AM_ASSERT(b.path.size() == b.path_radius.size() && !b.path.empty(), "branch path and radii differ");
+  return b;
+}
+
+}  // namespace
+
+BranchSurface build_branch_surface(const skeleton::TreeModel& model, int branch_id, const BranchOptions& options) {
+  const skeleton::ModelBranch& b = checked_branch(model, branch_id);
   TubeBuilder tube(model, b, options);
   tube.check_rings();
   tube.line = make_centre_line(b, tube.ps.axis);
@@ -394,10 +399,7 @@ BranchSurface build_branch_surface(const skeleton::TreeModel& model, int branch_
 }
 
 TubeGeometry tube_geometry(const skeleton::TreeModel& model, int branch_id, const BranchOptions& options) {
-  AM_ASSERT(branch_id >= 0 && static_cast<std::size_t>(branch_id) < model.branches.size(), "branch id out of range");
-  const skeleton::ModelBranch& b = model.branches[static_cast<std::size_t>(branch_id)];
-  AM_ASSERT(b.start_port >= 0, "branch without a start port");
-  AM_ASSERT(b.path.size() == b.path_radius.size() && !b.path.empty(), "branch path and radii differ");
+  const skeleton::ModelBranch& b = checked_branch(model, branch_id);
   // The builder keeps a reference to its options: both live as long as the sweep function.
   struct Held {
     BranchOptions options;

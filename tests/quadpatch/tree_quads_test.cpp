@@ -271,24 +271,23 @@ TEST(TubeQuads, TubesOfSyntheticTreeDoNotSelfIntersect) {
     EXPECT_GE(q.mesh.face_tags[f], 0);
 }
 
-TEST(TubeQuads, WalnutTubesAreValid) {
-  AM_REQUIRE_DATA(walnut, "mtg/walnut.mtg");
+/// Every tube of a real tree (regularized as the pipeline does), closed with quad port disks.
+/// As for the triangle tubes (branch_surface_test): the quality bounds on the branches whose
+/// centre line turns by at most 60 degrees at each node; a sharper bend crowds its inner side.
+void expect_valid_real_tubes(const std::string& path, const std::string& what) {
   pipeline::MeshTreeOptions o;
   o.model = quad_model_options();
-  const auto prepared = pipeline::prepare_tree(skeleton::read_trees(walnut).at(0), o);
-  // As for the triangle tubes (branch_surface_test): the quality bounds on the branches whose
-  // centre line turns by at most 60 degrees at each node; a sharper bend crowds its inner side.
+  const auto prepared = pipeline::prepare_tree(skeleton::read_trees(path).at(0), o);
   for (std::size_t i = 0; i < prepared.model.branches.size(); ++i)
-    expect_valid_tube(prepared.model, static_cast<int>(i), "walnut", max_turn_deg(prepared.model.branches[i]) <= 60.0);
+    expect_valid_tube(prepared.model, static_cast<int>(i), what, max_turn_deg(prepared.model.branches[i]) <= 60.0);
+}
+
+TEST(TubeQuads, WalnutTubesAreValid) {
+  AM_REQUIRE_DATA(walnut, "mtg/walnut.mtg");
+  expect_valid_real_tubes(walnut, "walnut");
 }
 
 TEST(TubeQuads, ArchiQsmTubesAreValid) {
   AM_REQUIRE_DATA(path, "qsm/aRchi_Tree_1_TreeQSM.txt");
-  pipeline::MeshTreeOptions o;
-  o.model = quad_model_options();
-  const auto prepared = pipeline::prepare_tree(skeleton::read_trees(path).at(0), o);
-  // As for the triangle tubes (branch_surface_test): the quality bounds on the branches whose
-  // centre line turns by at most 60 degrees at each node; a sharper bend crowds its inner side.
-  for (std::size_t i = 0; i < prepared.model.branches.size(); ++i)
-    expect_valid_tube(prepared.model, static_cast<int>(i), "aRchi", max_turn_deg(prepared.model.branches[i]) <= 60.0);
+  expect_valid_real_tubes(path, "aRchi");
 }
