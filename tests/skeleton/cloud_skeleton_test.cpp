@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "arbormesh/core/error.h"
+#include "arbormesh/skeleton/cloud_io.h"
 #include "arbormesh/skeleton/cloud_skeleton.h"
 #include "arbormesh/skeleton/read_tree.h"
 #include "arbormesh/skeleton/regularize.h"
@@ -17,10 +18,6 @@
 #include "lsystem_tree.h"
 #include "synthetic_scan.h"
 #include "test_helpers.h"
-#if __has_include("arbormesh/skeleton/cloud_io.h")
-#include "arbormesh/skeleton/cloud_io.h"
-#define ARBORMESH_HAVE_CLOUD_READERS 1
-#endif
 
 namespace {
 
@@ -314,9 +311,6 @@ TreeFigures tree_figures(const skeleton::Tree& tree, double ground_z) {
 void compare_with_qsm(const std::string& cloud_file, const std::string& qsm_file) {
   const std::string cloud_path = test::data_file(cloud_file), qsm_path = test::data_file(qsm_file);
   if (cloud_path.empty() || qsm_path.empty()) GTEST_SKIP() << cloud_file << " or " << qsm_file << " not in ../shared/data";
-#ifndef ARBORMESH_HAVE_CLOUD_READERS
-  GTEST_SKIP() << "the point-cloud readers (skeleton/cloud_io.h) are not built yet";
-#else
   const skeleton::PointCloud cloud = skeleton::read_point_cloud(cloud_path);
   const skeleton::CloudSkeleton found = skeleton::skeletonize_cloud(cloud);
   for (const auto& note : found.notes) std::cout << note << '\n';
@@ -336,7 +330,6 @@ void compare_with_qsm(const std::string& cloud_file, const std::string& qsm_file
   EXPECT_NEAR(got.diameter_130, want.diameter_130, 0.10 * want.diameter_130);
   EXPECT_NEAR(got.height, want.height, 0.05 * want.height);
   EXPECT_NEAR(got.length_orders_01, want.length_orders_01, 0.25 * want.length_orders_01);
-#endif
 }
 
 TEST(CloudSkeletonRealPair, ArchiTree1AgainstTreeQSM) {
