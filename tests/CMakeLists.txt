@@ -275,7 +275,7 @@ arbormesh_add_test_executable(arbormesh_cloud_readers_tests
 arbormesh_add_test_executable(arbormesh_cloud_skeleton_tests
   SOURCES skeleton/cloud_skeleton_test.cpp
   REALDATA "CloudSkeletonRealPair.*"
-  LIBS arbormesh::skeleton arbormesh_lsystem arbormesh_synthetic_scan)
+  LIBS arbormesh::skeleton arbormesh_lsystem arbormesh_synthetic_scan TBB::tbb)
 
 # Quad tubes, caps, base and the whole tree's quads (issue 23, part 2).
 arbormesh_add_test_executable(arbormesh_tree_quads_tests

@@ -2,6 +2,7 @@
 // (examples/synthetic_scan.h): isolation, wood classification, skeleton geometry, determinism.
 
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include <algorithm>
 #include <cmath>
@@ -220,10 +221,14 @@ TEST(CloudSkeleton, LeaningPoleIsNoTrunk) {
   EXPECT_GE(static_cast<double>(found.dropped_points), 0.99 * static_cast<double>(pole_points));
 }
 
+// The same cloud gives the same skeletons and labels, on one thread as on all of them.
 TEST(CloudSkeleton, Deterministic) {
   const examples::SyntheticScan scan = make_scan(2, 6);
   const skeleton::CloudSkeleton a = skeleton::skeletonize_cloud(scan.cloud);
-  const skeleton::CloudSkeleton b = skeleton::skeletonize_cloud(scan.cloud);
+  const skeleton::CloudSkeleton b = [&] {  // on one thread
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    return skeleton::skeletonize_cloud(scan.cloud);
+  }();
   EXPECT_EQ(a.tree_of_point, b.tree_of_point);
   EXPECT_EQ(a.label_of_point, b.label_of_point);
   EXPECT_EQ(a.cluster_of_point, b.cluster_of_point);
