@@ -292,8 +292,10 @@ if(NOT ARBORMESH_SANITIZE AND arbormesh_no_meshio EQUAL 0)
 endif()
 
 # The joints' quad patches (issue 23, part 1): tests/quadpatch/joint_quads_test.cpp on hand-made
-# and random joints (tests/joints/joint_factory.cpp); RandomJoints is slow.
+# and random joints (tests/joints/joint_factory.cpp); RandomJoints is slow, JointQuadsRealFiles.*
+# reads ../shared/data.
 arbormesh_add_test_executable(arbormesh_joint_quads_tests
   SOURCES quadpatch/joint_quads_test.cpp joints/joint_factory.cpp
   SLOW "JointQuads.RandomJoints"
+  REALDATA "JointQuadsRealFiles.*"
   LIBS arbormesh::quadpatch arbormesh::joints arbormesh::skeleton)

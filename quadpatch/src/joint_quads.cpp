@@ -111,8 +111,8 @@ JointQuads build_joint_quads(const skeleton::TreeModel& model, int joint_id, con
   for (const skeleton::Ball& b : joint.balls) centre += b.centre;
   centre /= static_cast<double>(joint.balls.size());
   double h = 0.0, r_min = rings[0].radius;
-  for (const auto& r : rings) h += r.edge(), r_min = std::min(r_min, r.radius);
-  h = options.edge_ratio * h / static_cast<double>(rings.size());
+  for (const auto& r : rings) h = std::max(h, r.edge()), r_min = std::min(r_min, r.radius);
+  h *= options.edge_ratio;
   detail::JointLayout layout = detail::build_joint_layout(skin, rings, centre, h, who);
   info.layout = layout.source;
   info.delaunay_edges = static_cast<int>(layout.edges.size());
@@ -147,52 +147,130 @@ JointQuads build_joint_quads(const skeleton::TreeModel& model, int joint_id, con
   // sum moves the crossing of the path it shares with its parent by one ring point (arcs), or
   // adds an edge to that path (paths): either changes its parent's sum too, and the root ends
   // even because the rings' counts are.
+  std::vector<std::vector<std::pair<int, int>>> adjacent(hexagons.size());  // (patch, edge)
   {
-    std::vector<std::vector<std::pair<int, int>>> adjacent(hexagons.size());  // (patch, edge)
     std::map<int, std::vector<int>> of_edge;
     for (std::size_t p = 0; p < hexagons.size(); ++p)
       for (int e : hexagons[p].edges) of_edge[e].push_back(static_cast<int>(p));
     for (const auto& [e, ps] : of_edge)
       if (ps.size() == 2) adjacent[at(ps[0])].push_back({ps[1], e}), adjacent[at(ps[1])].push_back({ps[0], e});
-    std::vector<int> parent_edge(hexagons.size(), -1), order{0};
+  }
+  std::vector<int> parent_edge(hexagons.size(), -1), order{0};
+  {
     std::vector<char> seen(hexagons.size(), 0);
     seen[0] = 1;
     for (std::size_t k = 0; k < order.size(); ++k)
       for (const auto& [q, e] : adjacent[at(order[k])])
         if (!seen[at(q)]) seen[at(q)] = 1, parent_edge[at(q)] = e, order.push_back(q);
-    auto arc_sum = [&](const Hexagon& x) { return arc_count(x, 0) + arc_count(x, 1) + arc_count(x, 2); };
-    for (std::size_t k = order.size(); k-- > 1;) {
-      const Hexagon& x = hexagons[at(order[k])];
-      const int e = parent_edge[at(order[k])];
-      if (arc_sum(x) % 2 != 0) {
-        // Move the crossing of e on one of its two rings by one point, towards the longer of
-        // the two arcs meeting there, where that keeps both at least one segment long.
-        bool moved = false;
-        for (int side = 0; side < 2 && !moved; ++side) {
-          const int tip = layout.edges[at(e)][at(side)];
+  }
+  auto arc_sum = [&](const Hexagon& x) { return arc_count(x, 0) + arc_count(x, 1) + arc_count(x, 2); };
+  // Arc balance: the valence-6 layout needs every patch's arcs to satisfy the triangle
+  // inequality with splits >= 1 (so every arc >= 2) and an even sum. Hill climbing over moves
+  // of one crossing by one ring point (which lengthens one arc and shortens its neighbour on
+  // the same ring, in the two patches beside that path), best move first, while the total
+  // deficit falls.
+  {
+    auto deficit = [&](const Hexagon& x) {
+      std::array<int, 3> a{arc_count(x, 0), arc_count(x, 1), arc_count(x, 2)};
+      std::sort(a.begin(), a.end());
+      int d = std::max(0, a[2] - (a[1] + a[0] - 2)) + ((a[0] + a[1] + a[2]) % 2);
+      for (int v : a) d += 2 * std::max(0, 2 - v);
+      return d;
+    };
+    std::vector<std::vector<int>> patches_of_edge(layout.edges.size());
+    for (std::size_t p = 0; p < hexagons.size(); ++p)
+      for (int e : hexagons[p].edges) patches_of_edge[at(e)].push_back(static_cast<int>(p));
+    for (int round = 0; round < 1000; ++round) {
+      int best_gain = 0, best_e = -1, best_side = 0, best_step = 0;
+      for (std::size_t e = 0; e < layout.edges.size(); ++e)
+        for (int side = 0; side < 2; ++side) {
+          const int tip = layout.edges[e][at(side)];
           const int n = rings[at(tip)].n();
-          int& c = layout.ring_vertex[at(e)][at(side)];
+          int& c = layout.ring_vertex[e][at(side)];
           const int before = c;
-          int best = 0, best_short = 0;
+          // every patch whose arcs on this ring change: those beside e
+          int old_d = 0;
+          for (int p : patches_of_edge[e]) old_d += deficit(hexagons[at(p)]);
           for (int step : {1, -1}) {
             c = ((before + step) % n + n) % n;
-            int shortest = n;
-            for (const Hexagon& y : hexagons)
+            bool valid = true;
+            int new_d = 0;
+            for (int p : patches_of_edge[e]) {
+              const Hexagon& x = hexagons[at(p)];
               for (int s2 = 0; s2 < 3; ++s2)
-                if (y.tips[at(s2)] == tip) shortest = std::min(shortest, ((arc_from(y, s2) - arc_to(y, s2)) % n + n) % n);
-            if (shortest >= 1 && shortest > best_short) best = step, best_short = shortest;
+                if (x.tips[at(s2)] == tip && ((arc_from(x, s2) - arc_to(x, s2)) % n + n) % n == 0) valid = false;
+              new_d += deficit(x);
+            }
+            if (valid && old_d - new_d > best_gain)
+              best_gain = old_d - new_d, best_e = static_cast<int>(e), best_side = side, best_step = step;
           }
-          c = ((before + best) % n + n) % n;
-          moved = best != 0;
+          c = before;
         }
-        if (!moved) throw core::MeshingError(who + ": no even split of the rings between the patches");
-      }
-      int paths = 0;
-      for (int s2 = 0; s2 < 3; ++s2) paths += layout.count[at(x.edges[at(s2)])];
-      if (paths % 2 != 0) layout.count[at(e)] += 1;
+      if (best_e < 0) break;
+      const int n = rings[at(layout.edges[at(best_e)][at(best_side)])].n();
+      int& c = layout.ring_vertex[at(best_e)][at(best_side)];
+      c = ((c + best_step) % n + n) % n;
     }
   }
-  // Patterns, raising the path opposite a patch's longest arc where no layout exists.
+  for (std::size_t k = order.size(); k-- > 1;) {
+    const Hexagon& x = hexagons[at(order[k])];
+    const int e = parent_edge[at(order[k])];
+    if (arc_sum(x) % 2 == 0) continue;
+    // Move the crossing of e on one of its two rings by one point, the way that leaves the
+    // shortest arc on that ring longest (every arc at least one segment).
+    bool moved = false;
+    for (int side = 0; side < 2 && !moved; ++side) {
+      const int tip = layout.edges[at(e)][at(side)];
+      const int n = rings[at(tip)].n();
+      int& c = layout.ring_vertex[at(e)][at(side)];
+      const int before = c;
+      int best = 0, best_short = 0;
+      for (int step : {1, -1}) {
+        c = ((before + step) % n + n) % n;
+        int shortest = n;
+        for (const Hexagon& y : hexagons)
+          for (int s2 = 0; s2 < 3; ++s2)
+            if (y.tips[at(s2)] == tip) shortest = std::min(shortest, ((arc_from(y, s2) - arc_to(y, s2)) % n + n) % n);
+        if (shortest >= 1 && shortest > best_short) best = step, best_short = shortest;
+      }
+      c = ((before + best) % n + n) % n;
+      moved = best != 0;
+    }
+    if (!moved) throw core::MeshingError(who + ": no even split of the rings between the patches");
+  }
+  // Path counts: the geodesic lengths / h, then made to satisfy every patch's triangle
+  // inequality with a margin (the valence-6 splits of its paths at least 2 before parity, so
+  // at least 1 after): a path longer than the other two together less 4 gives up half the
+  // excess, the other two take a quarter each.
+  const std::vector<int> wanted = layout.count;
+  std::vector<int> minimum(layout.count.size(), 1);
+  auto regularize_paths = [&]() {
+    for (std::size_t e = 0; e < layout.count.size(); ++e) layout.count[e] = std::max(wanted[e], minimum[e]);
+    for (int round = 0; round < 200; ++round) {
+      bool changed = false;
+      for (const Hexagon& x : hexagons) {
+        std::array<int, 3> e{x.edges[0], x.edges[1], x.edges[2]};
+        std::sort(e.begin(), e.end(), [&](int a, int b) { return layout.count[at(a)] > layout.count[at(b)]; });
+        const int excess = layout.count[at(e[0])] - (layout.count[at(e[1])] + layout.count[at(e[2])] - 4);
+        if (excess <= 0) continue;
+        changed = true;
+        const int give = std::min((excess + 1) / 2, layout.count[at(e[0])] - minimum[at(e[0])]);
+        layout.count[at(e[0])] -= give;
+        const int rest = excess - give;
+        layout.count[at(e[1])] += (rest + 1) / 2;
+        layout.count[at(e[2])] += (rest + 1) / 2;
+      }
+      if (!changed) break;
+    }
+    for (std::size_t k = order.size(); k-- > 1;) {
+      const Hexagon& x = hexagons[at(order[k])];
+      int paths = 0;
+      for (int s2 = 0; s2 < 3; ++s2) paths += layout.count[at(x.edges[at(s2)])];
+      if (paths % 2 != 0) layout.count[at(parent_edge[at(order[k])])] += 1;
+    }
+  };
+  // Patterns; where a patch has none, the path opposite its longest arc (which the band of a
+  // two-fives layout ends on) gets two more edges at least, and the counts are made again.
   std::vector<detail::PatchPattern> patterns(hexagons.size());
   auto side_polyline_mid = [&](const Hexagon& x, int side) -> Eigen::Vector3d {
     if (side % 2 == 1) {
@@ -204,6 +282,7 @@ JointQuads build_joint_quads(const skeleton::TreeModel& model, int joint_id, con
     return r.ring[at(((arc_to(x, side / 2) + arc_count(x, side / 2) / 2) % n + n) % n)];
   };
   for (int round = 0;; ++round) {
+    regularize_paths();
     bool all = true;
     for (std::size_t p = 0; p < hexagons.size(); ++p) {
       const Hexagon& x = hexagons[p];
@@ -216,10 +295,22 @@ JointQuads build_joint_quads(const skeleton::TreeModel& model, int joint_id, con
       int longest = 0;
       for (int s = 0; s < 3; ++s)
         if (m[at(2 * s)] > m[at(2 * longest)]) longest = s;
-      layout.count[at(x.edges[at((longest + 1) % 3)])] += 2;  // the path opposite arc `longest`
+      const int e = x.edges[at((longest + 1) % 3)];  // the path opposite arc `longest`
+      minimum[at(e)] = layout.count[at(e)] + 2;
     }
     if (all) break;
-    if (round > 60) throw core::MeshingError(who + ": no quad layout for the patch edge counts");
+    if (round > 30) {
+      std::string counts;
+      for (std::size_t p = 0; p < hexagons.size(); ++p)
+        if (patterns[p].kind == detail::PatchPattern::kNone) {
+          const auto m = counts_of(hexagons[p]);
+          counts += " (";
+          for (int k = 0; k < 6; ++k) counts += (k ? " " : "") + std::to_string(m[at(k)]);
+          counts += ")";
+        }
+      throw core::MeshingError(who + ": no quad layout for the patch edge counts (arc path arc path arc path):" +
+                               counts);
+    }
   }
   info.seconds_layout = seconds_since(t0);
 
@@ -236,9 +327,16 @@ JointQuads build_joint_quads(const skeleton::TreeModel& model, int joint_id, con
   }
   fixed.assign(mesh.positions.size(), 1);
   singular.assign(mesh.positions.size(), 0);
-  auto project = [&](const Eigen::Vector3d& x) { return skin.project(x).point; };
+  // Onto the exact skin: where the Newton steps from x miss (JointSkin::Hit::exact false),
+  // again from the reference mesh's point they fell back to.
+  auto exact_hit = [&](const Eigen::Vector3d& x) {
+    joints::JointSkin::Hit hit = skin.project(x);
+    for (int retry = 0; retry < 3 && !hit.exact; ++retry) hit = skin.project(hit.point, hit.hint);
+    return hit;
+  };
+  auto project = [&](const Eigen::Vector3d& x) { return exact_hit(x).point; };
   auto project_normal = [&](const Eigen::Vector3d& x) {
-    const joints::JointSkin::Hit hit = skin.project(x);
+    const joints::JointSkin::Hit hit = exact_hit(x);
     return std::make_pair(hit.point, hit.normal);
   };
   std::vector<std::vector<int>> path_ids(layout.edges.size());
@@ -314,6 +412,15 @@ JointQuads build_joint_quads(const skeleton::TreeModel& model, int joint_id, con
     if (!fixed[v])
       info.max_skin_distance_rel =
           std::max(info.max_skin_distance_rel, skin.off_skin(mesh.positions[v]) / r_min);
+  // No surface passed off as valid: a joint whose quads fold or leave the skin fails, named.
+  if (check.inverted > 0 || !(check.min_scaled_jacobian > 0.1) ||
+      static_cast<double>(check.below_0_3) > 0.01 * static_cast<double>(check.faces) ||
+      !(info.max_skin_distance_rel <= 1e-6))
+    throw core::MeshingError(who + ": the quads fail their check (" + std::to_string(check.inverted) +
+                             " inverted, smallest scaled Jacobian " + std::to_string(check.min_scaled_jacobian) +
+                             ", " + std::to_string(check.below_0_3) + " of " + std::to_string(check.faces) +
+                             " under 0.3, a vertex " + std::to_string(info.max_skin_distance_rel) +
+                             " port radii off the skin)");
   if (options.keep_stages) {
     JointQuadStages& st = out.stages;
     st.skin = skin.mesh();

@@ -21,6 +21,20 @@ std::vector<int> reversed(std::vector<int> s) {
   return s;
 }
 
+/// The skew of the valence-5 layout of a pentagon with side counts m, -1 where it has none
+/// (centre_splits without allocating: the two-fives search calls it millions of times).
+double pentagon_skew(const std::array<int, 5>& m) {
+  const int perimeter = m[0] + m[1] + m[2] + m[3] + m[4];
+  if (perimeter % 2 != 0) return -1.0;
+  int lo = perimeter, hi = 0;
+  for (int j = 0; j < 5; ++j) {
+    const int f = perimeter / 2 - m[at((j + 1) % 5)] - m[at((j + 2) % 5)];
+    if (f < 1) return -1.0;
+    lo = std::min(lo, f), hi = std::max(hi, f);
+  }
+  return 1.0 - static_cast<double>(lo) / hi;
+}
+
 }  // namespace
 
 bool centre_splits(const std::vector<int>& m, std::vector<int>& f) {
@@ -72,17 +86,23 @@ PatchPattern choose_hexagon_pattern(const std::array<int, 6>& m, double max_skew
     const int n0 = m[at(axis)], n1 = m[at(axis + 1)], n2 = m[at(axis + 2)];
     const int n3 = m[at(axis + 3)], n4 = m[at((axis + 4) % 6)], n5 = m[at((axis + 5) % 6)];
     const double target = std::max(1.0, band_target[at(axis)]);
-    const int max_length = static_cast<int>(std::ceil(2.0 * target)) + 2;
+    const int max_length = std::max(static_cast<int>(std::ceil(2.0 * target)), std::max({n1, n2, n4, n5})) + 2;
     for (int t = 0; t <= std::min(n0, n3) - 2; ++t)
       for (int alpha = 1; alpha <= n0 - t - 1; ++alpha)
-        for (int gamma = 1; gamma <= n3 - t - 1; ++gamma)
-          for (int length = 1; length <= max_length; ++length) {
-            const int beta = n0 - t - alpha, delta = n3 - t - gamma;
-            std::vector<int> fl, fr;
-            if (!centre_splits({beta, n1, n2, gamma, length}, fl)) continue;
-            if (!centre_splits({delta, n4, n5, alpha, length}, fr)) continue;
-            const double skew = std::max(split_skew(fl), split_skew(fr));
-            const double cost = skew + 0.3 * std::abs(length - target) / target;
+        for (int length = 1; length <= max_length; ++length) {
+          const int beta = n0 - t - alpha;
+          // gamma + length <= beta + n1 + n2 - 2 (left pentagon) and delta + length <=
+          // alpha + n4 + n5 - 2 (right) bound gamma = n3 - t - delta from both sides.
+          const int lo = std::max(1, n3 - t - (alpha + n4 + n5 - 2 - length));
+          const int hi = std::min(n3 - t - 1, beta + n1 + n2 - 2 - length);
+          for (int gamma = lo; gamma <= hi; ++gamma) {
+            const int delta = n3 - t - gamma;
+            const double sl = pentagon_skew({beta, n1, n2, gamma, length});
+            if (sl < 0.0) continue;
+            const double sr = pentagon_skew({delta, n4, n5, alpha, length});
+            if (sr < 0.0) continue;
+            const double skew = std::max(sl, sr);
+            const double cost = skew + std::abs(length - target) / target;
             if (cost < best_cost) {
               best_cost = cost;
               best.kind = PatchPattern::kTwoFives;
@@ -90,6 +110,7 @@ PatchPattern choose_hexagon_pattern(const std::array<int, 6>& m, double max_skew
               best.skew = skew;
             }
           }
+        }
   }
   if (best.kind != PatchPattern::kNone && (six.kind == PatchPattern::kNone || best.skew < six.skew)) return best;
   return six;

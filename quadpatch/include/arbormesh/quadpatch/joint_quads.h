@@ -23,8 +23,8 @@
 
 namespace arbormesh::quadpatch {
 
-/// Options of build_joint_quads. Lengths are relative to the joint's mean ring edge length h
-/// (the mean, over the joint's ports, of each ring's mean edge).
+/// Options of build_joint_quads. Lengths are relative to the joint's longest ring edge h (the
+/// triangle joint's bulk edge length at its default JointOptions::max_edge_ratio = 1).
 struct JointQuadOptions {
   /// Target edge length along the geodesic paths and the patches' spokes, x h. The counts are
   /// then made to agree between patches (integer constraints), so edges end up within about a
@@ -108,8 +108,11 @@ struct JointQuads {
 /// @param[in] joint_id  index into model.joints
 /// @param[in] options   see JointQuadOptions
 /// @throws core::InputError    an option out of range, joint_id out of range, an odd ring count
-/// @throws core::MeshingError  no quad layout found for the joint (the message names the joint,
-///                             its skeleton nodes and the reason, e.g. a handle)
+/// @throws core::MeshingError  no quad layout found for the joint, or quads that would fail
+///                             their check (an inverted quad, scaled Jacobian <= 0.1 or under
+///                             0.3 on more than 1%, a vertex off the exact skin); the message
+///                             names the joint, its skeleton nodes and the reason (a handle, the
+///                             patches' edge counts, the check's figures)
 JointQuads build_joint_quads(const skeleton::TreeModel& model, int joint_id, const JointQuadOptions& options = {});
 
 /// Writes the layout stages of `quads` (built with keep_stages) into `directory` as files
