@@ -35,12 +35,8 @@ std::string write_file(const std::string& test, const std::string& name, const s
   return p;
 }
 
-const char* kYTree =
-    "# unit: m\n"
-    "1 1 0 0 0 0.2 -1\n"
-    "2 1 0 0 1 0.2 1\n"
-    "3 1 0 0.5 2 0.1 2\n"
-    "4 1 0 -0.5 2 0.1 2\n";
+// A Y: a trunk of radius 0.2 m and two children of 0.1 (one joint, three tubes).
+const std::string kYTree = arbormesh::test::test_data_text("y_tree.swc");
 
 /// An L-system tree of `joints` joints (examples/lsystem_tree.h), written as MTG to `path`.
 void write_lsystem_mtg(const std::filesystem::path& path, int joints, unsigned seed) {

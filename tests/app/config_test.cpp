@@ -50,12 +50,7 @@ std::string read_text(const fs::path& path) {
 nlohmann::json read_json(const fs::path& path) { return nlohmann::json::parse(read_text(path)); }
 
 // A Y: a trunk of radius 0.2 m and two children of 0.1 (one joint, three tubes).
-const char* kYTree =
-    "# unit: m\n"
-    "1 1 0 0 0 0.2 -1\n"
-    "2 1 0 0 1 0.2 1\n"
-    "3 1 0 0.5 2 0.1 2\n"
-    "4 1 0 -0.5 2 0.1 2\n";
+const std::string kYTree = arbormesh::test::test_data_text("y_tree.swc");
 
 /// The most points on any port ring of a mesh's sidecar: --segments-per-circumference.
 int most_ring_points(const fs::path& sidecar) {

@@ -1,6 +1,7 @@
 """Pass/fail bookkeeping shared by the python read-back tests.
 
-check(cond, what) records one check (and prints FAIL lines); run_checks(main) calls main, records an
+check(cond, what) records one check (and prints FAIL lines; with show_passes = True, 'ok:' lines
+too, for drivers whose log is read as a record of what was verified); run_checks(main) calls main, records an
 exception as a failure, prints 'N passed, N failed' and exits 1 on a failure or when no check ran
 (ctest judges the drivers by their exit code). skip(why) prints 'SKIPPED: why' and exits 77
 (ctest's SKIP_RETURN_CODE).
@@ -9,12 +10,15 @@ import sys
 
 failures = []
 passed = 0
+show_passes = False
 
 
 def check(cond, what):
     global passed
     if cond:
         passed += 1
+        if show_passes:
+            print("ok:  ", what)
     else:
         failures.append(what)
         print("FAIL:", what)

@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <stdexcept>
 #include <string>
 
 namespace arbormesh::test {
@@ -20,6 +23,14 @@ inline std::string data_file(const std::string& relative) {
   if (dir.empty()) return {};
   const auto p = std::filesystem::path(dir) / relative;
   return std::filesystem::exists(p) ? p.string() : std::string();
+}
+
+/// The text of a regression input in tests/data/ (e.g. "y_tree.swc"; provenance in its README).
+inline std::string test_data_text(const std::string& name) {
+  const auto p = std::filesystem::path(ARBORMESH_SOURCE_DIR) / "tests" / "data" / name;
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw std::runtime_error("test data file missing: " + p.string());
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
 /// Directory for a test's scratch files (created, unique per test name).

@@ -35,22 +35,17 @@ sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import ccx_model  # noqa: E402
 
-failures = []
-passed = 0
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+import checks  # noqa: E402
+from checks import check, run_checks, skip  # noqa: E402
+
+checks.show_passes = True
+
 
 # Strongly orthotropic wood, transversely isotropic about L.
 WOOD = {"name": "strong_fibre", "E_L": 1.0e10, "E_R": 5.0e8, "E_T": 5.0e8, "nu_LR": 0.4, "nu_LT": 0.4,
         "nu_RT": 0.5, "G_LR": 7.0e8, "G_LT": 7.0e8, "G_RT": 1.7e8, "density": 600}
 KAPPA = 6 * (1 + 0.4) / (7 + 6 * 0.4)  # circular section (Cowper)
-
-
-def check(cond, what):
-    global passed
-    print(("ok:   " if cond else "FAIL: ") + what)
-    if cond:
-        passed += 1
-    else:
-        failures.append(what)
 
 
 def mesh(exe, swc, work, stem, extra):
@@ -260,22 +255,10 @@ def case_y_tree(exe, ccx, work):
 def main():
     exe, ccx, work, case = sys.argv[1:5]
     if not shutil.which(ccx) and not os.path.exists(ccx):
-        print("SKIPPED: CalculiX (ccx) not found; install calculix-ccx to run the solver checks")
-        return "skipped"
+        skip("CalculiX (ccx) not found; install calculix-ccx to run the solver checks")
     os.makedirs(work, exist_ok=True)
     {"curved_cantilever": case_curved_cantilever, "y_tree": case_y_tree}[case](exe, ccx, work)
 
 
 if __name__ == "__main__":
-    status = None
-    try:
-        status = main()
-    except Exception as e:  # a failed mesh or solver run is a failure, reported as such
-        failures.append("exception: %s" % (e,))
-        print("FAIL: exception:", e)
-    if status == "skipped":
-        sys.exit(77)
-    print("%d passed, %d failed" % (passed, len(failures)))
-    if passed == 0 and not failures:
-        print("FAIL: no check ran")
-    sys.exit(1 if failures or passed == 0 else 0)
+    run_checks(main)

@@ -29,20 +29,15 @@ sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import ccx_model  # noqa: E402
 
-failures = []
-passed = 0
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+import checks  # noqa: E402
+from checks import check, run_checks, skip  # noqa: E402
+
+checks.show_passes = True
+
 
 E, NU, RHO, G = 1.0e10, 0.3, 1000.0, 9.81
 LENGTH, RADIUS = 5.0, 0.15
-
-
-def check(cond, what):
-    global passed
-    print(("ok:   " if cond else "FAIL: ") + what)
-    if cond:
-        passed += 1
-    else:
-        failures.append(what)
 
 
 def mesh(exe, inp, work, stem, extra):
@@ -307,11 +302,9 @@ def main():
     inp = sys.argv[5] if len(sys.argv) > 5 else None
     extra = sys.argv[6:]
     if case != "rules" and not shutil.which(ccx) and not os.path.exists(ccx):
-        print("SKIPPED: CalculiX (ccx) not found; install calculix-ccx to run the solver checks")
-        return "skipped"
+        skip("CalculiX (ccx) not found; install calculix-ccx to run the solver checks")
     if inp is not None and inp != "Y" and not os.path.exists(inp):
-        print("SKIPPED: input %s not found" % inp)
-        return "skipped"
+        skip("input %s not found" % inp)
     os.makedirs(work, exist_ok=True)
     if case == "tree_loads":
         case_tree_loads(exe, ccx, work, inp, extra)
@@ -321,15 +314,4 @@ def main():
 
 
 if __name__ == "__main__":
-    status = None
-    try:
-        status = main()
-    except Exception as e:  # a failed mesh or solver run is a failure, reported as such
-        failures.append("exception: %s" % (e,))
-        print("FAIL: exception:", e)
-    if status == "skipped":
-        sys.exit(77)
-    print("%d passed, %d failed" % (passed, len(failures)))
-    if passed == 0 and not failures:
-        print("FAIL: no check ran")
-    sys.exit(1 if failures or passed == 0 else 0)
+    run_checks(main)
