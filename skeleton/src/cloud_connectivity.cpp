@@ -220,6 +220,15 @@ Tree connect_clusters(const PointCloud& cloud, const NeighbourGraph& graph, cons
     for (Index v : cl.points) cluster_of_local[tree.sub.local_of[ws.global[v]]] = static_cast<int>(k);
   }
   out.root = node_of[static_cast<std::size_t>(root_cluster)];
+  // No node above the trunk band (the lowest trunk_sample_fraction of the height, §3.1) is
+  // thicker than the thickest node in it: a clump of leaves taken for wood in the crown would
+  // otherwise give a branch thicker than the trunk.
+  const double band_top = out.nodes[static_cast<std::size_t>(out.root)].position.z() + o.trunk_sample_fraction * tree.height;
+  double trunk_radius = 0;
+  for (const auto& node : out.nodes)
+    if (node.position.z() <= band_top) trunk_radius = std::max(trunk_radius, node.radius);
+  for (auto& node : out.nodes)
+    if (node.position.z() > band_top) node.radius = std::min(node.radius, trunk_radius);
   return out;
 }
 
