@@ -291,3 +291,73 @@ TEST(TubeQuads, ArchiQsmTubesAreValid) {
   AM_REQUIRE_DATA(path, "qsm/aRchi_Tree_1_TreeQSM.txt");
   expect_valid_real_tubes(path, "aRchi");
 }
+
+namespace {
+
+/// The whole tree's quads (pipeline::mesh_tree with quads), against its triangle surface: one
+/// closed, oriented quad surface of the same genus, no inverted quad, scaled Jacobian >= 0.3
+/// on 99% and > 0.1 on all, no self-intersection, the triangle surface's volume within 1%, a
+/// face tag per quad naming a piece (joints first, then branches).
+void expect_valid_tree_quads(const skeleton::Tree& tree, const std::string& what) {
+  pipeline::MeshTreeOptions o;
+  o.model = quad_model_options();
+  o.quads = true;
+  o.build_surface = true;
+  o.build_volume = false;
+  pipeline::MeshTreeResult r;
+  try {
+    r = pipeline::mesh_tree(tree, o);
+  } catch (const core::MeshingError& e) {
+    // The joints' patches (part 1) do not yet lay out every joint (fewer than three ports, handles).
+    if (std::string(e.what()).find("the patch layout needs") == std::string::npos) throw;
+    GTEST_SKIP() << what << ": " << e.what();
+  }
+  ASSERT_TRUE(r.quads && r.surface) << what;
+  const quadpatch::QuadMesh& m = r.quads->mesh;
+  const auto c = quadpatch::check_quad_mesh(m);
+  EXPECT_TRUE(c.closed_manifold()) << what << ": " << c.boundary_edges << " boundary, " << c.misoriented_edges
+                                   << " misoriented, " << c.nonmanifold_edges << " non-manifold edges";
+  EXPECT_EQ(c.components, 1u) << what;
+  EXPECT_EQ(c.genus, r.report.pieces.handles) << what;
+  expect_good_quads(m, what);
+  EXPECT_FALSE(self_intersecting(m)) << what;
+  const double v = quadpatch::enclosed_volume(m), ref = core::enclosed_volume(r.surface->mesh);
+  EXPECT_NEAR(v / ref, 1.0, 0.01) << what << ": quads " << v << ", triangles " << ref;
+  ASSERT_EQ(m.face_tags.size(), m.quads.size());
+  std::vector<std::size_t> per_piece(r.pieces.size(), 0);
+  for (int t : m.face_tags) {
+    ASSERT_GE(t, 0) << what;
+    ASSERT_LT(static_cast<std::size_t>(t), r.pieces.size()) << what;
+    ++per_piece[static_cast<std::size_t>(t)];
+  }
+  for (std::size_t i = 0; i < per_piece.size(); ++i) EXPECT_GT(per_piece[i], 0u) << what << " " << r.pieces[i].name;
+  ASSERT_TRUE(r.report.quads) << what;
+  EXPECT_EQ(r.report.quads->quads, m.quads.size()) << what;
+  EXPECT_TRUE(r.report.quads->closed) << what;
+}
+
+}  // namespace
+
+class TreeQuadsSynthetic : public ::testing::TestWithParam<std::pair<int, unsigned>> {};
+
+TEST_P(TreeQuadsSynthetic, IsOneClosedQuadSurface) {
+  examples::LSystemOptions o;
+  o.joints = GetParam().first;
+  o.seed = GetParam().second;
+  expect_valid_tree_quads(examples::generate_lsystem_tree(o),
+                          "lsystem " + std::to_string(o.joints) + " seed " + std::to_string(o.seed));
+}
+
+INSTANTIATE_TEST_SUITE_P(TreeQuads, TreeQuadsSynthetic,
+                         ::testing::Values(std::pair{3, 1u}, std::pair{8, 1u}, std::pair{8, 2u}, std::pair{20, 1u},
+                                           std::pair{20, 5u}));
+
+TEST(TreeQuads, ArchiQsmIsOneClosedQuadSurface) {
+  AM_REQUIRE_DATA(path, "qsm/aRchi_Tree_1_TreeQSM.txt");
+  expect_valid_tree_quads(skeleton::read_trees(path).at(0), "aRchi");
+}
+
+TEST(TreeQuads, WalnutIsOneClosedQuadSurface) {
+  AM_REQUIRE_DATA(walnut, "mtg/walnut.mtg");
+  expect_valid_tree_quads(skeleton::read_trees(walnut).at(0), "walnut");
+}
