@@ -18,6 +18,8 @@ CommandRunner add_mesh_command(CLI::App& app);
 /// `arbormesh params [--json|--toml] [--config FILE]`: every option of the other commands with
 /// its default and unit. Add it after them: it reads their options off `app`.
 CommandRunner add_params_command(CLI::App& app);
+/// `arbormesh skeleton CLOUD -o tree.swc ...`: a laser scan's trees as skeletons (paper §3).
+CommandRunner add_skeleton_command(CLI::App& app);
 /// `arbormesh batch INPUTS... -o OUTDIR [mesh options]`: one process per tree, a summary, resumable.
 CommandRunner add_batch_command(CLI::App& app);
 

@@ -340,6 +340,16 @@ std::string option_unit(const std::string& key) {
       {"radius-unit", "unit name"},
       {"to-unit", "unit name"},
       {"tree", "tree index (-1: all)"},
+      // Point cloud
+      {"intensity-field", "field name or column number"},
+      {"tolerate-bad-bounds", "-"},
+      {"neighbours", "neighbours (k)"},
+      {"bin-size", "fraction of the tree's height"},
+      {"trunk-sample", "fraction of the tree's height"},
+      {"sigma-factor", "standard deviations"},
+      {"ground-tolerance", "cloud length unit"},
+      {"max-edge", "cloud length unit (0: automatic)"},
+      {"min-tree-points", "points"},
       // Outputs and run
       {"output", "file"},
       {"report", "file"},

@@ -8,12 +8,14 @@ void add_input_options(CLI::App& cmd, InputOptions& o) {
   cmd.add_option("INPUT", o.path,
                  "Input tree: .mtg (OpenAlea MTG), .swc, .txt/.csv (treetools tree file, TreeQSM "
                  "cylinder text, QSM cylinder CSV), .mat (TreeQSM MATLAB model), .ply/.obj (skeleton graph: "
-                 "vertices with radii joined by edges or lines; one tree per component, largest first)")
+                 "vertices with radii joined by edges or lines; one tree per component, largest first); or a point "
+                 "cloud (.las, .xyz, .pts, .asc, 'x y z ...' .txt/.csv, vertex-only .ply), whose trees are "
+                 "skeletonized first (arbormesh skeleton)")
       ->required();
   const char* group = "Input";
   cmd.add_option("--input-format", o.input_format,
                  "Override the format guessed from the extension: mtg, swc, treetools, treeqsm, qsm-csv, "
-                 "treeqsm-mat, ply, obj")
+                 "treeqsm-mat, ply, obj; cloud (a point cloud)")
       ->group(group);
   cmd.add_option("--radius-feature", o.radius_feature,
                  "MTG feature (or PLY graph property) that holds the radius (default: the usual names, e.g. "

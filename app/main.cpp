@@ -13,7 +13,8 @@
 
 int main(int argc, char** argv) {
   using namespace arbormesh;
-  CLI::App app{"arbormesh: turn a tree (MTG, SWC, QSM cylinders, treetools) into a tagged finite-element mesh"};
+  CLI::App app{
+      "arbormesh: turn a tree (MTG, SWC, QSM cylinders, treetools, a laser scan) into a tagged finite-element mesh"};
   app.require_subcommand(1);
   app.option_defaults()->always_capture_default();
   app.set_version_flag("--version", std::string("arbormesh ") + app::version());
@@ -28,10 +29,12 @@ int main(int argc, char** argv) {
       "  arbormesh convert walnut.mtg -o walnut.swc\n"
       "  arbormesh mesh walnut.mtg -o walnut.msh -o walnut.vtu --report walnut.json\n"
       "  arbormesh batch plot/ -o meshes --format msh,inp\n"
+      "  arbormesh skeleton scan.las -o tree.swc --classified labels.ply   # a laser scan's trees\n"
       "  arbormesh params                 # every option, its default and unit\n"
       "Run 'arbormesh COMMAND --help' for the options of a command.");
   std::vector<app::CommandRunner> commands = {app::add_check_command(app), app::add_convert_command(app),
-                                              app::add_mesh_command(app), app::add_batch_command(app)};
+                                              app::add_mesh_command(app), app::add_batch_command(app),
+                                              app::add_skeleton_command(app)};
   commands.push_back(app::add_params_command(app));  // after the others: it lists their options
   try {
     app.parse(argc, argv);

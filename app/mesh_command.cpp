@@ -18,6 +18,7 @@
 #include "arbormesh/volume/materials.h"
 #include "arbormesh/volume/tetrahedralize.h"
 #include "arbormesh/volume/writers.h"
+#include "cloud_options.h"
 #include "commands.h"
 #include "config.h"
 #include "input_options.h"
@@ -87,6 +88,7 @@ CommandRunner add_mesh_command(CLI::App& app) {
   auto o = std::make_shared<MeshOptions>();
   CLI::App* cmd = app.add_subcommand("mesh", "Mesh a tree: skin-surface joints, tube branches, tetrahedra");
   add_input_options(*cmd, o->input);
+  add_cloud_options(*cmd, o->input);  // a point cloud is skeletonized first
   cmd->add_option("-o,--output", o->outputs,
                   "Output file(s) by extension: .msh (Gmsh 4.1), .vtu, .inp (Abaqus/CalculiX); surface only: .obj, "
                   ".ply, .stl, .off. "
@@ -203,7 +205,8 @@ CommandRunner add_mesh_command(CLI::App& app) {
       "  arbormesh mesh tree.mtg -o joints.ply --parts joints # the joint pieces, open at their ports\n"
       "  arbormesh mesh tree.mtg --quads -o tree.obj          # the all-quad surface (.obj .ply .vtu .msh)\n"
       "  arbormesh mesh tree.mtg -o tree.msh --config tree.toml --shrink 0.3  # options from a file, one overridden\n"
-      "  arbormesh mesh tree.mtg -o again.msh --config tree.parts.json        # the same mesh as tree.msh");
+      "  arbormesh mesh tree.mtg -o again.msh --config tree.parts.json        # the same mesh as tree.msh\n"
+      "  arbormesh mesh scan.las -o tree.msh     # a point cloud: skeletons first (arbormesh skeleton), tree_<K>.msh");
   return [cmd, o]() {
     if (!cmd->parsed()) return -1;
     // An error leaves the terminal's status line empty for its message.

@@ -268,6 +268,13 @@ arbormesh_add_test_executable(arbormesh_cloud_readers_tests
   SOURCES skeleton/cloud_readers_test.cpp
   REALDATA "*RealClouds*"
   LIBS arbormesh::skeleton)
+# ... and the command line on clouds (tests/app/cloud_cli_test.cpp): check, skeleton, mesh of a
+# synthetic two-tree scan; meshing it is slow.
+arbormesh_add_test_executable(arbormesh_cloud_cli_tests
+  SOURCES app/cloud_cli_test.cpp
+  SLOW "CloudCli.Mesh*"
+  LIBS arbormesh::skeleton arbormesh_synthetic_scan arbormesh_lsystem nlohmann_json::nlohmann_json)
+add_dependencies(arbormesh_cloud_cli_tests arbormesh)
 
 # Issue 24, part 2: point clouds to skeletons (tests/skeleton/cloud_skeleton_test.cpp): synthetic
 # scans with their truth (examples/synthetic_scan.h), and the real cloud/QSM pairs of

@@ -9,8 +9,34 @@
 
 namespace arbormesh::pipeline {
 
+bool is_cloud_input(const InputOptions& o) {
+  if (!o.input_format.empty()) return o.input_format == "cloud";
+  return skeleton::is_point_cloud(o.path);
+}
+
+CloudInput skeletonize_input(const InputOptions& o) {
+  CloudInput in;
+  in.cloud = skeleton::read_point_cloud(o.path, o.cloud_read);
+  if (!o.length_unit.empty()) {
+    if (!core::metres_per_unit(o.length_unit))
+      throw core::InputError("--length-unit: unknown unit '" + o.length_unit + "' (known: " + core::known_units_help() +
+                             ")");
+    in.cloud.unit = o.length_unit;
+  }
+  in.skeleton = skeleton::skeletonize_cloud(in.cloud, o.cloud_skeleton);
+  if (in.skeleton.trees.empty()) {
+    std::string why;
+    for (const auto& n : in.skeleton.notes) why += "; " + n;
+    throw core::InputError(o.path, 0, "no tree found in the point cloud (" + std::to_string(in.cloud.size()) +
+                                          " points" + why + ")");
+  }
+  return in;
+}
+
 skeleton::ReadOptions read_options(const InputOptions& o) {
   skeleton::ReadOptions ro;
+  if (o.input_format == "cloud")
+    throw core::InputError(o.path, 0, "a point cloud has no skeleton reader options (skeletonize_input reads it)");
   if (!o.input_format.empty()) ro.format = skeleton::parse_input_format(o.input_format);
   ro.radius_feature = o.radius_feature;
   ro.diameter_feature = o.diameter_feature;
@@ -22,7 +48,8 @@ skeleton::ReadOptions read_options(const InputOptions& o) {
 }
 
 std::vector<skeleton::Tree> load_trees(const InputOptions& o) {
-  std::vector<skeleton::Tree> trees = skeleton::read_trees(o.path, read_options(o));
+  std::vector<skeleton::Tree> trees =
+      is_cloud_input(o) ? skeletonize_input(o).skeleton.trees : skeleton::read_trees(o.path, read_options(o));
   if (o.tree >= 0) {
     if (static_cast<std::size_t>(o.tree) >= trees.size())
       throw core::InputError(o.path, 0,

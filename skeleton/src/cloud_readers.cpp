@@ -31,6 +31,16 @@ Eigen::Vector3d local_origin(const Eigen::Vector3d& min, const Eigen::Vector3d& 
   return min.array().floor().matrix();
 }
 
+void move_to_local_origin(PointCloud& cloud) {
+  Eigen::Vector3d lo = cloud.points.front(), hi = lo;
+  for (const auto& p : cloud.points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  cloud.origin = local_origin(lo, hi);
+  for (auto& p : cloud.points) p -= cloud.origin;
+}
+
 void drop_constant_intensity(PointCloud& cloud) {
   if (cloud.intensity.empty()) return;
   const auto [lo, hi] = std::minmax_element(cloud.intensity.begin(), cloud.intensity.end());
@@ -57,17 +67,7 @@ bool parse_number(std::string_view s, double& v) {
 constexpr std::string_view kSeparators = " \t,;";
 
 /// Splits a line on separators, runs counting as one (so trailing ones do not make a column).
-void split_fields(std::string_view line, std::vector<std::string_view>& out) {
-  out.clear();
-  std::size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && kSeparators.find(line[i]) != std::string_view::npos) ++i;
-    std::size_t j = i;
-    while (j < line.size() && kSeparators.find(line[j]) == std::string_view::npos) ++j;
-    if (j > i) out.push_back(line.substr(i, j - i));
-    i = j;
-  }
-}
+void split_fields(std::string_view line, std::vector<std::string_view>& out) { split_any(line, kSeparators, out); }
 
 bool all_numeric(const std::vector<std::string_view>& fields) {
   double v = 0;
@@ -243,13 +243,7 @@ PointCloud read_text_cloud(const std::string& text, const std::string& path, con
     throw InputError(path, declared_line,
                      "the first line says " + std::to_string(declared) + " points, the file has " +
                          std::to_string(cloud.points.size()));
-  Eigen::Vector3d lo = cloud.points[0], hi = cloud.points[0];
-  for (const auto& p : cloud.points) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
-  cloud.origin = local_origin(lo, hi);
-  for (auto& p : cloud.points) p -= cloud.origin;
+  move_to_local_origin(cloud);
   drop_constant_intensity(cloud);
   return cloud;
 }
@@ -324,12 +318,7 @@ PointCloud read_ply_cloud(const std::string& bytes, const std::string& path, con
   for (const PlyElement& el : header.elements) {
     if (el.properties.empty() || el.count == 0) continue;
     const bool is_vertex = &el == vertex;
-    std::size_t min_size = 0;
-    for (const PlyProperty& p : el.properties) min_size += ply_type_size(p.is_list ? p.count_type : p.type);
-    if (static_cast<unsigned long long>(el.count) > body.capacity(min_size))
-      throw InputError(path, el.line,
-                       "element " + el.name + " has " + std::to_string(el.count) +
-                           " items, more than the rest of the file can hold");
+    body.check_fits(el);
     if (is_vertex) {
       cloud.points.reserve(static_cast<std::size_t>(el.count));
       if (ii >= 0) cloud.intensity.reserve(static_cast<std::size_t>(el.count));
@@ -375,13 +364,7 @@ PointCloud read_ply_cloud(const std::string& bytes, const std::string& path, con
   if (origin_from_comments(header, origin)) {
     cloud.origin = origin;
   } else {
-    Eigen::Vector3d lo = cloud.points[0], hi = cloud.points[0];
-    for (const auto& q : cloud.points) {
-      lo = lo.cwiseMin(q);
-      hi = hi.cwiseMax(q);
-    }
-    cloud.origin = local_origin(lo, hi);
-    for (auto& q : cloud.points) q -= cloud.origin;
+    move_to_local_origin(cloud);
   }
   drop_constant_intensity(cloud);
   return cloud;

@@ -28,6 +28,9 @@ inline bool to_intensity(double v, float& out) {
   return std::isfinite(out);
 }
 
+/// Moves the points (in file coordinates) to local_origin of their bounds.
+void move_to_local_origin(PointCloud& cloud);
+
 /// Drops an intensity that is the same at every point (it carries nothing), with a warning.
 void drop_constant_intensity(PointCloud& cloud);
 

@@ -306,12 +306,7 @@ std::vector<Tree> read_ply_graph(const std::string& bytes, const std::string& pa
   const long long nvertices = vertex_el->count;
   for (const PlyElement& el : elements) {
     if (el.properties.empty()) continue;  // nothing to read, whatever its count
-    std::size_t min_size = 0;
-    for (const PlyProperty& p : el.properties) min_size += ply_type_size(p.is_list ? p.count_type : p.type);
-    if (static_cast<unsigned long long>(el.count) > body.capacity(min_size))
-      throw InputError(path, el.line,
-                       "element " + el.name + " has " + std::to_string(el.count) +
-                           " items, more than the rest of the file can hold");
+    body.check_fits(el);
     const bool is_vertex = &el == vertex_el, is_edge = &el == edge_el;
     if (is_vertex) g.vertices.reserve(static_cast<std::size_t>(el.count));
     if (is_edge) g.edges.reserve(static_cast<std::size_t>(el.count));

@@ -177,6 +177,15 @@ std::size_t PlyBody::capacity(std::size_t min_size) const {
   return format_ == PlyFormat::ascii ? rest / 2 + 1 : rest / std::max<std::size_t>(1, min_size);
 }
 
+void PlyBody::check_fits(const PlyElement& el) const {
+  std::size_t min_size = 0;
+  for (const PlyProperty& p : el.properties) min_size += ply_type_size(p.is_list ? p.count_type : p.type);
+  if (static_cast<unsigned long long>(el.count) > capacity(min_size))
+    throw InputError(path_, el.line,
+                     "element " + el.name + " has " + std::to_string(el.count) +
+                         " items, more than the rest of the file can hold");
+}
+
 void PlyBody::end_instance(const std::string& what) {
   if (format_ != PlyFormat::ascii) return;
   while (pos_ < bytes_.size() && bytes_[pos_] != '\n') {

@@ -64,6 +64,9 @@ class PlyBody {
   /// At most how many more values of at least `min_size` bytes (binary) or one token each
   /// (ASCII: at least two bytes) the rest of the file can hold.
   std::size_t capacity(std::size_t min_size) const;
+  /// @throws core::InputError (naming the element's line) when the rest of the file cannot
+  ///         hold `element`'s items: a corrupted count must not make a reader reserve memory
+  void check_fits(const PlyElement& element) const;
   /// Moves to the next line (ASCII: an element instance per line, as every writer writes it;
   /// values left on a line are an error).
   void end_instance(const std::string& what);

@@ -94,6 +94,12 @@ std::vector<std::string_view> split(std::string_view s, char sep) {
 
 std::vector<std::string_view> split_any(std::string_view s, std::string_view seps) {
   std::vector<std::string_view> out;
+  split_any(s, seps, out);
+  return out;
+}
+
+void split_any(std::string_view s, std::string_view seps, std::vector<std::string_view>& out) {
+  out.clear();
   std::size_t i = 0;
   while (i < s.size()) {
     while (i < s.size() && seps.find(s[i]) != std::string_view::npos) ++i;
@@ -102,7 +108,6 @@ std::vector<std::string_view> split_any(std::string_view s, std::string_view sep
     if (j > i) out.push_back(s.substr(i, j - i));
     i = j;
   }
-  return out;
 }
 
 std::vector<std::string_view> split_ws(std::string_view s) { return split_any(s, " \t\r\f\v"); }

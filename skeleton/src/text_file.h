@@ -21,6 +21,8 @@ std::vector<std::string_view> split(std::string_view s, char sep);
 std::vector<std::string_view> split_ws(std::string_view s);
 /// Splits on any of the characters in `seps`, treating runs as one (e.g. ", \t").
 std::vector<std::string_view> split_any(std::string_view s, std::string_view seps);
+/// The same into `out` (cleared first), for loops over many lines.
+void split_any(std::string_view s, std::string_view seps, std::vector<std::string_view>& out);
 
 std::string_view trim(std::string_view s);
 bool iequals(std::string_view a, std::string_view b);
