@@ -34,23 +34,6 @@ std::string joint_name(const skeleton::ModelJoint& j) {
   return s + (j.nodes.size() > 8 ? ", ...)" : ")");
 }
 
-/// `polyline` resampled at `count` equal arc-length steps (both ends kept).
-std::vector<Eigen::Vector3d> resample(const std::vector<Eigen::Vector3d>& polyline, int count) {
-  std::vector<double> s{0.0};
-  for (std::size_t k = 1; k < polyline.size(); ++k) s.push_back(s.back() + (polyline[k] - polyline[k - 1]).norm());
-  std::vector<Eigen::Vector3d> out{polyline.front()};
-  std::size_t seg = 1;
-  for (int k = 1; k < count; ++k) {
-    const double target = s.back() * k / count;
-    while (seg + 1 < s.size() && s[seg] < target) ++seg;
-    const double span = s[seg] - s[seg - 1];
-    const double w = span > 0.0 ? (target - s[seg - 1]) / span : 0.0;
-    out.push_back((1.0 - w) * polyline[seg - 1] + w * polyline[seg]);
-  }
-  out.push_back(polyline.back());
-  return out;
-}
-
 /// The hexagon of Delaunay triangle (i, j, k): side counts (arc i, path ij, arc j, path jk,
 /// arc k, path ki) and, per side, where it starts and ends on the rings.
 struct Hexagon {
@@ -341,7 +324,7 @@ JointQuads build_joint_quads(const skeleton::TreeModel& model, int joint_id, con
   };
   std::vector<std::vector<int>> path_ids(layout.edges.size());
   for (std::size_t e = 0; e < layout.edges.size(); ++e) {
-    const auto pts = resample(layout.trimmed[e], layout.count[e]);
+    const auto pts = detail::resample(layout.trimmed[e], layout.count[e]);
     path_ids[e].push_back(out.port_rings[at(layout.edges[e][0])][at(layout.ring_vertex[e][0])]);
     for (std::size_t k = 1; k + 1 < pts.size(); ++k) {
       path_ids[e].push_back(static_cast<int>(mesh.positions.size()));
@@ -371,17 +354,24 @@ JointQuads build_joint_quads(const skeleton::TreeModel& model, int joint_id, con
   }
   fixed.resize(mesh.positions.size(), 0);
 
-  // --- relaxation: every vertex but the rings to the mean of its neighbours, on the skin; the
-  // relaxed positions are kept only while they do not lower the smallest scaled Jacobian
+  // --- relaxation: every vertex but the rings to the mean of its neighbours, back onto the
+  // exact skin; the positions with the fewest inverted quads, then the largest smallest scaled
+  // Jacobian, are kept (the mean of the incident quads' centroids measured the same on walnut)
+  auto score = [&]() {
+    std::size_t inverted = 0;
+    double m = 1.0;
+    for (std::size_t f = 0; f < mesh.quads.size(); ++f) {
+      const double q = scaled_jacobian(mesh, f);
+      inverted += q <= 0.0 ? 1 : 0;
+      m = std::min(m, q);
+    }
+    return std::make_pair(-static_cast<double>(inverted), m);
+  };
   std::vector<std::set<int>> nbr(mesh.positions.size());
   for (const auto& q : mesh.quads)
     for (int k = 0; k < 4; ++k) nbr[at(q[at(k)])].insert(q[at((k + 1) % 4)]), nbr[at(q[at((k + 1) % 4)])].insert(q[at(k)]);
-  auto min_jacobian = [&]() {
-    double m = 1.0;
-    for (std::size_t f = 0; f < mesh.quads.size(); ++f) m = std::min(m, scaled_jacobian(mesh, f));
-    return m;
-  };
-  double quality = min_jacobian();
+  std::vector<Eigen::Vector3d> best_positions = mesh.positions;
+  auto best_score = score();
   for (int it = 0; it < options.relax_iterations; ++it) {
     std::vector<Eigen::Vector3d> next = mesh.positions;
     for (std::size_t v = 0; v < next.size(); ++v) {
@@ -390,14 +380,11 @@ JointQuads build_joint_quads(const skeleton::TreeModel& model, int joint_id, con
       for (int w : nbr[v]) c += mesh.positions[at(w)];
       next[v] = project(c / static_cast<double>(nbr[v].size()));
     }
-    std::swap(next, mesh.positions);
-    const double q = min_jacobian();
-    if (q < quality - 0.05 && it > 2) {  // relaxation folding the quads over: stop
-      std::swap(next, mesh.positions);
-      break;
-    }
-    quality = std::max(quality, q);
+    mesh.positions = std::move(next);
+    const auto s = score();
+    if (s > best_score) best_score = s, best_positions = mesh.positions;
   }
+  mesh.positions = std::move(best_positions);
   mesh.face_tags.assign(mesh.quads.size(), joint_id);
   for (std::size_t v = 0; v < singular.size(); ++v)
     if (singular[v]) out.centres.push_back(static_cast<int>(v));

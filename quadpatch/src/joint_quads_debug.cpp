@@ -60,21 +60,25 @@ void write_polylines(const std::string& path, const std::vector<std::vector<Eige
   f.finish();
 }
 
+/// A surface with one integer field on its points or cells.
+template <class Cells>
+void write_surface(const std::string& path, const std::vector<Eigen::Vector3d>& points, const Cells& cells,
+                   const char* where, const char* name, const std::vector<int>& values) {
+  VtkPolyData f(path);
+  f.points(points);
+  f.cells("POLYGONS", cells);
+  f.field(where, std::string(where) == "POINT_DATA" ? points.size() : cells.size(), name, values);
+  f.finish();
+}
+
 }  // namespace
 
 std::vector<std::string> write_joint_quad_debug(const JointQuads& quads, int joint_id, const std::string& directory) {
   const JointQuadStages& st = quads.stages;
   const std::string stem = directory + "/joint_" + std::to_string(joint_id);
   std::vector<std::string> written;
-  {
-    const std::string path = stem + "_voronoi.vtk";
-    VtkPolyData f(path);
-    f.points(st.skin.positions);
-    f.cells("POLYGONS", st.skin.triangles);
-    f.field("POINT_DATA", st.skin.positions.size(), "region", st.voronoi_label);
-    f.finish();
-    written.push_back(path);
-  }
+  written.push_back(stem + "_voronoi.vtk");
+  write_surface(written.back(), st.skin.positions, st.skin.triangles, "POINT_DATA", "region", st.voronoi_label);
   {
     std::vector<std::vector<Eigen::Vector3d>> lines;
     for (const auto& e : st.delaunay_edges) lines.push_back({st.tips.at(static_cast<std::size_t>(e[0])), st.tips.at(static_cast<std::size_t>(e[1]))});
@@ -88,15 +92,8 @@ std::vector<std::string> write_joint_quad_debug(const JointQuads& quads, int joi
     written.push_back(stem + "_paths.vtk");
     write_polylines(written.back(), lines, kind);
   }
-  {
-    const std::string path = stem + "_patches.vtk";
-    VtkPolyData f(path);
-    f.points(quads.mesh.positions);
-    f.cells("POLYGONS", quads.mesh.quads);
-    f.field("CELL_DATA", quads.mesh.quads.size(), "patch", st.quad_patch);
-    f.finish();
-    written.push_back(path);
-  }
+  written.push_back(stem + "_patches.vtk");
+  write_surface(written.back(), quads.mesh.positions, quads.mesh.quads, "CELL_DATA", "patch", st.quad_patch);
   return written;
 }
 

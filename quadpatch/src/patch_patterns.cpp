@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "arbormesh/core/error.h"
+#include "arbormesh/core/polyline.h"
 
 namespace arbormesh::quadpatch::detail {
 
@@ -36,6 +37,21 @@ double pentagon_skew(const std::array<int, 5>& m) {
 }
 
 }  // namespace
+
+std::vector<Eigen::Vector3d> resample(const std::vector<Eigen::Vector3d>& polyline, int count) {
+  const std::vector<double> s = core::arc_lengths(polyline);
+  std::vector<Eigen::Vector3d> out{polyline.front()};
+  std::size_t seg = 1;
+  for (int k = 1; k < count; ++k) {
+    const double target = s.back() * k / count;
+    while (seg + 1 < s.size() && s[seg] < target) ++seg;
+    const double span = s[seg] - s[seg - 1];
+    const double w = span > 0.0 ? (target - s[seg - 1]) / span : 0.0;
+    out.push_back((1.0 - w) * polyline[seg - 1] + w * polyline[seg]);
+  }
+  out.push_back(polyline.back());
+  return out;
+}
 
 bool centre_splits(const std::vector<int>& m, std::vector<int>& f) {
   const int n = static_cast<int>(m.size());
@@ -133,16 +149,10 @@ std::vector<int> PatchMesher::line(int a, int b, int count) {
     for (std::size_t k = 1; k < curve.size(); ++k) finer.push_back(midpoint(curve[k - 1], curve[k])), finer.push_back(curve[k]);
     curve = std::move(finer);
   }
-  std::vector<double> s{0.0};
-  for (std::size_t k = 1; k < curve.size(); ++k) s.push_back(s.back() + (curve[k] - curve[k - 1]).norm());
+  const std::vector<Eigen::Vector3d> points = resample(curve, count);
   std::vector<int> ids{a};
-  std::size_t seg = 1;
   for (int k = 1; k < count; ++k) {
-    const double target = s.back() * k / count;
-    while (seg + 1 < s.size() && s[seg] < target) ++seg;
-    const double span = s[seg] - s[seg - 1];
-    const double w = span > 0.0 ? (target - s[seg - 1]) / span : 0.0;
-    positions.push_back(project((1.0 - w) * curve[seg - 1] + w * curve[seg]).first);
+    positions.push_back(project(points[at(k)]).first);
     singular.push_back(0);
     ids.push_back(static_cast<int>(positions.size()) - 1);
   }

@@ -21,6 +21,9 @@
 
 namespace arbormesh::quadpatch::detail {
 
+/// `polyline` resampled at `count` equal arc-length steps (both ends kept, count + 1 points).
+std::vector<Eigen::Vector3d> resample(const std::vector<Eigen::Vector3d>& polyline, int count);
+
 /// The centre splits f_j of an n-gon with side counts m (n = 3, 5, 6), or false.
 bool centre_splits(const std::vector<int>& m, std::vector<int>& f);
 
