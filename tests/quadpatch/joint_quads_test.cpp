@@ -206,14 +206,16 @@ struct QuadRun {
     } catch (const core::MeshingError& e) {
       ++refused;
       const std::string what = e.what();
+      // the reason without the joint's name and the figures in brackets
       const std::size_t colon = what.find("): ");
-      reasons[what.substr(colon == std::string::npos ? 0 : colon + 3, 40)]++;
+      const std::string reason = what.substr(colon == std::string::npos ? 0 : colon + 3);
+      reasons[reason.substr(0, std::min<std::size_t>(reason.find(" ("), 60))]++;
     }
   }
   void print(const std::string& what) const {
     std::printf("%s: %d pass, %d fail checks, %d refused; on the passing, quads %.3f s, triangle joints %.3f s\n",
                 what.c_str(), passed, failed, refused, quad_seconds, triangle_seconds);
-    for (const auto& [r, n] : reasons) std::printf("  refused %d: %s...\n", n, r.c_str());
+    for (const auto& [r, n] : reasons) std::printf("  refused %d: %s\n", n, r.c_str());
   }
 };
 
