@@ -324,19 +324,19 @@ PointCloud read_ply_cloud(const std::string& bytes, const std::string& path, con
       if (ii >= 0) cloud.intensity.reserve(static_cast<std::size_t>(el.count));
     }
     for (long long item = 0; item < el.count; ++item) {
-      const std::string what = el.name + " " + std::to_string(item);
+      body.begin_instance(el, item);
       Eigen::Vector3d p = Eigen::Vector3d::Zero();
       double value = 0;
       for (std::size_t k = 0; k < el.properties.size(); ++k) {
         const PlyProperty& prop = el.properties[k];
         if (prop.is_list) {
-          const double count = body.read(prop.count_type, what + " " + prop.name + " count");
+          const double count = body.read(prop, true);
           if (count < 0 || count > static_cast<double>(body.capacity(ply_type_size(prop.type))))
-            throw InputError(path, body.line(), what + " " + prop.name + ": a list longer than the rest of the file");
-          for (long long c = 0; c < static_cast<long long>(count); ++c) body.read(prop.type, what + " " + prop.name);
+            throw InputError(path, body.line(), body.what() + " " + prop.name + ": a list longer than the rest of the file");
+          for (long long c = 0; c < static_cast<long long>(count); ++c) body.read(prop);
           continue;
         }
-        const double x = body.read(prop.type, what + " " + prop.name);
+        const double x = body.read(prop);
         if (!is_vertex) continue;
         const int i = static_cast<int>(k);
         if (i == ix) p.x() = x;
@@ -346,15 +346,15 @@ PointCloud read_ply_cloud(const std::string& bytes, const std::string& path, con
       }
       if (is_vertex) {
         if (!p.allFinite())
-          throw InputError(path, body.line(), what + ": a coordinate is not a finite number");
+          throw InputError(path, body.line(), body.what() + ": a coordinate is not a finite number");
         float intensity = 0;
         if (ii >= 0 && !to_intensity(value, intensity))
           throw InputError(path, body.line(),
-                           what + ": " + cloud.intensity_name + " is not a finite number (of float range)");
+                           body.what() + ": " + cloud.intensity_name + " is not a finite number (of float range)");
         cloud.points.push_back(p);
         if (ii >= 0) cloud.intensity.push_back(intensity);
       }
-      body.end_instance(what);
+      body.end_instance();
     }
     if (is_vertex) break;  // what follows the vertices does not matter for a cloud
   }

@@ -311,7 +311,7 @@ std::vector<Tree> read_ply_graph(const std::string& bytes, const std::string& pa
     if (is_vertex) g.vertices.reserve(static_cast<std::size_t>(el.count));
     if (is_edge) g.edges.reserve(static_cast<std::size_t>(el.count));
     for (long long item = 0; item < el.count; ++item) {
-      const std::string what = el.name + " " + std::to_string(item);
+      body.begin_instance(el, item);
       GraphVertex v;
       std::vector<double> list;
       double edge_radius = std::nan("");
@@ -320,19 +320,19 @@ std::vector<Tree> read_ply_graph(const std::string& bytes, const std::string& pa
         const PlyProperty& p = el.properties[k];
         const int i = static_cast<int>(k);
         if (p.is_list) {
-          const double count = body.read(p.count_type, what + " " + p.name + " count");
+          const double count = body.read(p, true);
           if (count < 0 || count > static_cast<double>(body.capacity(ply_type_size(p.type))))
             throw InputError(path, body.line(),
-                             what + " " + p.name + ": list of " + number_text(count) +
+                             body.what() + " " + p.name + ": list of " + number_text(count) +
                                  " values, more than the rest of the file holds");
           const bool keep = is_edge && i == ilist;
           for (long long c = 0; c < static_cast<long long>(count); ++c) {
-            const double x = body.read(p.type, what + " " + p.name);
+            const double x = body.read(p);
             if (keep) list.push_back(x);
           }
           continue;
         }
-        const double x = body.read(p.type, what + " " + p.name);
+        const double x = body.read(p);
         if (is_vertex) {
           if (i == ix) v.position.x() = x;
           else if (i == iy) v.position.y() = x;
@@ -346,21 +346,21 @@ std::vector<Tree> read_ply_graph(const std::string& bytes, const std::string& pa
           else if (i == iedge_radius) edge_radius = edge_radius_is_diameter ? x / 2 : x;
         }
       }
-      body.end_instance(what);
+      body.end_instance();
       if (is_vertex) {
         if (iradius < 0) v.radius = std::nan("");
         if (iradius >= 0 && std::isnan(v.radius))
-          throw InputError(path, v.line, what + ": the radius is not a number");
+          throw InputError(path, v.line, body.what() + ": the radius is not a number");
         g.vertices.push_back(std::move(v));
       } else if (is_edge) {
         if (ilist < 0) list = {a, b};
         if (list.size() < 2)
-          throw InputError(path, body.line(), what + ": an edge needs two vertices, found " +
+          throw InputError(path, body.line(), body.what() + ": an edge needs two vertices, found " +
                                                   std::to_string(list.size()));
         for (const double x : list)
           if (!(x >= 0 && x < static_cast<double>(nvertices)) || std::floor(x) != x)
             throw InputError(path, body.line(),
-                             what + ": vertex index " + number_text(x) + " is not one of the " +
+                             body.what() + ": vertex index " + number_text(x) + " is not one of the " +
                                  std::to_string(nvertices) + " vertices (0-based)");
         // A list of more than two is a polyline: consecutive pairs.
         for (std::size_t k = 0; k + 1 < list.size(); ++k) {

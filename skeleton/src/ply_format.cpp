@@ -127,23 +127,35 @@ PlyHeader parse_ply_header(std::string_view bytes, const std::string& path) {
   return h;
 }
 
-double PlyBody::read(PlyType t, const std::string& what) {
+std::string PlyBody::what() const {
+  return element_ ? element_->name + " " + std::to_string(item_) : std::string("header");
+}
+
+std::string PlyBody::value_name(const PlyProperty& p, bool count) const {
+  return what() + " " + p.name + (count ? " count" : "");
+}
+
+double PlyBody::read(const PlyProperty& property, bool count) {
+  const PlyType t = count ? property.count_type : property.type;
   if (format_ == PlyFormat::ascii) {
-    const std::string_view token = next_token(what);
+    const std::string_view token = next_token(property, count);
     double v = 0;
     if (is_integer_ply_type(t)) {
       long long i = 0;
       if (!parse_integral(token, i))
-        throw InputError(path_, line_, what + ": expected an integer, found '" + std::string(token) + "'");
+        throw InputError(path_, line_,
+                         value_name(property, count) + ": expected an integer, found '" + std::string(token) + "'");
       v = static_cast<double>(i);
     } else if (!parse_double(token, v)) {
-      throw InputError(path_, line_, what + ": expected a number, found '" + std::string(token) + "'");
+      throw InputError(path_, line_,
+                       value_name(property, count) + ": expected a number, found '" + std::string(token) + "'");
     }
     return v;
   }
   const std::size_t size = ply_type_size(t);
   if (bytes_.size() - pos_ < size)
-    throw InputError(path_, 0, what + ": the file ends at byte " + std::to_string(bytes_.size()));
+    throw InputError(path_, 0,
+                     value_name(property, count) + ": the file ends at byte " + std::to_string(bytes_.size()));
   unsigned char b[8];
   std::memcpy(b, bytes_.data() + pos_, size);
   pos_ += size;
@@ -186,19 +198,20 @@ void PlyBody::check_fits(const PlyElement& el) const {
                          " items, more than the rest of the file can hold");
 }
 
-void PlyBody::end_instance(const std::string& what) {
+void PlyBody::end_instance() {
   if (format_ != PlyFormat::ascii) return;
   while (pos_ < bytes_.size() && bytes_[pos_] != '\n') {
     const char c = bytes_[pos_];
-    if (c != ' ' && c != '\t' && c != '\r') throw InputError(path_, line_, what + ": more values than the header's properties");
+    if (c != ' ' && c != '\t' && c != '\r')
+      throw InputError(path_, line_, what() + ": more values than the header's properties");
     ++pos_;
   }
 }
 
-std::string_view PlyBody::next_token(const std::string& what) {
+std::string_view PlyBody::next_token(const PlyProperty& property, bool count) {
   for (;;) {
     while (pos_ < bytes_.size() && (bytes_[pos_] == ' ' || bytes_[pos_] == '\t' || bytes_[pos_] == '\r')) ++pos_;
-    if (pos_ >= bytes_.size()) throw InputError(path_, line_, what + ": the file ends here");
+    if (pos_ >= bytes_.size()) throw InputError(path_, line_, value_name(property, count) + ": the file ends here");
     if (bytes_[pos_] != '\n') break;
     ++pos_;
     ++line_;

@@ -55,9 +55,18 @@ class PlyBody {
   PlyBody(std::string_view bytes, const PlyHeader& header, const std::string& path)
       : bytes_(bytes), pos_(header.body_start), format_(header.format), line_(header.body_line), path_(path) {}
 
-  /// Reads one value of type `t`; `what` names it in messages.
+  /// Starts item `item` of `element`: what read() and end_instance() name in messages (built
+  /// only when one is thrown, so that reading stays cheap).
+  void begin_instance(const PlyElement& element, long long item) {
+    element_ = &element;
+    item_ = item;
+  }
+  /// `vertex 12`: the current item, for the caller's messages.
+  std::string what() const;
+
+  /// Reads one value of `property` of the current item: its list count (`count`) or a value.
   /// @throws core::InputError when the file ends or (ASCII) the token is not a number of the type
-  double read(PlyType t, const std::string& what);
+  double read(const PlyProperty& property, bool count = false);
 
   /// The line of the value read last (0 in binary files).
   long line() const { return format_ == PlyFormat::ascii ? line_ : 0; }
@@ -69,16 +78,19 @@ class PlyBody {
   void check_fits(const PlyElement& element) const;
   /// Moves to the next line (ASCII: an element instance per line, as every writer writes it;
   /// values left on a line are an error).
-  void end_instance(const std::string& what);
+  void end_instance();
 
  private:
-  std::string_view next_token(const std::string& what);
+  std::string value_name(const PlyProperty& property, bool count) const;
+  std::string_view next_token(const PlyProperty& property, bool count);
 
   std::string_view bytes_;
   std::size_t pos_;
   PlyFormat format_;
   long line_;
   const std::string& path_;
+  const PlyElement* element_ = nullptr;
+  long long item_ = 0;
 };
 
 }  // namespace arbormesh::skeleton::detail

@@ -1,5 +1,6 @@
 #include "text_file.h"
 
+#include <array>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -45,12 +46,22 @@ std::string latin1_to_utf8(const std::string& s) {
 }  // namespace
 
 std::string read_text_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw core::InputError(path, 0, "cannot open file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
+  // Read at once into a string of the file's size (a stream copy would copy it twice more).
+  const std::streamoff size = in.tellg();
+  std::string text;
+  if (size > 0) {
+    text.resize(static_cast<std::size_t>(size));
+    in.seekg(0);
+    in.read(text.data(), size);
+    text.resize(static_cast<std::size_t>(in.gcount()));
+  } else {
+    std::ostringstream ss;  // not seekable (a pipe) or empty
+    ss << in.rdbuf();
+    text = ss.str();
+  }
   if (in.bad()) throw core::InputError(path, 0, "cannot read file");
-  std::string text = ss.str();
   const auto nul = text.find('\0');
   if (nul != std::string::npos) {
     long line = 1;
@@ -100,11 +111,15 @@ std::vector<std::string_view> split_any(std::string_view s, std::string_view sep
 
 void split_any(std::string_view s, std::string_view seps, std::vector<std::string_view>& out) {
   out.clear();
+  // A table of the separators: string_view::find would call memchr once per character.
+  std::array<bool, 256> sep{};
+  for (const char x : seps) sep[static_cast<unsigned char>(x)] = true;
+  const auto is_sep = [&](char c) { return sep[static_cast<unsigned char>(c)]; };
   std::size_t i = 0;
   while (i < s.size()) {
-    while (i < s.size() && seps.find(s[i]) != std::string_view::npos) ++i;
+    while (i < s.size() && is_sep(s[i])) ++i;
     std::size_t j = i;
-    while (j < s.size() && seps.find(s[j]) == std::string_view::npos) ++j;
+    while (j < s.size() && !is_sep(s[j])) ++j;
     if (j > i) out.push_back(s.substr(i, j - i));
     i = j;
   }
