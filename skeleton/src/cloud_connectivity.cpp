@@ -5,7 +5,6 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 
 #include "cloud_stages.h"
 
@@ -54,9 +53,7 @@ Tree connect_clusters(const PointCloud& cloud, const NeighbourGraph& graph, cons
   for (auto& x : id)
     if (x >= 0 && at_root[static_cast<std::size_t>(x)]) x = root_cluster;
   std::vector<Cluster> clusters(static_cast<std::size_t>(count));
-  std::vector<Index> order(n);
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](Index a, Index b) { return paths.distance[a] < paths.distance[b]; });
+  const std::vector<Index> order = order_by_distance(paths);
   // Each point's exit: the first cluster other than its own on its path to the root.
   std::vector<int> exit(n, -1);
   for (Index v : order) {

@@ -35,6 +35,23 @@ struct EdgeWeight {
 using CsrGraph = boost::compressed_sparse_row_graph<boost::directedS, boost::no_property, EdgeWeight,
                                                     boost::no_property, Index, Index>;
 
+// Boost's disjoint sets over the indices 0..n-1, with their storage.
+class IndexSets {
+ public:
+  explicit IndexSets(Index n)
+      : rank_(n), parent_(n), sets_(boost::make_iterator_property_map(rank_.begin(), Identity()),
+                                    boost::make_iterator_property_map(parent_.begin(), Identity())) {}
+  void make_set(Index i) { sets_.make_set(i); }
+  void union_set(Index a, Index b) { sets_.union_set(a, b); }
+  Index find_set(Index i) { return sets_.find_set(i); }
+
+ private:
+  using Identity = boost::typed_identity_property_map<Index>;
+  using Map = boost::iterator_property_map<std::vector<Index>::iterator, Identity>;
+  std::vector<Index> rank_, parent_;
+  boost::disjoint_sets<Map, Map> sets_;
+};
+
 struct Bridge {
   Index from = kNone, to = kNone;
   float length = std::numeric_limits<float>::infinity();
@@ -49,11 +66,7 @@ std::vector<Bridge> bridge_pieces(const std::vector<Eigen::Vector3d>& points, co
                                   const std::vector<Index>& knn, const std::vector<float>& knn_length,
                                   std::size_t k, double max_edge) {
   const auto n = static_cast<Index>(points.size());
-  std::vector<Index> rank(n), parent(n);
-  const boost::typed_identity_property_map<Index> identity;
-  auto rank_map = boost::make_iterator_property_map(rank.begin(), identity);
-  auto parent_map = boost::make_iterator_property_map(parent.begin(), identity);
-  boost::disjoint_sets<decltype(rank_map), decltype(parent_map)> sets(rank_map, parent_map);
+  IndexSets sets(n);
   for (Index i = 0; i < n; ++i) sets.make_set(i);
   for (Index i = 0; i < n; ++i)
     for (std::size_t m = 0; m < k; ++m)
@@ -272,14 +285,18 @@ ShortestPaths shortest_paths(const NeighbourGraph& graph, const SubGraph& sub, c
   return out;
 }
 
+std::vector<Index> order_by_distance(const ShortestPaths& paths) {
+  std::vector<Index> order(paths.distance.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](Index a, Index b) { return paths.distance[a] < paths.distance[b]; });
+  return order;
+}
+
 std::vector<int> components(const NeighbourGraph& graph, const SubGraph& sub, const std::function<bool(Index)>& member,
                             const std::function<bool(Index, Index, float)>& link, int* count) {
   const auto n = static_cast<Index>(sub.global.size());
-  std::vector<Index> rank(n), parent(n);
-  const boost::typed_identity_property_map<Index> identity;
-  auto rank_map = boost::make_iterator_property_map(rank.begin(), identity);
-  auto parent_map = boost::make_iterator_property_map(parent.begin(), identity);
-  boost::disjoint_sets<decltype(rank_map), decltype(parent_map)> sets(rank_map, parent_map);
+  IndexSets sets(n);
   std::vector<char> in(n);
   for (Index v = 0; v < n; ++v) {
     in[v] = member(v) ? 1 : 0;

@@ -53,6 +53,9 @@ ShortestPaths shortest_paths(const NeighbourGraph& graph, const SubGraph& sub,
                              const std::vector<Index>& sources,
                              const std::function<double(Index)>& weight_factor = nullptr);
 
+/// The vertices in order of distance (ties by index): every vertex after its predecessor.
+std::vector<Index> order_by_distance(const ShortestPaths& paths);
+
 /// Connected components of the local vertices with `member(v)`, over the edges (u, v) of
 /// `graph` with both ends members and `link(u, v, length)` true (null: every edge). Returns a
 /// component id per local vertex (-1 for non-members), numbered in order of their lowest vertex.

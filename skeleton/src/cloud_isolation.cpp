@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numeric>
 
 #include "arbormesh/core/format_number.h"
 #include "cloud_stages.h"
@@ -165,11 +164,7 @@ Isolation isolate_trees(const PointCloud& cloud, const NeighbourGraph& graph, co
   const ShortestPaths paths = shortest_paths(graph, above, sources);
   // Each point takes the tree of its predecessor on its shortest path: in order of distance,
   // so that the predecessor's tree is known first.
-  std::vector<Index> order(above.global.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(),
-                   [&](Index a, Index b) { return paths.distance[a] < paths.distance[b]; });
-  for (Index v : order) {
+  for (Index v : order_by_distance(paths)) {
     if (!std::isfinite(paths.distance[v])) continue;
     if (paths.predecessor[v] != kNone) tree_of_local[v] = tree_of_local[paths.predecessor[v]];
     iso.tree_of_point[above.global[v]] = tree_of_local[v];
