@@ -223,6 +223,7 @@ CommandRunner add_mesh_command(CLI::App& app) {
           throw core::InputError(out, 0, "--quads writes the all-quad surface: name it .obj, .ply, .vtu or .msh");
       // A disk closed by quads has an even boundary: every ring gets an even point count.
       po.model.segment_multiple = std::max(po.model.segment_multiple, 2);
+      po.build_surface = true;  // the triangle surface: its volume for the report, the HTML pictures
     }
     for (const auto& out : o->outputs) {
       if (o->quads) break;

@@ -112,7 +112,8 @@ std::string report_json(const MeshReport& r, int indent) {
                   {"inverted", q.inverted},
                   {"joints", joints},
                   {"seconds_joints", q.seconds_joints},
-                  {"seconds_tubes", q.seconds_tubes}};
+                  {"seconds_tubes", q.seconds_tubes},
+                  {"seconds_check", q.seconds_check}};
     if (q.triangle_volume != 0.0) {
       j["quads"]["enclosed_volume"] = q.enclosed_volume;
       j["quads"]["triangle_surface_volume"] = q.triangle_volume;

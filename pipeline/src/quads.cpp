@@ -70,10 +70,11 @@ void build_quads(MeshTreeResult& result, const MeshTreeOptions& o) {
       progress.advance();
     });
   }
-  rq.seconds_tubes = seconds_since(t0);
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);
   auto quads = std::make_shared<quadpatch::TreeQuads>(quadpatch::assemble_tree_quads(pieces, model.ports.size()));
+  rq.seconds_tubes = seconds_since(t0);  // with the assembly
+  t0 = std::chrono::steady_clock::now();
 
   const quadpatch::QuadMeshCheck c = quadpatch::check_quad_mesh(quads->mesh);
   rq.vertices = quads->mesh.positions.size();
@@ -97,6 +98,7 @@ void build_quads(MeshTreeResult& result, const MeshTreeOptions& o) {
     rq.triangle_volume = result.surface ? core::enclosed_volume(result.surface->mesh)
                                         : core::enclosed_volume(volume::assemble_surface(result.pieces, model.ports).mesh);
   }
+  rq.seconds_check = seconds_since(t0);
   for (std::size_t i = 0; i < nj; ++i) {
     MeshReport::Quads::Joint j;
     j.name = "joint_" + std::to_string(i);

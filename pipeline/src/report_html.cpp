@@ -579,6 +579,19 @@ std::string tree_section(const ReportTree& rt, std::size_t index, const HtmlRepo
                         num(rep.surface->volume_ratio));
   }
   fig += "</table>";
+  if (rep.quads) {
+    const auto& qd = *rep.quads;
+    fig += "<table class=\"figures\"><caption>All-quad surface (" + std::string(qd.closed ? "closed" : "open") +
+           ")</caption>";
+    fig += figure_row("quads", key + "quads/quads", qd.quads);
+    fig += figure_row("quad vertices", key + "quads/vertices", qd.vertices);
+    fig += figure_row("smallest scaled Jacobian", key + "quads/min_scaled_jacobian", qd.min_scaled_jacobian,
+                      num(qd.min_scaled_jacobian));
+    fig += figure_row("scaled Jacobian, 1st percentile", key + "quads/scaled_jacobian_percentiles/p1",
+                      qd.scaled_jacobian_p1, num(qd.scaled_jacobian_p1));
+    fig += figure_row("quads below 0.3", key + "quads/quads_below_0_3", qd.below_0_3);
+    fig += "</table>";
+  }
   if (rep.volume) {
     const auto& v = *rep.volume;
     const auto& qq = v.quality;

@@ -127,7 +127,8 @@ struct MeshReport {
       double min_scaled_jacobian = 0.0, seconds = 0.0;
     };
     std::vector<Joint> joints;
-    double seconds_joints = 0.0, seconds_tubes = 0.0;  ///< the quad stage's parts (summed over joints)
+    /// The quad stage's parts: joint patches, tubes, the checks and figures above.
+    double seconds_joints = 0.0, seconds_tubes = 0.0, seconds_check = 0.0;
   };
   std::optional<Quads> quads;
   /// With a volume: per part kind, the share of the volume whose element fibre is within 15
