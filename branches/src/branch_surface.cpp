@@ -132,6 +132,9 @@ struct TubeBuilder {
         pe(branch.end_port >= 0 ? &m.ports[static_cast<std::size_t>(branch.end_port)] : nullptr),
         n(static_cast<int>(ps.ring.size())) {}
 
+  /// The steps both the triangle tube and tube_geometry take: the rings checked, the centre
+  /// line, the start ring, the stations, the frames and the end ring's twist.
+  void lay_out();
   void check_rings() const;
   void add_start_ring();
   void place_stations();
@@ -146,6 +149,16 @@ struct TubeBuilder {
   void add_ground_base();
   void tag_faces();
 };
+
+void TubeBuilder::lay_out() {
+  check_rings();
+  line = make_centre_line(b, ps.axis);
+  length = line.length();
+  add_start_ring();
+  place_stations();
+  transport_frames();
+  match_end_ring();
+}
 
 void TubeBuilder::check_rings() const {
   if (pe && static_cast<int>(pe->ring.size()) != n)
@@ -380,13 +393,7 @@ const skeleton::ModelBranch& checked_branch(const skeleton::TreeModel& model, in
 BranchSurface build_branch_surface(const skeleton::TreeModel& model, int branch_id, const BranchOptions& options) {
   const skeleton::ModelBranch& b = checked_branch(model, branch_id);
   TubeBuilder tube(model, b, options);
-  tube.check_rings();
-  tube.line = make_centre_line(b, tube.ps.axis);
-  tube.length = tube.line.length();
-  tube.add_start_ring();
-  tube.place_stations();
-  tube.transport_frames();
-  tube.match_end_ring();
+  tube.lay_out();
   tube.sweep_rings();
   if (tube.pe)
     tube.close_at_end_port();
@@ -409,13 +416,7 @@ TubeGeometry tube_geometry(const skeleton::TreeModel& model, int branch_id, cons
   held->options = options;
   held->tube = std::make_unique<TubeBuilder>(model, b, held->options);
   TubeBuilder& tube = *held->tube;
-  tube.check_rings();
-  tube.line = make_centre_line(b, tube.ps.axis);
-  tube.length = tube.line.length();
-  tube.add_start_ring();
-  tube.place_stations();
-  tube.transport_frames();
-  tube.match_end_ring();
+  tube.lay_out();
   TubeGeometry g;
   g.ring_points = tube.n;
   g.length = tube.length;

@@ -107,7 +107,9 @@ void expect_edges_near_target(const skeleton::TreeModel& model, int id, const qu
   // bend of more than 30 degrees shortens the rows on its inner side.
   double length = 0.0;
   for (std::size_t i = 1; i < b.path.size(); ++i) length += (b.path[i] - b.path[i - 1]).norm();
-  if (length >= 2.0 * h_hi && max_turn_deg(b) <= 30.0) EXPECT_GE(shortest, 0.5 * h_lo) << what;
+  if (length >= 2.0 * h_hi && max_turn_deg(b) <= 30.0) {
+    EXPECT_GE(shortest, 0.5 * h_lo) << what;
+  }
   EXPECT_LE(longest, 2.0 * h_hi) << what;
 }
 
