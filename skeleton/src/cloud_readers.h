@@ -3,6 +3,7 @@
 // the choice of the local origin and the check of the intensity.
 
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "arbormesh/skeleton/cloud_io.h"
@@ -24,8 +25,10 @@ Eigen::Vector3d local_origin(const Eigen::Vector3d& min, const Eigen::Vector3d& 
 
 /// `v` as a float intensity; false when it is not finite or beyond float's range.
 inline bool to_intensity(double v, float& out) {
+  // Checked before the cast: a double beyond float's range does not convert.
+  if (!(std::fabs(v) <= static_cast<double>(std::numeric_limits<float>::max()))) return false;
   out = static_cast<float>(v);
-  return std::isfinite(out);
+  return true;
 }
 
 /// Moves the points (in file coordinates) to local_origin of their bounds.
