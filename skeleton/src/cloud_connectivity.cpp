@@ -206,7 +206,14 @@ Tree connect_clusters(const PointCloud& cloud, const NeighbourGraph& graph, cons
       const Circle c = fit_circle(flat);
       if (c.ok && c.radius <= 1.5 * spread && c.centre.norm() <= spread && c.mean_residual <= 0.25 * c.radius) {
         node.position = cl.centroid + c.centre.x() * u + c.centre.y() * w;
-        node.radius = c.radius;
+        // The radius: the median distance of the points from the fitted centre, so that the
+        // points of a twig or of leaves beside the stem do not widen it as they pull the fit.
+        std::vector<double> distance;
+        distance.reserve(flat.size());
+        for (const Eigen::Vector2d& q : flat) distance.push_back((q - c.centre).norm());
+        const auto middle = distance.begin() + static_cast<std::ptrdiff_t>(distance.size() / 2);
+        std::nth_element(distance.begin(), middle, distance.end());
+        node.radius = *middle;
       }
     }
     node.radius = std::max(node.radius, floor_radius);
