@@ -7,9 +7,11 @@ include(GoogleTest)
 
 # One test executable per module. Its tests are labelled `unit` (ctest -L unit: the edit-compile-
 # test loop, under a minute), except those matched by REALDATA (gtest filter patterns: they read
-# ../shared/data) and SLOW (long property tests), labelled `realdata` and `slow`.
+# ../shared/data) and SLOW (long property tests), labelled `realdata` and `slow`. In the sanitizer
+# build (scripts/test.sh) an executable marked SANITIZE_UNIT_ONLY registers its unit tests alone,
+# less those matched by SANITIZE_EXCLUDE (each slow or real-data test costs minutes there).
 function(arbormesh_add_test_executable name)
-  cmake_parse_arguments(ARG "" "REALDATA;SLOW" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "SANITIZE_UNIT_ONLY" "REALDATA;SLOW;SANITIZE_EXCLUDE" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common
@@ -21,11 +23,20 @@ function(arbormesh_add_test_executable name)
     ARBORMESH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   arbormesh_target_settings(${name})
   set(others "")
+  set(unit_only OFF)
+  if(ARBORMESH_SANITIZE AND ARG_SANITIZE_UNIT_ONLY)
+    set(unit_only ON)
+    if(ARG_SANITIZE_EXCLUDE)
+      string(APPEND others ":${ARG_SANITIZE_EXCLUDE}")
+    endif()
+  endif()
   foreach(label IN ITEMS realdata slow)
     string(TOUPPER ${label} key)
     if(ARG_${key})
-      gtest_discover_tests(${name} TEST_FILTER "${ARG_${key}}" DISCOVERY_TIMEOUT 60
-                           PROPERTIES TIMEOUT 600 LABELS ${label})
+      if(NOT unit_only)
+        gtest_discover_tests(${name} TEST_FILTER "${ARG_${key}}" DISCOVERY_TIMEOUT 60
+                             PROPERTIES TIMEOUT 600 LABELS ${label})
+      endif()
       string(APPEND others ":${ARG_${key}}")
     endif()
   endforeach()
@@ -80,6 +91,7 @@ arbormesh_add_test_executable(arbormesh_branches_tests
 
 include(ArbormeshImportedLibraries)  # TetGen::TetGen (imported targets are per folder)
 arbormesh_add_test_executable(arbormesh_volume_tests
+  SANITIZE_UNIT_ONLY SANITIZE_EXCLUDE "Tetrahedralize.TetGensAddedPointsAreBounded*"
   SOURCES volume/volume_test.cpp volume/fibre_field_test.cpp
   LIBS arbormesh::volume arbormesh::branches TBB::tbb TetGen::TetGen)  # TetGen's own .off reader
 # White-box tests of the mesher runs (volume/src/mesher_process.h).

@@ -3,6 +3,7 @@
 # closest_point_test.cpp is a white-box test of a plain-C++ helper in joints/src.
 find_package(TBB REQUIRED)
 arbormesh_add_test_executable(arbormesh_joints_tests
+  SANITIZE_UNIT_ONLY
   SOURCES
     joints/closest_point_test.cpp
     joints/joint_factory.cpp
