@@ -3,6 +3,7 @@
 #include "arbormesh/pipeline/load.h"
 
 #include "arbormesh/core/error.h"
+#include "arbormesh/core/format_number.h"
 #include "arbormesh/core/units.h"
 #include "arbormesh/skeleton/formats.h"
 #include "arbormesh/skeleton/read_tree.h"
@@ -24,6 +25,13 @@ CloudInput skeletonize_input(const InputOptions& o) {
     in.cloud.unit = o.length_unit;
   }
   in.skeleton = skeleton::skeletonize_cloud(in.cloud, o.cloud_skeleton);
+  // The skeletons are in the cloud's local origin: their names say which, so that every output
+  // that names its tree (the SWC and MTG headers, reports, the parts sidecar) carries it.
+  if (!in.cloud.origin.isZero())
+    for (auto& t : in.skeleton.trees)
+      t.name += " (local origin " + core::format_exact(in.cloud.origin.x()) + " " +
+                core::format_exact(in.cloud.origin.y()) + " " + core::format_exact(in.cloud.origin.z()) +
+                ": file coordinates = these + origin)";
   if (in.skeleton.trees.empty()) {
     std::string why;
     for (const auto& n : in.skeleton.notes) why += "; " + n;

@@ -131,6 +131,10 @@ TEST(CloudCli, SkeletonListsAndWritesEveryTree) {
   const auto again = run_arbormesh("skeleton " + scan().las + " -o " + (out / "u.swc").string());
   ASSERT_EQ(again.status, 0) << again.out;
   EXPECT_EQ(slurp(out / "u_0.swc"), slurp(out / "t_0.swc"));
+  char named[120];
+  std::snprintf(named, sizeof named, "# tree: tree 0 (local origin %.0f %.0f %.0f: file coordinates = these + origin)",
+                o.x(), o.y(), o.z());
+  EXPECT_CONTAINS(slurp(out / "t_0.swc"), named);
   EXPECT_EQ(slurp(out / "u_1.swc"), slurp(out / "t_1.swc"));
   // One tree.
   const auto one = run_arbormesh("skeleton " + scan().xyz + " --tree 1 -o " + (out / "one.swc").string());
