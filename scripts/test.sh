@@ -6,7 +6,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 
-# Sanitizer build: the skeleton readers and the mutation test, and the joints (the skin complex's
+# Sanitizer build: the skeleton readers (skeleton files and point clouds), the cloud-to-skeleton
+# stages and the mutation test, and the joints (the skin complex's
 # own arena, the remesher) and the volume stage (the mesher workers, the stitcher, the parallel
 # writers), whose executables register only their unit tests here (tests/CMakeLists.txt:
 # SANITIZE_UNIT_ONLY; slow and real-data tests cost minutes each under the sanitizers).
@@ -15,7 +16,7 @@ if [ ! -f "$san_dir/CMakeCache.txt" ]; then
   cmake -S . -B "$san_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DARBORMESH_SANITIZE=ON
 fi
 cmake --build "$san_dir" -j "$(nproc)" --target arbormesh_skeleton_tests arbormesh_mutation_tests \
-  arbormesh_joints_tests arbormesh_volume_tests
+  arbormesh_cloud_readers_tests arbormesh_cloud_skeleton_tests arbormesh_joints_tests arbormesh_volume_tests
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir "$san_dir" --output-on-failure -j "$(nproc)" -E "NOT_BUILT"
 

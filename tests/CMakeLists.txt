@@ -318,3 +318,11 @@ arbormesh_add_test_executable(arbormesh_joint_quads_tests
   SLOW "JointQuads.RandomJoints"
   REALDATA "JointQuadsRealFiles.*"
   LIBS arbormesh::quadpatch arbormesh::joints arbormesh::skeleton)
+
+# Issue 24: every cloud of ../shared/data/clouds meshes watertight or is refused cleanly, one
+# ctest per file (tests/app/cloud_real_files_test.cpp; all realdata).
+arbormesh_add_test_executable(arbormesh_cloud_real_files_tests
+  SOURCES app/cloud_real_files_test.cpp
+  REALDATA "${arbormesh_realdata_tests}"
+  LIBS arbormesh::joints)
+add_dependencies(arbormesh_cloud_real_files_tests arbormesh)
