@@ -20,6 +20,7 @@
 #include "checks.h"
 #include "lsystem_tree.h"
 #include "cli_run.h"
+#include "off_file.h"
 #include "test_helpers.h"
 
 namespace {
@@ -231,28 +232,8 @@ TEST(Cli, MeshIsTheSameForAnyThreadCountAndSizeFactorRefines) {
 
 namespace {
 
-/// Vertex and triangle lists of an ASCII OFF file.
-struct Off {
-  std::vector<std::array<double, 3>> points;
-  std::vector<std::array<int, 3>> triangles;
-};
-
-Off read_off(const std::string& path) {
-  std::ifstream in(path);
-  std::string magic;
-  std::size_t nv = 0, nf = 0, ne = 0;
-  in >> magic >> nv >> nf >> ne;
-  Off o;
-  o.points.resize(nv);
-  for (auto& p : o.points) in >> p[0] >> p[1] >> p[2];
-  o.triangles.resize(nf);
-  for (auto& t : o.triangles) {
-    int three = 0;
-    in >> three >> t[0] >> t[1] >> t[2];
-  }
-  if (magic != "OFF" || !in) o = Off();
-  return o;
-}
+using Off = arbormesh::core::SurfaceMesh;
+using arbormesh::test::read_off;
 
 /// Edges used by one face only (0 for a closed surface).
 std::size_t open_edges(const Off& o) {
@@ -291,7 +272,7 @@ TEST(Cli, DebugDirShowsEveryJointStage) {
   EXPECT_EQ(active, 3u);
   EXPECT_GE(balls, 3u);
   const Off spheres = read_off(stem + ".balls.off");
-  EXPECT_EQ(spheres.points.size(), 162 * balls);
+  EXPECT_EQ(spheres.positions.size(), 162 * balls);
   EXPECT_EQ(open_edges(spheres), 0u);
   // The skin is closed; cutting opens it (three openings); the final surface is open too and
   // is exactly the joint piece of the .ply.

@@ -17,6 +17,7 @@
 #include "arbormesh/joints/surface_checks.h"
 #include "checks.h"
 #include "cli_run.h"
+#include "off_file.h"
 #include "test_helpers.h"
 
 namespace {
@@ -28,26 +29,6 @@ const std::vector<std::string> kClouds = {
     "AdTree_tree1.xyz",        "TreeLS_pine.laz",   "aRchi_Tree_1_point_cloud.las",
     "arbor_slice_buttress.las", "rTwig_cloud.txt",   "rlas_example.las",
 };
-
-/// Reads an OFF file as arbormesh writes it (counts on the line after OFF, then vertices, then
-/// triangles).
-SurfaceMesh read_off(const fs::path& path) {
-  std::ifstream in(path);
-  std::string magic;
-  std::size_t nv = 0, nf = 0, ne = 0;
-  in >> magic >> nv >> nf >> ne;
-  SurfaceMesh m;
-  m.positions.resize(nv);
-  for (auto& p : m.positions) in >> p.x() >> p.y() >> p.z();
-  m.triangles.resize(nf);
-  for (auto& t : m.triangles) {
-    int k = 0;
-    in >> k >> t[0] >> t[1] >> t[2];
-    if (k != 3) ADD_FAILURE() << path << ": a face of " << k << " vertices";
-  }
-  if (!in) ADD_FAILURE() << path << ": truncated OFF";
-  return m;
-}
 
 std::vector<fs::path> files_in(const fs::path& dir) {
   std::vector<fs::path> out;
@@ -79,7 +60,7 @@ TEST_P(CloudRealFiles, MeshesWatertightOrIsRefusedCleanly) {
   ASSERT_FALSE(written.empty()) << "exit 0 and no surface written";
   for (const fs::path& f : written) {
     ASSERT_EQ(f.extension(), ".off") << "unexpected output " << f;
-    const SurfaceMesh m = read_off(f);
+    const SurfaceMesh m = arbormesh::test::read_off(f.string());
     ASSERT_GT(m.triangles.size(), 0u) << f;
     const auto check = arbormesh::joints::check_joint_surface(m, {});
     EXPECT_TRUE(check.manifold) << f;
