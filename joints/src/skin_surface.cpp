@@ -116,7 +116,10 @@ namespace CGAL {
 // triangulation used here are found by argument-dependent lookup and preferred to CGAL's
 // templates; they give the same order (dimension, then the smallest and the largest address
 // of the simplex's vertices, or of its two cells for a facet) with one pass, so the complex,
-// and every mesh built from it, is unchanged.
+// and every mesh built from it, is unchanged. Addresses are taken through operator-> (the
+// handle's pointer), never &*handle: CGAL's observer compares with a default simplex whose
+// cell handle is null, and binding a reference to it is undefined (UBSan in the sanitizer
+// build).
 using ArbormeshSkinRegular = Regular_triangulation_3<Skin_surface_traits_3<Exact_predicates_inexact_constructions_kernel>>;
 using ArbormeshSkinSimplex = Triangulation_simplex_3<ArbormeshSkinRegular>;
 
@@ -134,26 +137,26 @@ inline SimplexKey key_of(const ArbormeshSkinSimplex& s) {
   switch (d) {
     case 0: {
       const ArbormeshSkinRegular::Vertex_handle v = s;
-      a = &*v;
+      a = v.operator->();
       break;
     }
     case 1: {
       const ArbormeshSkinRegular::Edge e = s;
-      a = &*e.first->vertex(e.second);
-      b = &*e.first->vertex(e.third);
+      a = e.first->vertex(e.second).operator->();
+      b = e.first->vertex(e.third).operator->();
       if (less(b, a)) std::swap(a, b);
       break;
     }
     case 2: {
       const ArbormeshSkinRegular::Facet f = s;
-      a = &*f.first;
-      b = &*f.first->neighbor(f.second);
+      a = f.first.operator->();
+      b = f.first->neighbor(f.second).operator->();
       if (less(b, a)) std::swap(a, b);
       break;
     }
     default: {
       const ArbormeshSkinRegular::Cell_handle c = s;
-      a = &*c;
+      a = c.operator->();
       break;
     }
   }
