@@ -80,7 +80,8 @@ std::vector<MeshOptionSpec> mesh_option_specs() {
 /// @throws CLI::ParseError as the mesh command would
 void check_mesh_args(const std::vector<std::string>& args, const std::vector<std::string>& formats) {
   CLI::App scratch;
-  add_mesh_command(scratch);
+  // The runner owns the options the parser writes into: it must outlive the parse.
+  const CommandRunner runner = add_mesh_command(scratch);
   std::vector<std::string> argv = {"arbormesh", "mesh", "input.mtg"};
   for (const auto& a : batch::output_args(formats, "", "tree")) argv.push_back(a);
   argv.insert(argv.end(), args.begin(), args.end());
