@@ -82,25 +82,28 @@ QuadMeshCheck check_quad_mesh(const QuadMesh& mesh) {
   struct EdgeUse {
     int forward = 0, backward = 0;  // traversals a->b with a < b, and b->a
     int a = 0, b = 0;
+    std::size_t first_face = 0;  // the first quad seen on the edge, joined with the others
   };
   std::unordered_map<std::uint64_t, EdgeUse> edges;
   edges.reserve(2 * c.faces + 8);
   std::vector<int> valence(mesh.positions.size(), 0);
   std::vector<std::vector<std::size_t>> faces_of(mesh.positions.size());
   Components components(c.faces);
-  std::unordered_map<std::uint64_t, std::size_t> first_face;
   for (std::size_t f = 0; f < c.faces; ++f) {
     const std::array<int, 4>& q = mesh.quads[f];
     for (int i = 0; i < 4; ++i) {
       const int a = q[i], b = q[(i + 1) % 4];
       faces_of[a].push_back(f);
-      const std::uint64_t key = edge_key(a, b);
-      EdgeUse& use = edges[key];
-      use.a = std::min(a, b);
-      use.b = std::max(a, b);
+      auto [it, inserted] = edges.try_emplace(edge_key(a, b));
+      EdgeUse& use = it->second;
+      if (inserted) {
+        use.a = std::min(a, b);
+        use.b = std::max(a, b);
+        use.first_face = f;
+      } else {
+        components.join(f, use.first_face);
+      }
       (a < b ? use.forward : use.backward) += 1;
-      auto [it, inserted] = first_face.emplace(key, f);
-      if (!inserted) components.join(f, it->second);
     }
   }
   c.edges = edges.size();
